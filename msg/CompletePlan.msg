@@ -1,0 +1,2 @@
+# rosplan_dispatch_msgs/CompletePlan
+ActionDispatch[] plan

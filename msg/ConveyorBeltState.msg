@@ -1,0 +1,3 @@
+# osrf_gear/ConveyorBeltState: power in percent
+float64 power
+bool enabled

@@ -1,0 +1,3 @@
+# rosplan_dispatch_msgs/EsterelPlan
+EsterelPlanNode[] nodes
+EsterelPlanEdge[] edges

@@ -1,0 +1,2 @@
+# rosplan_knowledge_msgs/ExprComposite: tokens in prefix notation
+ExprBase[] tokens

@@ -1,0 +1,9 @@
+# One cycle of the planning loop (agile_cell): generate, plan, parse, dispatch.
+uint32 cycle          # 0 for the first plan, n for the n-th replan
+string phase          # generating, planning, parsing, dispatching, done, failed
+bool plan_found
+float64 plan_makespan_s
+float64 planning_time_s
+bool dispatch_success
+bool goal_achieved
+string message

@@ -1,0 +1,3 @@
+# osrf_gear/ShippingBox
+string shipping_box
+Shipment shipment

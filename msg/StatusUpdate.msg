@@ -1,0 +1,3 @@
+# rosplan_knowledge_msgs/StatusUpdate
+string last_update_client
+time last_update_time

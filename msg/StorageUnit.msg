@@ -1,0 +1,2 @@
+# osrf_gear/StorageUnit
+string unit_id

@@ -1,0 +1,3 @@
+# osrf_gear/VacuumGripperState
+bool enabled
+bool attached

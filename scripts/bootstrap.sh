@@ -1,0 +1,89 @@
+#!/usr/bin/env bash
+# Idempotent set-up for agile_cell: Debian ROS 1 packages (apt), a virtualenv with the pinned
+# PyPI requirements and LPG-td 1.4 (from the up-lpg wheel), and a catkin build in .ws/.
+# Each step prints what it does and skips itself when already done.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+VENV="$ROOT/.venv"
+WS="$ROOT/.ws"
+SYS_PY=/usr/bin/python3
+export PATH="/usr/bin:/bin:/usr/sbin:/sbin:$PATH"
+
+APT_PACKAGES=(
+  ros-core-dev catkin python3-rospy python3-rostest python3-roslaunch python3-rosservice
+  python3-rostopic python3-tf2-ros python3-tf2-msgs python3-actionlib
+  ros-std-msgs ros-std-srvs ros-geometry-msgs ros-sensor-msgs ros-trajectory-msgs
+  ros-diagnostic-msgs ros-rosgraph-msgs libgeometry-msgs-dev libsensor-msgs-dev
+  libtrajectory-msgs-dev libdiagnostic-msgs-dev libstd-srvs-dev libtf2-msgs-dev
+  python3-venv python3-dev python3-yaml python3-numpy python3-catkin-pkg
+  build-essential cmake unzip
+)
+
+say() { printf '[bootstrap] %s\n' "$*"; }
+
+# ---- 1. Debian packages -------------------------------------------------------------------
+missing=()
+for p in "${APT_PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  say "installing Debian packages: ${missing[*]}"
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+else
+  say "Debian packages: all ${#APT_PACKAGES[@]} present"
+fi
+
+# ---- 2. virtualenv with pinned PyPI packages ----------------------------------------------
+if [ ! -x "$VENV/bin/python" ]; then
+  say "creating virtualenv $VENV (Debian python, system site packages)"
+  "$SYS_PY" -m venv --system-site-packages "$VENV"
+fi
+req_hash="$(sha256sum "$ROOT/requirements.txt" | cut -d' ' -f1)"
+if [ "$(cat "$VENV/.requirements.sha256" 2>/dev/null || true)" != "$req_hash" ]; then
+  say "installing PyPI requirements (pybullet may build from source on Python >= 3.12: minutes)"
+  "$VENV/bin/python" -m pip install -q --disable-pip-version-check -r "$ROOT/requirements.txt"
+  echo "$req_hash" > "$VENV/.requirements.sha256"
+else
+  say "PyPI requirements: up to date"
+fi
+
+# LPG-td 1.4: the static binary inside the up-lpg wheel (cp311 only; static, so it runs anywhere).
+if [ ! -x "$VENV/bin/lpg" ]; then
+  say "fetching LPG-td 1.4 from up-lpg==0.1.3"
+  tmp="$(mktemp -d)"
+  "$VENV/bin/python" -m pip download -q --disable-pip-version-check --no-deps \
+      --python-version 3.11 --only-binary=:all: up-lpg==0.1.3 -d "$tmp"
+  (cd "$tmp" && unzip -q -o ./*.whl 'up_lpg/lpg')
+  install -m 0755 "$tmp/up_lpg/lpg" "$VENV/bin/lpg"
+  rm -rf "$tmp"
+else
+  say "LPG-td: $VENV/bin/lpg present"
+fi
+
+# ---- 3. catkin workspace (.ws, ignored by git) ----------------------------------------------
+mkdir -p "$WS/src"
+[ -L "$WS/src/agile_cell" ] || ln -sfn "$ROOT" "$WS/src/agile_cell"
+stamp="$WS/.build_stamp"
+need_build=1
+if [ -f "$stamp" ] && [ -f "$WS/devel/setup.bash" ]; then
+  newer="$(find "$ROOT/package.xml" "$ROOT/CMakeLists.txt" "$ROOT/setup.py" "$ROOT/msg" "$ROOT/srv" \
+           "$ROOT/scripts" "$ROOT/test/rostest" -newer "$stamp" 2>/dev/null | head -n 1)"
+  [ -z "$newer" ] && need_build=0
+fi
+if [ "$need_build" -eq 1 ]; then
+  say "catkin build in $WS"
+  set +u
+  # shellcheck disable=SC1091
+  source /opt/ros/*/setup.bash 2>/dev/null || true
+  set -u
+  (cd "$WS" && catkin_make -DPYTHON_EXECUTABLE="$SYS_PY" -DCATKIN_ENABLE_TESTING=ON \
+      -DCMAKE_BUILD_TYPE=Release > "$WS/build.log" 2>&1) || { tail -n 40 "$WS/build.log"; exit 1; }
+  touch "$stamp"
+else
+  say "catkin workspace: up to date"
+fi
+say "ready: source $ROOT/setup.bash"

@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Runs the unit tests (pytest, no ROS master) and every rostest in test/rostest/, then prints
+# both summaries. Exits non-zero if anything failed. Called by `make test` inside setup.bash.
+set -uo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+RESULTS="$ROOT/test-results"
+rm -rf "$RESULTS"; mkdir -p "$RESULTS"
+export ROS_LOG_DIR="$RESULTS/ros_log"
+export ROS_HOME="$RESULTS/ros_home"
+export PYTHONDONTWRITEBYTECODE=1
+status=0
+
+if [ "${1:-}" != "--rostest-only" ]; then
+  echo "==================== pytest (unit, no ROS master) ===================="
+  python -m pytest -q -p no:cacheprovider test/unit --junitxml="$RESULTS/pytest.xml" || status=1
+fi
+
+echo "==================== rostest (ROS wiring) ===================="
+passed=(); failed=()
+for t in test/rostest/*.test; do
+  [ -e "$t" ] || continue
+  name="$(basename "$t")"
+  start=$(date +%s)
+  if rostest --text agile_cell "$name" > "$RESULTS/${name%.test}.log" 2>&1; then
+    passed+=("$name ($(( $(date +%s) - start )) s)")
+  else
+    failed+=("$name ($(( $(date +%s) - start )) s)")
+    echo "---- $name FAILED; last lines of its log ----"
+    tail -n 40 "$RESULTS/${name%.test}.log"
+  fi
+done
+echo "rostest summary: ${#passed[@]} passed, ${#failed[@]} failed"
+for p in "${passed[@]}"; do echo "  PASS $p"; done
+for f in "${failed[@]}"; do echo "  FAIL $f"; done
+[ ${#failed[@]} -eq 0 ] || status=1
+exit $status

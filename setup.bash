@@ -1,0 +1,15 @@
+# Source this file (bash) for a shell where roslaunch/rosrun/rostopic/rosservice/rostest see
+# agile_cell: Debian's python first, the project virtualenv, and the built catkin workspace.
+_agile_root="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+if [ ! -f "$_agile_root/.ws/devel/setup.bash" ]; then
+  echo "agile_cell: not built yet; run 'make test' or 'make demo' first" >&2
+else
+  export PATH="/usr/bin:/bin:$PATH"
+  # shellcheck disable=SC1091
+  source "$_agile_root/.ws/devel/setup.bash"
+  export VIRTUAL_ENV="$_agile_root/.venv"
+  export PATH="$VIRTUAL_ENV/bin:$PATH"
+  export ROS_PYTHON_VERSION=3
+  export AGILE_CELL_ROOT="$_agile_root"
+fi
+unset _agile_root
