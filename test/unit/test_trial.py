@@ -1,0 +1,354 @@
+"""Trial YAML loader: the shipped trials, ARIAC semantics, extensions and error reporting."""
+from __future__ import annotations
+
+import glob
+import math
+import os
+import textwrap
+
+import pytest
+
+from agile_cell.sim.errors import SimError, TrialError
+from agile_cell.sim.trial import (
+    DEFAULT_SHIPPING_BOXES, BoxStart, OrderSpec, PartPlacement, ProductSpec, Trial,
+    evaluate_expression, load_trial, load_trial_text)
+
+REPO_ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+TRIALS_DIR = os.path.join(REPO_ROOT, "config", "trials")
+TRIAL_FILES = sorted(glob.glob(os.path.join(TRIALS_DIR, "*.yaml")))
+
+GRID_ROW = ("{xyz_start: [0.25, 0.13, 0], xyz_end: [0.25, 0.49, 0], rpy: [0, 0, 0], "
+            "num_models_x: 1, num_models_y: 3}")
+MINIMAL = textwrap.dedent(f"""\
+    options: {{insert_models_over_bins: true}}
+    models_over_bins:
+      bin1: {{models: {{disk_part: {GRID_ROW}}}}}
+    orders:
+      order_0:
+        announcement_condition: time
+        announcement_condition_value: 0
+        products:
+          p1: {{type: disk_part, pose: {{xyz: [0.0, 0.0, 0], rpy: [0, 0, 'pi/2']}}}}
+    """)
+
+
+def load(text: str) -> Trial:
+    return load_trial_text(textwrap.dedent(text), "trial.yaml")
+
+
+# ---- the shipped trials ------------------------------------------------------------------
+
+def test_the_four_required_trials_exist():
+    names = {os.path.basename(path) for path in TRIAL_FILES}
+    assert {"default.yaml", "mixed_types.yaml", "three_orders.yaml", "offset_part.yaml"} <= names
+
+
+@pytest.mark.parametrize("path", TRIAL_FILES, ids=os.path.basename)
+def test_every_shipped_trial_loads_and_is_satisfiable(path):
+    trial = load_trial(path)
+    assert trial.orders, "a shipped trial should have orders"
+    assert trial.satisfiability_problems() == []
+    assert len(trial.bin_parts) <= 15
+    assert sum(len(o.products) * o.shipment_count for o in trial.base_orders()) <= 12
+
+
+def test_default_trial_is_the_papers_cell():
+    trial = load_trial(os.path.join(TRIALS_DIR, "default.yaml"))
+    assert trial.time_limit_s == 500
+    assert len(trial.bin_parts) == 15
+    assert {part.type for part in trial.bin_parts} == {"disk_part"}
+    for bin_name in ("bin1", "bin2", "bin3", "bin4", "bin5"):
+        assert len(trial.parts_in_bin(bin_name)) == 3
+    assert [p.name for p in trial.bin_parts] == [f"disk_part_{i}" for i in range(1, 16)]
+    assert trial.parts_in_bin("bin2")[0].name == "disk_part_4"
+    assert trial.shipping_boxes == (BoxStart("shipping_box_0", "bin1"), BoxStart("shipping_box_1", "bin2"))
+    assert [o.order_id for o in trial.orders] == ["order_0", "order_1"]
+    for order in trial.orders:
+        assert order.shipment_types() == [f"{order.order_id}_shipment_0"]
+        assert len(order.products) == 6
+        assert {p.type for p in order.products} == {"disk_part"}
+
+
+def test_offset_part_trial_moves_one_disk_a_few_centimetres():
+    default = load_trial(os.path.join(TRIALS_DIR, "default.yaml"))
+    offset = load_trial(os.path.join(TRIALS_DIR, "offset_part.yaml"))
+    nominal = {p.xyz_in_bin for p in default.parts_in_bin("bin3")}
+    moved = [p for p in offset.parts_in_bin("bin3") if p.xyz_in_bin not in nominal]
+    assert len(moved) == 1
+    usual = min(nominal, key=lambda xyz: math.dist(xyz, moved[0].xyz_in_bin))
+    assert 0.02 <= math.dist(usual, moved[0].xyz_in_bin) <= 0.08
+    assert len(offset.bin_parts) == len(default.bin_parts)
+
+
+def test_three_orders_trial_has_one_box_per_shipment():
+    trial = load_trial(os.path.join(TRIALS_DIR, "three_orders.yaml"))
+    assert len(trial.orders) == 3
+    assert len(trial.shipping_boxes) == trial.shipments_needed() == 3
+    assert trial.shipping_boxes != DEFAULT_SHIPPING_BOXES
+
+
+# ---- ARIAC semantics ---------------------------------------------------------------------
+
+def test_minimal_trial_defaults_and_pose_expressions():
+    trial = load(MINIMAL)
+    assert trial.time_limit_s == 500
+    assert trial.shipping_boxes == DEFAULT_SHIPPING_BOXES
+    assert trial.random_seed is None and trial.sensor_blackout is None
+    product = trial.orders[0].products[0]
+    assert product == ProductSpec("p1", "disk_part", (0.0, 0.0, 0.0), (0.0, 0.0, math.pi / 2))
+    assert product.quat_xyzw == pytest.approx((0.0, 0.0, math.sin(math.pi / 4), math.cos(math.pi / 4)))
+
+
+def test_grid_expands_like_ariac_from_the_bin_corner():
+    trial = load(MINIMAL)
+    assert trial.bin_parts == (
+        PartPlacement("disk_part_1", "disk_part", "bin1", (0.0, -0.18, 0.0), (0.0, 0.0, 0.0)),
+        PartPlacement("disk_part_2", "disk_part", "bin1", (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
+        PartPlacement("disk_part_3", "disk_part", "bin1", (0.0, 0.18, 0.0), (0.0, 0.0, 0.0)))
+    assert trial.bin_parts[0].scoped_name == "bin1|disk_part_1"
+
+
+def test_names_count_per_type_in_bin_order_grid_x_major_then_extras():
+    trial = load("""\
+        options: {insert_models_over_bins: true}
+        models_over_bins:
+          bin2:
+            models:
+              gear_part: {xyz_start: [0.1, 0.1, 0], xyz_end: [0.3, 0.3, 0], rpy: [0, 0, 0],
+                          num_models_x: 2, num_models_y: 2}
+            extra_models:
+              lone: {type: disk_part, pose: {xyz: [0.4, 0.5, 0]}}
+          bin1:
+            models:
+              gear_part: {xyz_start: [0.25, 0.31, 0], xyz_end: [0.25, 0.31, 0], rpy: [0, 0, 0],
+                          num_models_x: 1, num_models_y: 1}
+              disk_part: {xyz_start: [0.25, 0.1, 0], xyz_end: [0.25, 0.1, 0], rpy: [0, 0, 0],
+                          num_models_x: 1, num_models_y: 1}
+        """)
+    names = [(p.bin, p.name, p.xyz_in_bin[:2]) for p in trial.bin_parts]
+    assert names == [
+        ("bin1", "gear_part_1", (0.0, 0.0)),
+        ("bin1", "disk_part_1", (0.0, -0.21)),
+        ("bin2", "gear_part_2", (-0.15, -0.21)),
+        ("bin2", "gear_part_3", (-0.15, -0.01)),
+        ("bin2", "gear_part_4", (0.05, -0.21)),
+        ("bin2", "gear_part_5", (0.05, -0.01)),
+        ("bin2", "disk_part_2", (0.15, 0.19)),
+    ]
+
+
+def test_models_over_bins_need_the_insert_option_as_in_ariac():
+    trial = load(MINIMAL.replace("insert_models_over_bins: true", "insert_models_over_bins: false"))
+    assert trial.bin_parts == ()
+    assert trial.satisfiability_problems() == ["orders need 1 disk_part but the bins hold 0 good ones"]
+
+
+def test_random_seed_draws_unique_ids_deterministically():
+    text = MINIMAL + "random_seed: 7\n"
+    first, second = load(text), load(text)
+    names = [p.name for p in first.bin_parts]
+    assert names == [p.name for p in second.bin_parts]
+    assert names != ["disk_part_1", "disk_part_2", "disk_part_3"] and len(set(names)) == 3
+    assert all(0 <= int(name.rsplit("_", 1)[1]) < 150 for name in names)
+
+
+def test_orders_sorted_by_time_condition_based_last_and_updates_keep_shipment_types():
+    trial = load("""\
+        orders:
+          order_0_update_0:
+            announcement_condition: wanted_products
+            announcement_condition_value: 2
+            shipment_count: 2
+            products: {a: {type: gear_part, pose: {xyz: [0.1, 0, 0]}}}
+          order_1:
+            announcement_condition: time
+            announcement_condition_value: 30
+            products: {a: {type: gear_part, pose: {}}}
+          order_0:
+            announcement_condition: time
+            announcement_condition_value: 0
+            shipment_count: 2
+            products: {a: {type: gear_part, pose: {xyz: [0, 0, 0]}}}
+        """)
+    assert [o.order_id for o in trial.orders] == ["order_0", "order_1", "order_0_update_0"]
+    update = trial.order("order_0_update_0")
+    assert update.is_update and update.base_order_id == "order_0"
+    assert update.start_time_s == math.inf
+    assert update.shipment_types() == ["order_0_shipment_0", "order_0_shipment_1"]
+    assert trial.base_orders() == (trial.order("order_0"), trial.order("order_1"))
+    assert trial.shipments_needed() == 3
+
+
+def test_agility_keys_are_parsed():
+    trial = load(MINIMAL + textwrap.dedent("""\
+        time_limit: -1
+        faulty_products: [disk_part_2]
+        sensor_blackout: {product_count: 2, duration: 40}
+        drops:
+          drop_regions:
+            over_box:
+              frame: shipping_box_0::box_base
+              min: {xyz: [-0.3, -0.3, 0]}
+              max: {xyz: [0.3, 0.3, 0.5]}
+              destination: {xyz: [0.1, 0.2, 0.1], rpy: [0, 0, 0.3]}
+              product_type_to_drop: disk_part
+        belt_models:
+          shipping_box: {12.0: {pose: {xyz: [0, 0, 0.1], rpy: [0, 0, 'pi/2']}}}
+        """))
+    assert trial.time_limit_s == math.inf and not trial.has_time_limit
+    assert trial.faulty_products == ("disk_part_2",)
+    assert trial.is_faulty("bin1|disk_part_2") and not trial.is_faulty("disk_part_1")
+    assert trial.parts_available() == {"disk_part": 2}
+    assert trial.sensor_blackout.product_count == 2 and trial.sensor_blackout.duration_s == 40
+    region = trial.drop_regions[0]
+    assert (region.name, region.frame, region.product_type_to_drop) == (
+        "over_box", "shipping_box_0::box_base", "disk_part")
+    assert region.min_xyz == (-0.3, -0.3, 0.0) and region.destination_rpy == (0.0, 0.0, 0.3)
+    assert trial.belt_models[0].type == "shipping_box" and trial.belt_models[0].spawn_time_s == 12.0
+
+
+def test_model_type_aliases_are_resolved():
+    trial = load(MINIMAL.replace("options: {insert_models_over_bins: true}",
+                                 "options: {insert_models_over_bins: true, "
+                                 "model_type_aliases: {order_part1: disk_part}}")
+                 .replace("type: disk_part", "type: order_part1"))
+    assert trial.orders[0].products[0].type == "disk_part"
+    assert ("order_part1", "disk_part") in trial.options.model_type_aliases
+
+
+def test_shipping_boxes_mapping_form_and_no_boxes_option():
+    trial = load(MINIMAL + "shipping_boxes: {shipping_box_0: left_nomansland, shipping_box_1: bin5}\n")
+    assert trial.shipping_boxes == (BoxStart("shipping_box_0", "left_nomansland"),
+                                    BoxStart("shipping_box_1", "bin5"))
+    no_boxes = load(MINIMAL.replace("insert_models_over_bins: true",
+                                    "insert_models_over_bins: true, insert_shipping_boxes: false"))
+    assert no_boxes.shipping_boxes == ()
+    assert "shipping boxes" in no_boxes.satisfiability_problems()[0]
+
+
+def test_empty_file_is_an_empty_trial():
+    trial = load("")
+    assert trial.orders == () and trial.bin_parts == () and trial.shipping_boxes == DEFAULT_SHIPPING_BOXES
+
+
+# ---- safe expressions --------------------------------------------------------------------
+
+@pytest.mark.parametrize("text, value", [
+    ("pi/2", math.pi / 2), ("-pi", -math.pi), ("2*(pi - 0.1)", 2 * (math.pi - 0.1)),
+    (" -(1+2)*3 ", -9.0), ("1e-3", 0.001), ("+.5", 0.5), ("pi/2/2", math.pi / 4), ("3-2-1", 0.0),
+    ("--1", 1.0)])
+def test_expressions_evaluate(text, value):
+    assert evaluate_expression(text) == pytest.approx(value)
+
+
+@pytest.mark.parametrize("text", [
+    "__import__('os')", "sin(1)", "2**3", "1/0", "", "pi pi", "(1", "1)", "e", "1 +", "3 % 2"])
+def test_expressions_refuse_anything_else(text):
+    with pytest.raises(ValueError):
+        evaluate_expression(text)
+
+
+# ---- errors name the file and the key ----------------------------------------------------
+
+ORDER_HEAD = ("orders:\n"
+              "  order_0:\n"
+              "    announcement_condition: time\n"
+              "    announcement_condition_value: 0\n")
+
+
+@pytest.mark.parametrize("text, key", [
+    ("colour: red\n", "colour"),
+    ("models_to_spawn: {}\n", "models_to_spawn"),
+    ("time_limit: 0\n", "time_limit"),
+    ("time_limit: fast\n", "time_limit"),
+    ("random_seed: -1\n", "random_seed"),
+    ("options: {insert_models_over_bins: 1}\n", "options.insert_models_over_bins"),
+    ("options: {teleport_parts: true}\n", "options.teleport_parts"),
+    (ORDER_HEAD + "    products: {p1: {type: sprocket_part, pose: {}}}\n", "orders.order_0.products.p1.type"),
+    (ORDER_HEAD + "    products: {p1: {type: gear_part, pose: {xyz: [0, 0]}}}\n",
+     "orders.order_0.products.p1.pose.xyz"),
+    (ORDER_HEAD + "    products: {p1: {type: gear_part, pose: {rpy: [0, 0, 'pi/x']}}}\n",
+     "orders.order_0.products.p1.pose.rpy[2]"),
+    (ORDER_HEAD + "    products: {p1: {type: gear_part, pose: {xyz: [0.3, 0, 0]}}}\n",
+     "orders.order_0.products.p1.pose.xyz"),
+    (ORDER_HEAD + "    products: {p1: {type: gear_part, pose: {}}, p2: {type: gear_part, pose: {}}}\n",
+     "orders.order_0.products"),
+    (ORDER_HEAD + "    shipment_count: -2\n    products: {p1: {type: gear_part, pose: {}}}\n",
+     "orders.order_0.shipment_count"),
+    (ORDER_HEAD + "    colour: red\n    products: {p1: {type: gear_part, pose: {}}}\n", "orders.order_0.colour"),
+    (ORDER_HEAD + "    products: {}\n", "orders.order_0.products"),
+    (ORDER_HEAD.replace("time\n", "eventually\n") + "    products: {p1: {type: gear_part, pose: {}}}\n",
+     "orders.order_0.announcement_condition"),
+    ("orders: {order_0: {announcement_condition: time, products: {p: {type: gear_part, pose: {}}}}}\n",
+     "orders.order_0.announcement_condition_value"),
+    ("orders: {order_7_update_0: {announcement_condition: time, announcement_condition_value: 1,"
+     " products: {p: {type: gear_part, pose: {}}}}}\n", "orders.order_7_update_0"),
+    ("models_over_bins: {bin9: {models: {}}}\n", "models_over_bins.bin9"),
+    ("models_over_bins: {bin1: {models: {disk_part: {xyz_start: [0.25, 0.13, 0], xyz_end: [0.25, 0.49, 0],"
+     " rpy: [0, 0, 0], num_models_x: -1, num_models_y: 3}}}}\n",
+     "models_over_bins.bin1.models.disk_part.num_models_x"),
+    ("models_over_bins: {bin1: {models: {disk_part: {xyz_start: [0.25, 0.13, 0], xyz_end: [0.25, 0.49, 0],"
+     " rpy: [0, 0, 0], num_models_y: 3}}}}\n", "models_over_bins.bin1.models.disk_part.num_models_x"),
+    ("models_over_bins: {bin1: {models: {disk_part: {xyz_start: [0.25, 0.13, 0], xyz_end: [0.25, 0.19, 0],"
+     " rpy: [0, 0, 0], num_models_x: 1, num_models_y: 2}}}}\n", "models_over_bins.bin1"),
+    ("models_over_bins: {bin1: {models: {disk_part: {xyz_start: [0.02, 0.13, 0], xyz_end: [0.02, 0.13, 0],"
+     " rpy: [0, 0, 0], num_models_x: 1, num_models_y: 1}}}}\n", "models_over_bins.bin1.models.disk_part"),
+    ("models_over_bins: {bin1: {extra_models: {x: {type: disk_part, pose: {xyz: [0.25, 0.7, 0]}}}}}\n",
+     "models_over_bins.bin1.extra_models.x"),
+    ("models_over_bins: {bin1: {xyz: [0, 0, 0], models: {}}}\n", "models_over_bins.bin1.xyz"),
+    ("shipping_boxes: [{name: shipping_box_0, position: bin1}, {name: shipping_box_1, position: bin8}]\n",
+     "shipping_boxes[1].position"),
+    ("shipping_boxes: [{name: shipping_box_0, position: bin1}, {name: shipping_box_1, position: bin1}]\n",
+     "shipping_boxes[1].position"),
+    ("shipping_boxes: [{name: crate, position: bin1}]\n", "shipping_boxes[0]"),
+    ("shipping_boxes: 2\n", "shipping_boxes"),
+    ("faulty_products: disk_part_1\n", "faulty_products"),
+    (MINIMAL + "faulty_products: [disk_part_9]\n", "faulty_products[0]"),
+    (MINIMAL + "faulty_products: [widget_3]\n", "faulty_products[0]"),
+    ("sensor_blackout: {product_count: 0, duration: 10}\n", "sensor_blackout.product_count"),
+    ("sensor_blackout: {product_count: 1}\n", "sensor_blackout.duration"),
+    ("drops: {drop_regions: {d: {min: {xyz: [0, 0, 1]}, max: {xyz: [1, 1, 0]}, destination: {},"
+     " product_type_to_drop: gear_part}}}\n", "drops.drop_regions.d.max"),
+    ("belt_models: {gear_part: {-1: {pose: {}}}}\n", "belt_models.gear_part.-1"),
+])
+def test_invalid_trials_raise_trial_error_with_the_dotted_key(text, key):
+    with pytest.raises(TrialError) as caught:
+        load(text)
+    assert caught.value.key == key
+    assert caught.value.path == "trial.yaml"
+    assert str(caught.value).startswith(f"trial.yaml: key '{key}': ")
+
+
+def test_yaml_syntax_error_is_a_trial_error_with_the_line():
+    with pytest.raises(TrialError) as caught:
+        load("orders:\n  order_0: {announcement_condition: time\n")
+    assert "YAML syntax error at line" in caught.value.problem
+
+
+def test_duplicate_yaml_keys_are_refused():
+    with pytest.raises(TrialError) as caught:
+        load(ORDER_HEAD + "    products:\n      p1: {type: gear_part, pose: {}}\n"
+                          "      p1: {type: disk_part, pose: {}}\n")
+    assert caught.value.key == "p1" and "duplicate key at line 7" in caught.value.problem
+
+
+def test_missing_file_is_a_trial_error_and_a_sim_error(tmp_path):
+    missing = str(tmp_path / "nope.yaml")
+    with pytest.raises(SimError) as caught:
+        load_trial(missing)
+    assert isinstance(caught.value, TrialError) and caught.value.path == missing
+
+
+def test_errors_from_a_file_name_that_file(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text(ORDER_HEAD + "    products: {p1: {type: cog, pose: {}}}\n")
+    with pytest.raises(TrialError) as caught:
+        load_trial(str(path))
+    assert caught.value.path == str(path) and caught.value.key == "orders.order_0.products.p1.type"
+    assert str(path) in str(caught.value)
+
+
+def test_order_spec_shipment_types_for_a_plain_order():
+    order = OrderSpec("order_3", "time", 0.0, 3, ())
+    assert not order.is_update
+    assert order.shipment_types() == ["order_3_shipment_0", "order_3_shipment_1", "order_3_shipment_2"]
