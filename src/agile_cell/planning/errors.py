@@ -19,3 +19,7 @@ class PlannerError(PlanningError):
 
 class PlanParseError(PlanningError):
     """A plan text could not be parsed."""
+
+
+class ValidationError(PlanningError):
+    """An expression or condition cannot be evaluated (undefined fluent, unbound variable, division by zero)."""

@@ -1,0 +1,14 @@
+"""ROSPlan-equivalent knowledge base core: items, the store and the problem writer. No rospy."""
+from agile_cell.planning.knowledge.items import (
+    ASSIGN_OPS, Fact, FormulaGoal, FunctionValue, Goal, Inequality, Instance, Knowledge, Metric,
+    TimedKnowledge, Update, UpdateType)
+from agile_cell.planning.knowledge.problem_writer import (
+    ProblemSnapshot, snapshot_from_store, to_problem, write_problem_text, write_store_problem)
+from agile_cell.planning.knowledge.store import KnowledgeStore, flatten_goal
+
+__all__ = [
+    "ASSIGN_OPS", "Fact", "FormulaGoal", "FunctionValue", "Goal", "Inequality", "Instance",
+    "Knowledge", "KnowledgeStore", "Metric", "ProblemSnapshot", "TimedKnowledge", "Update",
+    "UpdateType", "flatten_goal", "snapshot_from_store", "to_problem", "write_problem_text",
+    "write_store_problem",
+]
