@@ -4,6 +4,8 @@ All names are stored lowercase (PDDL is case-insensitive); the parser lowercases
 Formulas and expressions are small frozen dataclasses, so they hash and compare by value.
 Time specifiers of durative conditions/effects are "start", "end" or "all" (over all);
 conditions/effects of a plain ``:action`` use "start" and the action has ``durative=False``.
+A type written ``(either t1 t2)`` in a parameter list is stored as the string "(either t1 t2)";
+``either_members`` splits it and ``Domain.is_subtype`` understands it.
 """
 from __future__ import annotations
 
@@ -140,6 +142,23 @@ class DurationConstraint:
 
 TypedList = List[Tuple[str, str]]  # [(name, type)], untyped -> "object"
 
+TIME_SPECIFIERS = ("start", "end", "all")
+
+
+def either_type(members: Tuple[str, ...]) -> str:
+    """The stored spelling of ``(either m1 m2 ...)``; a single member is returned as is."""
+    if len(members) == 1:
+        return members[0]
+    return "(either " + " ".join(members) + ")"
+
+
+def either_members(type_name: str) -> Tuple[str, ...]:
+    """The member types of an ``(either ...)`` type string, or ``(type_name,)`` for a plain type."""
+    text = type_name.strip()
+    if text.startswith("(either") and text.endswith(")"):
+        return tuple(text[len("(either"):-1].split())
+    return (text,)
+
 
 @dataclass
 class Predicate:
@@ -163,6 +182,18 @@ class Action:
     conditions: List[TimedCondition] = field(default_factory=list)
     effects: List[TimedEffect] = field(default_factory=list)
     durative: bool = True
+
+    def conditions_at(self, time: str) -> List[Formula]:
+        """The condition formulas with time specifier ``time`` ("start", "end" or "all")."""
+        return [c.formula for c in self.conditions if c.time == time]
+
+    def effects_at(self, time: str) -> List[Union[Atom, Not, Assign]]:
+        """The effects with time specifier ``time`` ("start" or "end")."""
+        return [e.effect for e in self.effects if e.time == time]
+
+    @property
+    def parameter_names(self) -> Tuple[str, ...]:
+        return tuple(name for name, _ in self.params)
 
 
 @dataclass
@@ -188,8 +219,15 @@ class Domain:
         return next((f for f in self.functions if f.name == name), None)
 
     def is_subtype(self, child: str, ancestor: str) -> bool:
-        """True if ``child`` equals ``ancestor`` or descends from it ("object" is the root)."""
+        """True if ``child`` equals ``ancestor`` or descends from it ("object" is the root).
+
+        Either ``child`` or ``ancestor`` may be an ``(either ...)`` type: a child either-type must fit
+        with every member, an ancestor either-type with at least one member.
+        """
         child, ancestor = child.lower(), ancestor.lower()
+        child_members, ancestor_members = either_members(child), either_members(ancestor)
+        if len(child_members) > 1 or len(ancestor_members) > 1:
+            return all(any(self.is_subtype(c, a) for a in ancestor_members) for c in child_members)
         seen = set()
         while child not in seen:
             if child == ancestor or ancestor == "object":
@@ -200,6 +238,26 @@ class Domain:
                 return False
             child = parent
         return False
+
+    def type_names(self) -> List[str]:
+        """Every declared type plus "object"."""
+        return ["object"] + [t for t in self.types if t != "object"]
+
+    def type_ancestors(self, type_name: str) -> List[str]:
+        """``type_name`` followed by its ancestors up to and including "object"."""
+        chain, current = [], type_name.lower()
+        while current not in chain:
+            chain.append(current)
+            if current == "object":
+                break
+            current = self.types.get(current, "object")
+        if chain[-1] != "object":
+            chain.append("object")
+        return chain
+
+    def constant_type(self, name: str) -> Optional[str]:
+        name = name.lower()
+        return next((t for n, t in self.constants if n == name), None)
 
 
 @dataclass
@@ -225,3 +283,7 @@ class Problem:
     timed_literals: List[TimedLiteral] = field(default_factory=list)
     goal: Optional[Formula] = None
     metric: Optional[Metric] = None
+
+    def object_type(self, name: str) -> Optional[str]:
+        name = name.lower()
+        return next((t for n, t in self.objects if n == name), None)

@@ -1,0 +1,5 @@
+(define (problem crashy_one)
+  (:domain crashy)
+  (:objects a - thing)
+  (:init (ready a))
+  (:goal (done a)))

@@ -1,0 +1,21 @@
+(define (problem minicell_unreachable)
+  (:domain minicell)
+  (:objects ur - arm
+            bin1 bin2 bin3 - bin
+            box1 - box
+            part1 part2 - part)
+  (:init (arm_at ur bin1)
+         (gripper_free ur)
+         (part_at part1 bin1)
+         (part_at part2 bin3)
+         (box_near box1 bin1)
+         (belt_free)
+         (= (x_position bin1) 1)
+         (= (x_position bin2) 2)
+         (= (x_position bin3) 3)
+         (= (x_position box1) 1))
+  (:goal (and (part_at part1 box1)
+              (part_at part2 box1)
+              (box_near box1 bin3)
+              (part_at part1 bin2)))
+  (:metric minimize (total-time)))

@@ -1,0 +1,40 @@
+; Two drones, one pad, three fields; the batteries do not last for every flight without charging.
+(define (problem drone_survey_day)
+  (:domain drone_survey)
+  (:objects
+    alpha beta - drone
+    base - pad
+    meadow ridge lake - field
+  )
+  (:init
+    (drone_at alpha base)
+    (drone_at beta base)
+    (radio_free)
+    (route base meadow) (route meadow base)
+    (route base ridge) (route ridge base)
+    (route base lake) (route lake base)
+    (route meadow ridge) (route ridge meadow)
+    (= (battery alpha) 40)
+    (= (battery beta) 30)
+    (= (capacity alpha) 60)
+    (= (capacity beta) 60)
+    (= (charge_rate alpha) 4)
+    (= (charge_rate beta) 5)
+    (= (flight_time base meadow) 5) (= (flight_time meadow base) 5)
+    (= (flight_time base ridge) 8) (= (flight_time ridge base) 8)
+    (= (flight_time base lake) 6) (= (flight_time lake base) 6)
+    (= (flight_time meadow ridge) 4) (= (flight_time ridge meadow) 4)
+    (= (drain base meadow) 10) (= (drain meadow base) 10)
+    (= (drain base ridge) 16) (= (drain ridge base) 16)
+    (= (drain base lake) 12) (= (drain lake base) 12)
+    (= (drain meadow ridge) 8) (= (drain ridge meadow) 8)
+    (= (energy_used) 0)
+    (= (uploads) 0)
+  )
+  (:goal (and
+    (reported meadow)
+    (reported ridge)
+    (reported lake)
+  ))
+  (:metric minimize (+ (total-time) (* 0.1 (energy_used))))
+)

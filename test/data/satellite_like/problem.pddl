@@ -1,0 +1,45 @@
+; Two telescopes, three sky targets; record all three and park both telescopes at the zenith.
+(define (problem observatory_night)
+  (:domain observatory)
+  (:objects
+    north south - telescope
+    ccd ir - sensor
+    vega deneb - star
+    andromeda - galaxy
+  )
+  (:init
+    (aimed north zenith)
+    (aimed south zenith)
+    (mounted ccd north)
+    (mounted ir south)
+    (sensitive ccd vega)
+    (sensitive ccd deneb)
+    (sensitive ir andromeda)
+    (sensitive ir deneb)
+    (= (slew_time zenith vega) 4)
+    (= (slew_time zenith deneb) 5)
+    (= (slew_time zenith andromeda) 6)
+    (= (slew_time vega zenith) 4)
+    (= (slew_time deneb zenith) 5)
+    (= (slew_time andromeda zenith) 6)
+    (= (slew_time vega deneb) 2.5)
+    (= (slew_time deneb vega) 2.5)
+    (= (slew_time vega andromeda) 7)
+    (= (slew_time andromeda vega) 7)
+    (= (slew_time deneb andromeda) 3)
+    (= (slew_time andromeda deneb) 3)
+    (= (exposure_time vega) 10)
+    (= (exposure_time deneb) 8)
+    (= (exposure_time andromeda) 12.5)
+    (= (cooling_time ccd) 3)
+    (= (cooling_time ir) 5)
+  )
+  (:goal (and
+    (recorded vega)
+    (recorded deneb)
+    (recorded andromeda)
+    (parked north)
+    (parked south)
+  ))
+  (:metric minimize (total-time))
+)
