@@ -16,7 +16,7 @@ APT_PACKAGES=(
   ros-diagnostic-msgs ros-rosgraph-msgs libgeometry-msgs-dev libsensor-msgs-dev
   libtrajectory-msgs-dev libdiagnostic-msgs-dev libstd-srvs-dev libtf2-msgs-dev
   python3-venv python3-dev python3-yaml python3-numpy python3-catkin-pkg
-  build-essential cmake unzip
+  build-essential cmake unzip graphviz
 )
 
 say() { printf '[bootstrap] %s\n' "$*"; }
