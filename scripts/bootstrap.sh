@@ -32,7 +32,14 @@ if [ ${#missing[@]} -gt 0 ]; then
   say "installing Debian packages: ${missing[*]}"
   SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
   $SUDO apt-get update -q
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+  installable=()
+  for p in "${missing[@]}"; do
+    if apt-cache show "$p" > /dev/null 2>&1; then installable+=("$p")
+    else say "warning: Debian package $p is not available on this release; skipping it"; fi
+  done
+  if [ ${#installable[@]} -gt 0 ]; then
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${installable[@]}"
+  fi
 else
   say "Debian packages: all ${#APT_PACKAGES[@]} present"
 fi
