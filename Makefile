@@ -26,4 +26,4 @@ rostest: bootstrap
 	@$(ENV) $(ROOT)/scripts/run_tests.sh --rostest-only
 
 clean:
-	rm -rf $(ROOT)/.ws $(ROOT)/output
+	rm -rf "$$($(ROOT)/scripts/workspace_path.sh)" $(ROOT)/output $(ROOT)/test-results

@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Idempotent set-up for agile_cell: Debian ROS 1 packages (apt), a virtualenv with the pinned
-# PyPI requirements and LPG-td 1.4 (from the up-lpg wheel), and a catkin build in .ws/.
+# PyPI requirements and LPG-td 1.4 (from the up-lpg wheel), and a catkin build in a workspace
+# outside the source tree (scripts/workspace_path.sh says where; nothing of it is in git).
 # Each step prints what it does and skips itself when already done.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="$ROOT/.venv"
-WS="$ROOT/.ws"
+WS="$("$ROOT/scripts/workspace_path.sh")"
 SYS_PY=/usr/bin/python3
 export PATH="/usr/bin:/bin:/usr/sbin:/sbin:$PATH"
 
@@ -71,7 +72,7 @@ else
   say "LPG-td: $VENV/bin/lpg present"
 fi
 
-# ---- 3. catkin workspace (.ws, ignored by git) ----------------------------------------------
+# ---- 3. catkin workspace (outside the source tree, so rosrun's search of the package finds no loop)
 mkdir -p "$WS/src"
 [ -L "$WS/src/agile_cell" ] || ln -sfn "$ROOT" "$WS/src/agile_cell"
 stamp="$WS/.build_stamp"
@@ -82,12 +83,14 @@ if [ -f "$stamp" ] && [ -f "$WS/devel/setup.bash" ]; then
   [ -z "$newer" ] && need_build=0
 fi
 if [ "$need_build" -eq 1 ]; then
+  # The virtualenv's python is Debian's /usr/bin/python3 with the PyPI packages on top; catkin
+  # writes it into the devel-space relays of scripts/, so rosrun/roslaunch nodes see pybullet.
   say "catkin build in $WS"
   set +u
   # shellcheck disable=SC1091
   source /opt/ros/*/setup.bash 2>/dev/null || true
   set -u
-  (cd "$WS" && catkin_make -DPYTHON_EXECUTABLE="$SYS_PY" -DCATKIN_ENABLE_TESTING=ON \
+  (cd "$WS" && catkin_make -DPYTHON_EXECUTABLE="$VENV/bin/python3" -DCATKIN_ENABLE_TESTING=ON \
       -DCMAKE_BUILD_TYPE=Release > "$WS/build.log" 2>&1) || { tail -n 40 "$WS/build.log"; exit 1; }
   touch "$stamp"
 else
