@@ -1,0 +1,436 @@
+"""The ``/rosplan_plan_dispatcher`` node: executes esterel (or simple) plans through the action interfaces."""
+from __future__ import annotations
+
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable, Dict, Optional, Set, Tuple, Union
+
+import rospy
+from diagnostic_msgs.msg import KeyValue
+from std_msgs.msg import String
+from std_srvs.srv import Empty, EmptyResponse
+
+from agile_cell.msg import ActionDispatch, ActionFeedback, CompletePlan, EsterelPlan
+from agile_cell.planning.dispatch import (ACTION_FAILED, ACTION_PRECONDITION_FALSE, ACTION_SUCCEEDED_TO_GOAL_STATE,
+                                          DispatchResult, EsterelDispatcher, SimpleDispatcher)
+from agile_cell.planning.errors import PlanningError
+from agile_cell.planning.esterel import EsterelGraph, to_dot
+from agile_cell.planning.plan import Plan, PlannedAction
+from agile_cell.planning.ros.kb_client import (DEFAULT_KNOWLEDGE_BASE, KbClient, KnowledgeBaseCallError,
+                                               describe_items)
+from agile_cell.planning.ros.operator_grounding import (GroundingError, bind_arguments, describe_knowledge,
+                                                        dispatch_conditions, ground_operator)
+from agile_cell.planning.ros.plan_msgs import cancel_msg, graph_from_esterel_msg, plan_from_complete_plan
+from agile_cell.srv import DispatchService, DispatchServiceResponse
+
+GetParam = Callable[[str, Any], Any]
+PLAN_TYPES = ("esterel", "simple")
+DEFAULT_PLAN_TOPIC = "/rosplan_parsing_interface/complete_plan"
+Dispatcher = Union[EsterelDispatcher, SimpleDispatcher]
+
+
+class PlanDispatcherConfigError(PlanningError):
+    """A ``~`` parameter of the plan dispatcher is invalid."""
+
+
+@dataclass(frozen=True)
+class PlanDispatcherConfig:
+    """The node's ``~`` parameters (see PlanDispatcherNode)."""
+    knowledge_base: str = DEFAULT_KNOWLEDGE_BASE
+    plan_topic: str = DEFAULT_PLAN_TOPIC
+    plan_type: str = "esterel"
+    action_dispatch_topic: str = "action_dispatch"
+    action_feedback_topic: str = "action_feedback"
+    plan_graph_topic: str = "plan_graph"
+    display_edge_type: bool = False
+    timeout_actions: bool = True
+    action_timeout_factor: float = 2.0
+    action_timeout_margin_s: float = 5.0
+    precondition_wait_s: float = 2.0
+    wait_for_planned_start: bool = True
+    check_over_all: bool = True
+    time_scale: float = 1.0
+    dispatch_rate_hz: float = 20.0
+    wait_for_plan_s: float = 2.0
+    cancel_wait_s: float = 2.0
+    subscriber_wait_s: float = 5.0
+
+    @classmethod
+    def from_params(cls, get_param: GetParam = rospy.get_param) -> "PlanDispatcherConfig":
+        """Read and validate the parameters (``~action_timeout_fraction`` f sets the factor to 1 + f).
+
+        Raises:
+            PlanDispatcherConfigError: unknown plan type or a value out of range.
+        """
+        try:
+            fraction = get_param("~action_timeout_fraction", None)
+            factor = (1.0 + float(fraction)) if fraction not in (None, "") else \
+                float(get_param("~action_timeout_factor", 2.0))
+            config = cls(
+                knowledge_base=str(get_param("~knowledge_base", DEFAULT_KNOWLEDGE_BASE)).strip()
+                or DEFAULT_KNOWLEDGE_BASE,
+                plan_topic=str(get_param("~plan_topic", DEFAULT_PLAN_TOPIC)).strip() or DEFAULT_PLAN_TOPIC,
+                plan_type=str(get_param("~plan_type", "esterel")).strip().lower(),
+                action_dispatch_topic=str(get_param("~action_dispatch_topic", "action_dispatch")).strip(),
+                action_feedback_topic=str(get_param("~action_feedback_topic", "action_feedback")).strip(),
+                plan_graph_topic=str(get_param("~plan_graph_topic", "plan_graph")).strip(),
+                display_edge_type=bool(get_param("~display_edge_type", False)),
+                timeout_actions=bool(get_param("~timeout_actions", True)),
+                action_timeout_factor=factor,
+                action_timeout_margin_s=float(get_param("~action_timeout_margin_s", 5.0)),
+                precondition_wait_s=float(get_param("~precondition_wait_s", 2.0)),
+                wait_for_planned_start=bool(get_param("~wait_for_planned_start", True)),
+                check_over_all=bool(get_param("~check_over_all", True)),
+                time_scale=float(get_param("~time_scale", 1.0)),
+                dispatch_rate_hz=float(get_param("~dispatch_rate", 20.0)),
+                wait_for_plan_s=float(get_param("~wait_for_plan_s", 2.0)),
+                cancel_wait_s=float(get_param("~cancel_wait_s", 2.0)),
+                subscriber_wait_s=float(get_param("~subscriber_wait_s", 5.0)),
+            )
+        except (TypeError, ValueError) as error:
+            raise PlanDispatcherConfigError(f"bad plan-dispatcher parameter: {error}") from None
+        if config.plan_type not in PLAN_TYPES:
+            raise PlanDispatcherConfigError(f"~plan_type must be one of {', '.join(PLAN_TYPES)}, not "
+                                            f"'{config.plan_type}'")
+        if config.action_timeout_factor <= 0 or config.time_scale <= 0 or config.dispatch_rate_hz <= 0:
+            raise PlanDispatcherConfigError("timeout factor, ~time_scale and ~dispatch_rate must be > 0")
+        if min(config.action_timeout_margin_s, config.precondition_wait_s, config.wait_for_plan_s,
+               config.cancel_wait_s, config.subscriber_wait_s) < 0:
+            raise PlanDispatcherConfigError("margins and waits must be >= 0")
+        return config
+
+
+@dataclass
+class _ActiveDispatch:
+    """The dispatch in progress: its dispatcher, plan id and the dispatch messages by action id."""
+    dispatcher: Dispatcher
+    plan_id: int
+    dispatches: Dict[int, ActionDispatch]
+    graph: Optional[EsterelGraph]
+    ended: Set[int] = field(default_factory=set)       # action ids with SUCCEEDED/FAILED feedback
+    cancel_sent: Set[int] = field(default_factory=set)
+
+
+class PlanDispatcherNode:
+    """ROSPlan's plan dispatcher (esterel by default, or simple), with ROSPlan's bugs fixed.
+
+    ``~dispatch_plan`` executes the latest plan received on ``plan_topic``: an esterel plan fires every
+    action whose incoming edges are satisfied (and, with ``~wait_for_planned_start``, whose planned start
+    has come), several in the same tick; a simple plan runs one action at a time in time order. Before
+    dispatching, the action's at-start and over-all conditions (positive, negative and numeric
+    comparisons, grounded with its parameters) are checked with the KB's ``query_state``; a condition
+    still false after ``~precondition_wait_s`` ends the dispatch with success false (ROSPlan waits forever,
+    #224). ACTION_FAILED feedback ends it with success false (ROSPlan's esterel dispatcher ignores it,
+    #313). With ``~timeout_actions`` (default true) an action running longer than ``factor x planned
+    duration + margin`` ends it too. When a dispatch ends early, running actions get a ``cancel_action``
+    dispatch and the answer waits (``~cancel_wait_s``) for their feedback. ``goal_achieved`` is the KB's
+    goals checked with query_state (no goals: true).
+
+    Times: the dispatcher's clock is ROS time (sim time with /use_sim_time) multiplied by ``~time_scale``;
+    ``~time_scale`` 20 runs a plan 20 times faster than planned (give the simulated actions the same scale).
+    ``~action_timeout_margin_s`` and ``~precondition_wait_s`` are in unscaled seconds.
+
+    Feedback is matched by ``plan_id`` (the parsing interface numbers plans; action interfaces echo it),
+    so late feedback of a previous plan is ignored. The dispatcher ignores its own feedback messages.
+
+    ROS Parameters:
+        * **~knowledge_base** (str, "rosplan_knowledge_base")
+        * **~plan_topic** (str, "/rosplan_parsing_interface/complete_plan"); **~plan_type** (str, "esterel"
+          for agile_cell/EsterelPlan, "simple" for agile_cell/CompletePlan)
+        * **~action_dispatch_topic** (str, "action_dispatch"), **~action_feedback_topic** (str,
+          "action_feedback"), **~plan_graph_topic** (str, "plan_graph"): private names.
+        * **~timeout_actions** (bool, true); **~action_timeout_factor** (float, 2) or
+          **~action_timeout_fraction** (float: factor = 1 + fraction); **~action_timeout_margin_s** (float, 5)
+        * **~precondition_wait_s** (float, 2); **~check_over_all** (bool, true)
+        * **~wait_for_planned_start** (bool, true); **~time_scale** (float, 1); **~dispatch_rate** (Hz, 20)
+        * **~wait_for_plan_s** (float, 2): when the latest plan was already dispatched, wait this long for
+          a newer one (the parser's topic may lag behind its service answer) before dispatching it again.
+        * **~cancel_wait_s** (float, 2); **~subscriber_wait_s** (float, 5): wait for an action interface to
+          subscribe to action_dispatch before the first dispatch; **~display_edge_type** (bool, false).
+
+    ROS Publishers:
+        * **~action_dispatch** (agile_cell/ActionDispatch): actions, and ``cancel_action`` for running ones.
+        * **~action_feedback** (agile_cell/ActionFeedback): the dispatcher's own events
+          (PRECONDITION_FALSE, FAILED on timeout).
+        * **~plan_graph** (std_msgs/String, latched): the esterel graph as DOT, nodes coloured by state,
+          republished on every change.
+
+    ROS Subscribers:
+        * **<plan_topic>** (per ~plan_type); **~action_feedback** (agile_cell/ActionFeedback): from the
+          action interfaces.
+
+    ROS Services:
+        * **~dispatch_plan** (agile_cell/DispatchService): blocking; ``success``, ``goal_achieved``. Busy
+          (a dispatch is running) or no plan: ``success=false``, not a service error.
+        * **~cancel_dispatch** (std_srvs/Empty): stop the running dispatch (running actions are cancelled).
+    """
+
+    def __init__(self, config: PlanDispatcherConfig) -> None:
+        self._config = config
+        self._kb = KbClient(config.knowledge_base)
+        self._busy = threading.Lock()
+        self._plan_condition = threading.Condition()
+        self._latest_plan: Optional[Union[EsterelPlan, CompletePlan]] = None
+        self._received = 0
+        self._dispatched_upto = 0
+        self._active: Optional[_ActiveDispatch] = None
+        self._wake = threading.Event()
+        self._last_dot = ""
+        self._dispatch_pub = rospy.Publisher("~" + config.action_dispatch_topic, ActionDispatch, queue_size=100)
+        self._feedback_pub = rospy.Publisher("~" + config.action_feedback_topic, ActionFeedback, queue_size=100)
+        self._graph_pub = rospy.Publisher("~" + config.plan_graph_topic, String, queue_size=1, latch=True)
+        self._feedback_sub = rospy.Subscriber("~" + config.action_feedback_topic, ActionFeedback,
+                                              self._on_feedback, queue_size=1000)
+        plan_class = EsterelPlan if config.plan_type == "esterel" else CompletePlan
+        self._plan_sub = rospy.Subscriber(config.plan_topic, plan_class, self._on_plan, queue_size=5)
+        self._services = [
+            rospy.Service("~dispatch_plan", DispatchService, self._dispatch_plan),
+            rospy.Service("~cancel_dispatch", Empty, self._cancel_dispatch),
+        ]
+        rospy.on_shutdown(self.shutdown)
+
+    @property
+    def config(self) -> PlanDispatcherConfig:
+        return self._config
+
+    def setup(self, timeout_s: float) -> bool:
+        """Wait for the knowledge base's services; False if they do not come up."""
+        ok, missing = self._kb.wait(timeout_s)
+        if not ok:
+            rospy.logerr("%s: knowledge-base service %s not available after %.0f s", rospy.get_name(), missing,
+                         timeout_s)
+        return ok
+
+    def shutdown(self) -> None:
+        active = self._active
+        if active is not None:
+            active.dispatcher.cancel("node shutdown")
+        self._wake.set()
+
+    # ---- callbacks -----------------------------------------------------------------------
+
+    def _on_plan(self, msg: Union[EsterelPlan, CompletePlan]) -> None:
+        with self._plan_condition:
+            self._latest_plan = msg
+            self._received += 1
+            self._plan_condition.notify_all()
+
+    def _on_feedback(self, msg: ActionFeedback) -> None:
+        header = getattr(msg, "_connection_header", None) or {}
+        if header.get("callerid") == rospy.get_name():
+            return
+        active = self._active
+        if active is None or msg.plan_id != active.plan_id:
+            return
+        if msg.status in (ACTION_SUCCEEDED_TO_GOAL_STATE, ACTION_FAILED):
+            active.ended.add(msg.action_id)
+        message = "; ".join(f"{kv.value}" if kv.key == "message" else f"{kv.key}={kv.value}"
+                            for kv in msg.information)
+        active.dispatcher.on_feedback(msg.action_id, msg.status, message)
+        self._wake.set()
+
+    def _cancel_dispatch(self, _req: Any) -> EmptyResponse:
+        active = self._active
+        if active is None:
+            rospy.loginfo("%s: cancel_dispatch: nothing is being dispatched", rospy.get_name())
+        else:
+            rospy.loginfo("%s: cancel_dispatch: stopping plan %d", rospy.get_name(), active.plan_id)
+            active.dispatcher.cancel("cancelled by cancel_dispatch")
+            self._wake.set()
+        return EmptyResponse()
+
+    def _dispatch_plan(self, _req: Any) -> DispatchServiceResponse:
+        if not self._busy.acquire(blocking=False):
+            rospy.logwarn("%s: dispatch_plan: a plan is already being dispatched (answered success false)",
+                          rospy.get_name())
+            return DispatchServiceResponse(success=False, goal_achieved=False)
+        try:
+            result = self.dispatch_latest()
+            goal_achieved = self.goal_achieved()
+            return DispatchServiceResponse(success=result is not None and result.success,
+                                           goal_achieved=goal_achieved)
+        finally:
+            self._busy.release()
+
+    # ---- dispatching ---------------------------------------------------------------------
+
+    def _take_plan(self) -> Optional[Union[EsterelPlan, CompletePlan]]:
+        with self._plan_condition:
+            if self._received <= self._dispatched_upto:
+                self._plan_condition.wait_for(lambda: self._received > self._dispatched_upto,
+                                              self._config.wait_for_plan_s)
+            if self._latest_plan is not None and self._received <= self._dispatched_upto:
+                rospy.logwarn("%s: no new plan on %s: dispatching the last plan again", rospy.get_name(),
+                              self._config.plan_topic)
+            self._dispatched_upto = self._received
+            return self._latest_plan
+
+    def dispatch_latest(self) -> Optional[DispatchResult]:
+        """Dispatch the latest plan; None (logged) if there is none or it is malformed."""
+        msg = self._take_plan()
+        if msg is None:
+            rospy.logerr("%s: dispatch_plan: no plan received on %s [hint: call "
+                         "/rosplan_parsing_interface/parse_plan first]", rospy.get_name(), self._config.plan_topic)
+            return None
+        try:
+            if isinstance(msg, EsterelPlan):
+                graph, dispatches = graph_from_esterel_msg(msg)
+                actions = graph.plan.actions
+            else:
+                plan, dispatches = plan_from_complete_plan(msg)
+                graph, actions = None, plan.actions
+        except PlanningError as error:
+            rospy.logerr("%s: dispatch_plan: malformed plan: %s", rospy.get_name(), error)
+            return None
+        plan_id = next(iter(dispatches.values())).plan_id if dispatches else 0
+        active = _ActiveDispatch(self._make_dispatcher(graph, actions), plan_id, dispatches, graph)
+        rospy.loginfo("%s: dispatching plan %d: %d actions", rospy.get_name(), plan_id, len(dispatches))
+        self._kb.clear_cache()
+        self._wait_for_subscriber()
+        self._active = active
+        try:
+            result = self._run(active)
+            self._report_own_failure(active, result)
+            self._stop_running_actions(active)
+        finally:
+            self._active = None
+        log = rospy.loginfo if result.success else rospy.logwarn
+        log("%s: plan %d %s: %s (%.2f s)", rospy.get_name(), plan_id,
+            "succeeded" if result.success else "failed", result.reason, result.elapsed_s / self._config.time_scale)
+        return result
+
+    def _make_dispatcher(self, graph: Optional[EsterelGraph], actions: Tuple[PlannedAction, ...]) -> Dispatcher:
+        config = self._config
+        scale = config.time_scale
+        common = dict(clock=lambda: rospy.get_time() * scale, dispatch_fn=self._dispatch_action,
+                      check_conditions_fn=self._check_conditions,
+                      per_action_timeout_factor=config.action_timeout_factor,
+                      timeouts_enabled=config.timeout_actions,
+                      per_action_timeout_margin_s=config.action_timeout_margin_s * scale,
+                      precondition_wait_s=config.precondition_wait_s * scale, cancel_fn=self._cancel_action)
+        if graph is not None:
+            return EsterelDispatcher(graph, wait_for_planned_start=config.wait_for_planned_start, **common)
+        plan = Plan(actions=actions, makespan=max((a.end_s for a in actions), default=0.0))
+        return SimpleDispatcher(plan, **common)
+
+    def _run(self, active: _ActiveDispatch) -> DispatchResult:
+        period_s = 1.0 / self._config.dispatch_rate_hz
+        while True:
+            result = active.dispatcher.tick()
+            self._publish_graph(active)
+            if result is not None:
+                return result
+            if rospy.is_shutdown():
+                active.dispatcher.cancel("node shutdown")
+                continue
+            self._wake.wait(period_s)
+            self._wake.clear()
+
+    def _stop_running_actions(self, active: _ActiveDispatch) -> None:
+        """Cancel every dispatched action that has not ended and wait for their feedback (bounded)."""
+        for action_id in active.dispatcher.dispatch_order:
+            if action_id not in active.ended and action_id not in active.cancel_sent:
+                self._cancel_action(active.dispatcher.actions[action_id], active)
+        waiting = active.cancel_sent - active.ended
+        if not waiting:
+            return
+        deadline = time.monotonic() + self._config.cancel_wait_s
+        while active.cancel_sent - active.ended and time.monotonic() < deadline and not rospy.is_shutdown():
+            self._wake.wait(0.02)
+            self._wake.clear()
+        left = active.cancel_sent - active.ended
+        if left:
+            rospy.logwarn("%s: no feedback from cancelled action(s) %s within %.1f s", rospy.get_name(),
+                          sorted(left), self._config.cancel_wait_s)
+
+    def _wait_for_subscriber(self) -> None:
+        deadline = time.monotonic() + self._config.subscriber_wait_s
+        while self._dispatch_pub.get_num_connections() == 0 and time.monotonic() < deadline:
+            time.sleep(0.02)
+        if self._dispatch_pub.get_num_connections() == 0:
+            rospy.logwarn("%s: no action interface subscribes to %s", rospy.get_name(),
+                          self._dispatch_pub.resolved_name)
+
+    def _publish_graph(self, active: _ActiveDispatch) -> None:
+        dispatcher = active.dispatcher
+        if active.graph is None or not isinstance(dispatcher, EsterelDispatcher):
+            return
+        dot = to_dot(active.graph, dispatcher.node_states(), dispatcher.active_edges(),
+                     show_edge_types=self._config.display_edge_type)
+        if dot != self._last_dot:
+            self._last_dot = dot
+            self._graph_pub.publish(String(data=dot))
+
+    # ---- dispatcher callbacks (called with the dispatcher's lock held) --------------------
+
+    def _dispatch_action(self, action: PlannedAction) -> None:
+        active = self._active
+        msg = active.dispatches[action.action_id]
+        rospy.loginfo("%s: dispatch %d %s [%.3f] (planned at %.3f)", rospy.get_name(), action.action_id,
+                      action.signature(), action.duration_s, action.start_s)
+        self._dispatch_pub.publish(msg)
+
+    def _cancel_action(self, action: PlannedAction, active: Optional[_ActiveDispatch] = None) -> None:
+        active = active or self._active
+        if active is None or action.action_id in active.cancel_sent:
+            return
+        active.cancel_sent.add(action.action_id)
+        rospy.loginfo("%s: cancel_action %d %s", rospy.get_name(), action.action_id, action.signature())
+        self._dispatch_pub.publish(cancel_msg(active.dispatches[action.action_id]))
+
+    def _check_conditions(self, action: PlannedAction) -> Tuple[bool, str]:
+        active = self._active
+        msg = active.dispatches[action.action_id]
+        try:
+            op = self._kb.operator(msg.name)
+            if op is None:
+                return False, f"the domain has no operator '{msg.name}'"
+            grounded = ground_operator(op, bind_arguments(op, msg.parameters))
+            items = dispatch_conditions(grounded, include_over_all=self._config.check_over_all)
+            all_true, results = self._kb.query_items(items)
+        except (GroundingError, KnowledgeBaseCallError) as error:
+            return False, str(error)
+        if all_true:
+            return True, ""
+        false = [describe_knowledge(item) for item, holds in zip(items, results) if not holds]
+        reason = "false: " + ", ".join(false)
+        if active.dispatcher.runs[action.action_id].false_since is None:
+            rospy.loginfo("%s: action %d %s waits: %s", rospy.get_name(), action.action_id, action.signature(),
+                          reason)
+        return False, reason
+
+    def goal_achieved(self) -> bool:
+        """ROSPlan's goalAchieved: every KB goal holds (no goals: true); False if the KB cannot tell."""
+        try:
+            achieved, false_items = self._kb.goals_achieved()
+        except KnowledgeBaseCallError as error:
+            rospy.logerr("%s: cannot check the goals: %s", rospy.get_name(), error)
+            return False
+        if not achieved:
+            rospy.loginfo("%s: goals not achieved: %s", rospy.get_name(), describe_items(false_items))
+        return achieved
+
+    def _report_own_failure(self, active: _ActiveDispatch, result: DispatchResult) -> None:
+        """Publish PRECONDITION_FALSE / FAILED (timeout) for an action the dispatcher itself failed."""
+        action_id = result.failed_action_id
+        if result.success or action_id is None or action_id in active.ended:
+            return
+        status = ACTION_PRECONDITION_FALSE if result.reason.startswith("precondition false") else ACTION_FAILED
+        self._feedback_pub.publish(ActionFeedback(action_id=action_id, plan_id=active.plan_id, status=status,
+                                                  information=[KeyValue(key="message", value=result.reason)]))
+
+def main() -> None:
+    """Entry point (scripts/plan_dispatcher)."""
+    rospy.init_node("rosplan_plan_dispatcher")
+    try:
+        node = PlanDispatcherNode(PlanDispatcherConfig.from_params())
+    except PlanningError as error:
+        rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
+        sys.exit(1)
+    if not node.setup(30.0):
+        sys.exit(1)
+    rospy.loginfo("%s: ready (%s plans, time scale %g)", rospy.get_name(), node.config.plan_type,
+                  node.config.time_scale)
+    rospy.spin()

@@ -1,0 +1,118 @@
+"""The plan-execute-replan loop logic with scripted steps."""
+from __future__ import annotations
+
+from typing import List
+
+import pytest
+
+from agile_cell.planning.planning_loop import (DispatchOutcome, LoopStepError, PlanningLoop, PlanOutcome,
+                                               PHASE_DISPATCHING, PHASE_DONE, PHASE_FAILED, PHASE_GENERATING)
+
+
+class ScriptedSteps:
+    """Steps whose outcomes come from lists (one entry per call)."""
+
+    def __init__(self, goal_holds=(False,), plans=(PlanOutcome(True, 10.0, 1.0),),
+                 dispatches=(DispatchOutcome(True, True),), parse_errors=()):
+        self.goal_answers = list(goal_holds)
+        self.plans = list(plans)
+        self.dispatches = list(dispatches)
+        self.parse_errors = list(parse_errors)
+        self.calls: List[str] = []
+
+    @staticmethod
+    def _next(items):
+        return items.pop(0) if len(items) > 1 else items[0]
+
+    def goal_holds(self):
+        self.calls.append("goal")
+        return self._next(self.goal_answers)
+
+    def generate(self):
+        self.calls.append("generate")
+
+    def plan(self):
+        self.calls.append("plan")
+        return self._next(self.plans)
+
+    def parse(self):
+        self.calls.append("parse")
+        if self.parse_errors and self.parse_errors.pop(0):
+            raise LoopStepError("parse failed")
+
+    def dispatch(self):
+        self.calls.append("dispatch")
+        outcome = self._next(self.dispatches)
+        if isinstance(outcome, Exception):
+            raise outcome
+        return outcome
+
+
+def run(steps, **kwargs):
+    reports = []
+    outcome = PlanningLoop(steps, report=reports.append, **kwargs).run()
+    return outcome, reports
+
+
+def test_one_cycle_reaches_the_goal():
+    steps = ScriptedSteps()
+    outcome, reports = run(steps)
+    assert outcome.goal_achieved and outcome.cycles == 1 and outcome.replans == 0
+    assert steps.calls == ["goal", "generate", "plan", "parse", "dispatch"]
+    assert [r.phase for r in reports] == [PHASE_GENERATING, "planning", "parsing", PHASE_DISPATCHING, PHASE_DONE]
+    assert reports[-1].plan_found and reports[-1].plan_makespan_s == 10.0 and reports[-1].goal_achieved
+
+
+def test_a_goal_that_already_holds_needs_no_plan():
+    steps = ScriptedSteps(goal_holds=(True,))
+    outcome, reports = run(steps)
+    assert outcome.goal_achieved and steps.calls == ["goal"] and reports[-1].phase == PHASE_DONE
+
+
+def test_a_failed_dispatch_is_followed_by_a_replan():
+    steps = ScriptedSteps(dispatches=(DispatchOutcome(False, False, "action 3 failed"), DispatchOutcome(True, True)))
+    outcome, reports = run(steps)
+    assert outcome.goal_achieved and outcome.cycles == 2 and outcome.replans == 1
+    failed = [r for r in reports if r.phase == PHASE_FAILED]
+    assert len(failed) == 1 and failed[0].cycle == 0 and "action 3 failed" in failed[0].message
+    assert reports[-1].cycle == 1 and reports[-1].phase == PHASE_DONE
+
+
+def test_no_plan_replans_until_max_replans_then_gives_up():
+    steps = ScriptedSteps(plans=(PlanOutcome(False, message="unsolvable"),))
+    outcome, reports = run(steps, max_replans=2)
+    assert not outcome.goal_achieved and outcome.cycles == 3 and outcome.replans == 2
+    assert steps.calls.count("plan") == 3 and "dispatch" not in steps.calls
+    assert "giving up" in reports[-1].message and reports[-1].phase == PHASE_FAILED
+
+
+def test_step_errors_fail_the_cycle_not_the_loop():
+    steps = ScriptedSteps(parse_errors=(True, False))
+    outcome, _ = run(steps)
+    assert outcome.goal_achieved and outcome.replans == 1
+
+
+def test_executed_plan_without_the_goal_is_replanned():
+    steps = ScriptedSteps(dispatches=(DispatchOutcome(True, False), DispatchOutcome(True, True)))
+    outcome, reports = run(steps)
+    assert outcome.goal_achieved and outcome.replans == 1
+    assert "goal does not hold" in [r for r in reports if r.phase == PHASE_FAILED][0].message
+
+
+def test_changed_goals_start_a_new_cycle_that_is_not_a_replan():
+    steps = ScriptedSteps(dispatches=(DispatchOutcome(False, False), DispatchOutcome(True, True)))
+
+    def goals_changed():  # as the node: true from the change until the next cycle begins
+        return steps.calls.count("goal") == 1 and "dispatch" in steps.calls
+    outcome, _ = run(steps, max_replans=0, goals_changed=goals_changed)
+    assert outcome.goal_achieved and outcome.cycles == 2 and outcome.replans == 0
+
+
+def test_stop_ends_the_run():
+    outcome, _ = run(ScriptedSteps(), should_stop=lambda: True)
+    assert outcome.stopped and not outcome.goal_achieved
+
+
+def test_negative_max_replans_is_rejected():
+    with pytest.raises(ValueError):
+        PlanningLoop(ScriptedSteps(), max_replans=-1)

@@ -1,0 +1,78 @@
+"""The ~params of the planning nodes (read once into validated dataclasses) and their small pure helpers."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import genpy
+import pytest
+
+from agile_cell.msg import KnowledgeItem
+from agile_cell.planning.errors import PlanParseError
+from agile_cell.planning.pddl.model import Atom, Not
+from agile_cell.planning.pddl.parser import load_domain
+from agile_cell.planning.planner.lpg import ANYTIME_LPG_COMMAND
+from agile_cell.planning.plan import parse_plan_text
+from agile_cell.planning.ros.parsing_interface_node import (ParsingInterfaceConfig, ParsingInterfaceConfigError,
+                                                            check_plan_fits, timed_literals_from_items)
+from agile_cell.planning.ros.plan_dispatcher_node import PlanDispatcherConfig, PlanDispatcherConfigError
+from agile_cell.planning.ros.planner_interface_node import PlannerInterfaceConfig, PlannerInterfaceConfigError
+from agile_cell.planning.ros.planning_loop_node import PlanningLoopConfig, PlanningLoopConfigError
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def getter(values):
+    return lambda name, default=None: values.get(name, default)
+
+
+def test_planner_interface_defaults_are_rosplans_with_the_anytime_lpg_command():
+    config = PlannerInterfaceConfig.from_params(getter({"~data_path": "/tmp/x"}))
+    assert config.planner_command == ANYTIME_LPG_COMMAND and config.use_problem_topic
+    assert config.problem_topic == "/rosplan_problem_interface/problem_instance"
+    assert config.data_path == "/tmp/x/" and config.max_planning_time_s == 10.0 and config.workers >= 1
+    for bad in ({"~max_planning_time_s": 0}, {"~workers": -1}, {"~max_planning_time_s": "soon"}):
+        with pytest.raises(PlannerInterfaceConfigError):
+            PlannerInterfaceConfig.from_params(getter(bad))
+
+
+def test_parsing_interface_plan_type_is_checked():
+    assert ParsingInterfaceConfig.from_params(getter({})).plan_type == "esterel"
+    assert ParsingInterfaceConfig.from_params(getter({"~plan_type": "Simple"})).plan_type == "simple"
+    with pytest.raises(ParsingInterfaceConfigError, match="plan_type"):
+        ParsingInterfaceConfig.from_params(getter({"~plan_type": "pop"}))
+
+
+def test_dispatcher_timeouts_are_on_by_default_and_fraction_sets_the_factor():
+    config = PlanDispatcherConfig.from_params(getter({}))
+    assert config.timeout_actions and config.action_timeout_factor == 2.0 and config.time_scale == 1.0
+    assert PlanDispatcherConfig.from_params(getter({"~action_timeout_fraction": 0.5})).action_timeout_factor == 1.5
+    for bad in ({"~plan_type": "x"}, {"~time_scale": 0}, {"~precondition_wait_s": -1}):
+        with pytest.raises(PlanDispatcherConfigError):
+            PlanDispatcherConfig.from_params(getter(bad))
+
+
+def test_planning_loop_config():
+    config = PlanningLoopConfig.from_params(getter({}))
+    assert config.autostart and config.max_replans == 10 and config.wait_for_goals
+    assert config.plan_dispatcher == "rosplan_plan_dispatcher"
+    with pytest.raises(PlanningLoopConfigError):
+        PlanningLoopConfig.from_params(getter({"~max_replans": -1}))
+
+
+def test_plans_must_fit_the_domain():
+    domain = load_domain(ROOT / "pddl" / "paper" / "domain.pddl")
+    check_plan_fits(parse_plan_text("0.0: (UR_MOVE ur yellowbox3 yellowbox4) [2.0]"), domain)
+    with pytest.raises(PlanParseError, match="no operator"):
+        check_plan_fits(parse_plan_text("0.0: (fly ur a b) [2.0]"), domain)
+    with pytest.raises(PlanParseError, match="takes 3"):
+        check_plan_fits(parse_plan_text("0.0: (ur_move ur a) [2.0]"), domain)
+
+
+def test_timed_knowledge_becomes_timed_literals_relative_to_now():
+    items = [KnowledgeItem(knowledge_type=KnowledgeItem.FACT, attribute_name="open", is_negative=True,
+                           initial_time=genpy.Time.from_sec(105.0)),
+             KnowledgeItem(knowledge_type=KnowledgeItem.FUNCTION, attribute_name="f", function_value=1.0,
+                           initial_time=genpy.Time.from_sec(110.0))]
+    literals = timed_literals_from_items(items, now_s=100.0)
+    assert len(literals) == 1 and literals[0].time == pytest.approx(5.0)
+    assert literals[0].literal == Not(Atom("open", ()))
