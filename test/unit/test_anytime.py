@@ -188,3 +188,37 @@ def test_real_lpg_portfolio_returns_a_valid_plan(models):
     assert result.success and validate(result.plan).valid
     assert result.improvements[-1].metric == result.metric
     assert result.metric <= result.improvements[0].metric
+
+
+@needs_lpg
+def test_an_unsolvable_problem_ends_the_search_early(models):
+    """LPG-td proves the goal unreachable in milliseconds; the portfolio must not keep re-seeding."""
+    domain, _ = models
+    unsolvable = os.path.join(PLANNER_DATA, "minicell_unsolvable_problem.pddl")
+    result = AnytimePlanner(max_planning_time_s=20.0, workers=2).plan(DOMAIN, unsolvable)
+    assert not result.success
+    assert len(result.runs) <= 3
+    assert "no plan found" in result.reason
+
+
+@needs_lpg
+def test_valid_plans_are_tightened_by_rescheduling():
+    """A valid plan with slack is replaced by its rescheduled copy when that validates and is shorter."""
+    from agile_cell.planning.planner.anytime import _Progress
+    domain_path = os.path.join(DATA, "depots_like", "domain.pddl")
+    problem_path = os.path.join(DATA, "depots_like", "problem.pddl")
+    domain = load_domain(domain_path)
+    problem = load_problem(problem_path, domain)
+    validate = make_validator(domain, problem)
+    found = make_checked_planner(domain, problem, max_planning_time_s=1.0, workers=1).plan(domain_path, problem_path)
+    assert found.success
+    # The same actions, each started later than needed: still valid, but with slack.
+    slack = parse_plan_text("\n".join(
+        f"{a.start_s + 2.0 * (a.action_id + 1):.4f}: {a.signature()} [{a.duration_s:.4f}]"
+        for a in found.plan.actions))
+    assert validate(slack).valid
+    planner = AnytimePlanner(validate=validate, repair=make_repairer(domain, problem))
+    progress = _Progress()
+    assert planner._consider(slack, 1, 0.0, {}, progress, None)
+    assert validate(progress.best_plan).valid
+    assert progress.best_plan.makespan < slack.makespan - 1.0

@@ -210,3 +210,14 @@ def test_errors_are_planning_errors_and_files_must_exist(tmp_path):
         load_domain(tmp_path / "missing.pddl")
     with pytest.raises(PddlError, match="empty domain"):
         parse_domain("; only a comment\n")
+
+
+def test_explicitly_false_initial_facts_are_checked_and_dropped():
+    """ROSPlan's problem generator writes ``(not (p ...))`` in :init; it is the closed world."""
+    domain = parse_domain(SMALL_DOMAIN)
+    with_negative = SMALL_PROBLEM.replace("(road home a) (=", "(not (road a home)) (road home a) (=")
+    problem = parse_problem(with_negative, domain)
+    assert Atom("road", ("a", "home")) not in problem.init_facts
+    assert Atom("road", ("home", "a")) in problem.init_facts
+    assert "unknown object or constant 'c9'" in _error(
+        SMALL_DOMAIN, SMALL_PROBLEM.replace("(road home a) (=", "(not (road c9 home)) (road home a) (="))

@@ -604,6 +604,11 @@ def _parse_init_item(problem: Problem, item: SList, scope: _Scope) -> None:
         fluent, value = _init_fluent(item, scope)
         problem.init_fluents[fluent] = value
         return
+    if _head(item) == "not" and len(item) == 2:
+        # An explicitly false initial fact (ROSPlan's problem generator writes them): checked
+        # like an atom, then dropped, since the initial state is closed-world anyway.
+        _atom(_list(item[1], "an atom"), scope, check_types=True)
+        return
     if _head(item) in ("not", "and", "or", "") or _head(item) in COMPARISON_OPS:
         raise error(f"an initial fact must be an atom, (= (f ...) number) or (at <time> ...), found "
                     f"'{_show(item)[:50]}'", item)

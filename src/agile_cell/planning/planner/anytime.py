@@ -189,6 +189,8 @@ class AnytimePlanner:
                 active.pop(run_id, None)
                 if event[0] == "done":
                     runs.append(payload)
+                    if self._proven_unsolvable(runs, state):
+                        stop.set()
                 else:
                     errors.append(payload)
                     stop.set()
@@ -228,6 +230,13 @@ class AnytimePlanner:
         repaired = False
         if ok:
             valid_found.append((plan, metric if metric is not None else plan.makespan))
+            # LPG's schedules often leave slack: the repairer's rescheduled copies of a valid plan
+            # (same actions, start times recomputed) are kept when they validate and are better.
+            for candidate in (self.repair(plan) if self.repair is not None else []):
+                candidate_ok, _, candidate_metric = self._check(candidate, cache)
+                if candidate_ok:
+                    valid_found.append((candidate, candidate_metric if candidate_metric is not None
+                                        else candidate.makespan))
         else:
             state.first_invalid_reason = state.first_invalid_reason or reason
             for candidate in (self.repair(plan) if self.repair is not None else []):
@@ -255,6 +264,19 @@ class AnytimePlanner:
         if callback is not None:
             callback(found_at_s, best_plan, best_metric)
         return True
+
+    @staticmethod
+    def _proven_unsolvable(runs: List[PlannerRun], state: "_Progress") -> bool:
+        """True once two runs ended on their own (no timeout, crash or cancel) without any plan.
+
+        LPG-td exits at once with status 1 when its reachability analysis proves the goal
+        unreachable; that verdict does not depend on the seed, so more seeds only waste time.
+        """
+        if state.total:
+            return False
+        gave_up = [run for run in runs if not run.found and not run.timed_out and not run.crashed
+                   and not run.cancelled and run.returncode not in (None, 0)]
+        return len(gave_up) >= 2
 
     def _reason(self, state: "_Progress", runs: List[PlannerRun], elapsed_s: float) -> str:
         if state.best_plan is not None:
