@@ -1,0 +1,218 @@
+"""The cell node: the simulated cell behind ARIAC 2018's GEAR interface (names, types, rules)."""
+from __future__ import annotations
+
+import os
+import signal
+import sys
+from typing import Optional
+
+import rospkg
+import rospy
+
+from agile_cell.gear.config import CellNodeConfig
+from agile_cell.gear.errors import GearError
+from agile_cell.gear.publishers import CellPublishers
+from agile_cell.gear.services import CellServices
+from agile_cell.gear.sim_clock import OwnSimClock
+from agile_cell.gear.sim_queue import SimCommandQueue
+from agile_cell.gear.tf_frames import CellTf
+from agile_cell.gear.timing import RealTimePacer
+from agile_cell.sim.cell import DONE, Cell
+from agile_cell.sim.errors import SimError
+from agile_cell.sim.trial import Trial, load_trial
+
+NODE_NAME = "cell"                   # cell.launch runs it in namespace /ariac: /ariac/cell
+MIN_SLEEP_S = 0.002                  # pacing sleeps shorter than this are saved up
+
+
+class StopSignal:
+    """SIGINT / SIGTERM only raise a flag that the simulation loop polls.
+
+    rospy's own handler runs its shutdown hooks inside the interrupted main thread, which is
+    the simulation loop and may be in the middle of a publish holding a publisher lock that
+    the hooks take again (seen: a hang at Ctrl-C under load). So the node initialises rospy
+    with ``disable_signals`` and shuts it down from the loop itself, between two steps.
+    """
+
+    def __init__(self) -> None:
+        self.reason: Optional[str] = None
+
+    def install(self) -> None:
+        """Handle SIGINT and SIGTERM from now on."""
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(signum, self._on_signal)
+
+    def _on_signal(self, signum: int, _frame) -> None:
+        self.reason = signal.Signals(signum).name      # no locks, no logging in a handler
+
+
+class CellNode:
+    """ARIAC 2018's GEAR interface over :class:`agile_cell.sim.cell.Cell` (a PyBullet cell).
+
+    Every name is absolute, as in ARIAC; message types are this package's copies of
+    ``osrf_gear``'s (``agile_cell/...``, same fields).
+
+    ROS Parameters (read once, see :class:`~agile_cell.gear.config.CellNodeConfig`):
+        * **~trial** (str, ``$(find agile_cell)/config/trials/default.yaml``): trial YAML; a
+          malformed one is fatal (one log line naming file and key, exit code 1).
+        * **~gui** (bool, false): PyBullet GUI.
+        * **~real_time_factor** (float, 1.0): sim s per wall s to hold; 0 = as fast as it can.
+        * **~physics_dt_s** (float, 0.001): physics step.
+        * **~seed** (int, 0): seed of the sensor noise.
+        * **~score_log_path** (str, ""): also write the end-of-trial score block there.
+        * **~exit_on_done** (bool, false): shut down once the competition is ``done``.
+        * **~development_mode** (bool, true): offer ARIAC's development-mode extras.
+        * **~clock_period_s** (float, 0.002): /clock period in sim s (2 physics steps: sim-time
+          sleeps of clients resolve to 2 ms at a third of the cost of every step; gazebo_ros
+          publishes at 100 Hz).
+        * **~gripper_state_period_s** (float, 0.002): /ariac/gripper/state period in sim s
+          (it is also published at once on every change, so ``attached`` is never late).
+        * **~service_timeout_s** (float, 5.0): wall s a service waits for the sim loop.
+
+    ROS Publishers (rates in sim time, see :mod:`agile_cell.gear.publishers`):
+        * **/clock** (rosgraph_msgs/Clock): sim time; the launch sets ``/use_sim_time``.
+        * **/ariac/competition_state** (std_msgs/String, 10 Hz + on change): init, ready, go,
+          end_game, done.
+        * **/ariac/orders** (agile_cell/Order, latched, queue 1000): each announced order or update.
+        * **/ariac/joint_states** (sensor_msgs/JointState, 50 Hz): rail + UR10 joints and
+          ARIAC's dummy ``vacuum_gripper_joint``.
+        * **/ariac/gripper/state** (agile_cell/VacuumGripperState, 500 Hz + on change).
+        * **/ariac/conveyor/state** (agile_cell/ConveyorBeltState, 10 Hz + on change).
+        * **/ariac/break_beam_<position>** (agile_cell/Proximity, 20 Hz) and
+          **/ariac/break_beam_<position>_change** (latched, on change) for left_nomansland,
+          bin1..bin5, right_nomansland.
+        * **/ariac/logical_camera_<name>** (agile_cell/LogicalCameraImage, 10 Hz) for bin1..5
+          and belt_<position>; **/ariac/quality_control_sensor_1**, **_2** (same type, faulty
+          products only, type ``model``).
+        * **/ariac/drone/state** (std_msgs/String, 10 Hz + on change).
+        * **/tf_static**, **/tf** (tf2_msgs/TFMessage): see :mod:`agile_cell.gear.tf_frames`.
+        * Development mode: **/ariac/shipping_boxes** (agile_cell/ShippingBoxContents, 10 Hz,
+          one message per box), **/ariac/current_score** (std_msgs/Float32, 10 Hz).
+
+    ROS Subscribers:
+        * **/ariac/arm/command** (trajectory_msgs/JointTrajectory): joint_names in any order
+          (others hold), time_from_start, velocities optional; ``header.stamp`` 0 or past =
+          start now, future = start then. Refusals are logged (rospy.logwarn) with the reason.
+
+    ROS Services:
+        * **/ariac/start_competition**, **/ariac/end_competition** (std_srvs/Trigger; ARIAC's
+          messages).
+        * **/ariac/gripper/control** (agile_cell/VacuumGripperControl): always succeeds.
+        * **/ariac/conveyor/control** (agile_cell/ConveyorBeltControl): 0 or |power| in
+          [50, 100], negative toward +y (the drone); refused before ``go``.
+        * **/ariac/drone** (agile_cell/DroneControl): collects the box waiting (belt stopped)
+          at right_nomansland as ``shipment_type``.
+        * **/ariac/submit_shipment** (agile_cell/SubmitShipment): development-mode cheat;
+          refuses in competition mode (ARIAC advertises it in both).
+        * Development mode: **/ariac/material_locations** (agile_cell/GetMaterialLocations).
+
+    Threading: one thread (:meth:`run`, the main thread) owns the cell; callbacks queue jobs
+    to it (see :mod:`agile_cell.gear.services`). SIGINT/SIGTERM stop the loop between two
+    steps (:class:`StopSignal`). At ``done`` the ARIAC score block is printed to stdout
+    and written to ``~score_log_path``.
+    """
+
+    def __init__(self, config: CellNodeConfig, trial: Trial) -> None:
+        """Build the cell and every interface.
+
+        Raises:
+            SimError: the cell cannot be built from the trial.
+        """
+        self.config = config
+        self.cell = Cell(trial, gui=config.gui, physics_dt_s=config.physics_dt_s, seed=config.seed)
+        self.queue = SimCommandQueue(on_error=self._on_job_error)
+        self.pacer = RealTimePacer(config.real_time_factor)
+        self.sim_clock = OwnSimClock()
+        self.publishers = CellPublishers(self.cell, config, on_clock=self.sim_clock.set)
+        self.tf = CellTf(self.cell)
+        self.services = CellServices(self.cell, self.queue, config)
+        self._score_reported = False
+        rospy.loginfo("%s: trial %s, real-time factor %s, %s mode", rospy.get_name(),
+                      config.trial_path, config.real_time_factor or "unlimited",
+                      "development" if config.development_mode else "competition")
+
+    def setup(self, timeout_s: float = 0.0) -> None:
+        """Nothing to wait for: the cell has no peers (kept for the house-style node API)."""
+        del timeout_s
+
+    def run(self, stop: Optional[StopSignal] = None) -> None:
+        """The simulation loop: jobs, one physics step, publishing, pacing; until rospy shuts
+        down, ``stop`` is signalled, or ``done`` with ``~exit_on_done``. Then it closes the
+        node and shuts rospy down."""
+        cell = self.cell
+        stop = stop or StopSignal()
+        reason = "cell node stopped"
+        self.publishers.publish_due(cell.sim_time_s)
+        self.pacer.start(cell.sim_time_s)
+        try:
+            while not rospy.is_shutdown():
+                if stop.reason is not None:
+                    reason = stop.reason
+                    break
+                if self.queue.run_pending():
+                    self.publishers.publish_changed_states()
+                cell.step()
+                now_s = cell.sim_time_s
+                images = self.publishers.publish_due(now_s, want_images=self.tf.has_listeners)
+                self.tf.publish_due(now_s, images)
+                if cell.competition_state == DONE and not self._score_reported:
+                    self._report_score()
+                    if self.config.exit_on_done:
+                        reason = "competition done"
+                        break
+                delay_s = self.pacer.delay_s(now_s)
+                if delay_s >= MIN_SLEEP_S:
+                    self.queue.wait_for_work(delay_s)
+        finally:
+            rospy.loginfo("%s: stopping at sim time %.3f s, achieved real-time factor %.2f",
+                          rospy.get_name(), cell.sim_time_s, self.pacer.achieved_factor(cell.sim_time_s))
+            self.close()
+            rospy.signal_shutdown(reason)
+
+    def close(self) -> None:
+        """Stop the interfaces and the simulation."""
+        self.queue.close()
+        self.services.shutdown()
+        self.cell.close()
+
+    def _report_score(self) -> None:
+        self._score_reported = True
+        report = self.cell.score_report()
+        print(report, flush=True)
+        rospy.loginfo("%s: end of trial, final score %g", rospy.get_name(), self.cell.game_score().total)
+        if self.config.score_log_path:
+            try:
+                directory = os.path.dirname(os.path.abspath(self.config.score_log_path))
+                os.makedirs(directory, exist_ok=True)
+                with open(self.config.score_log_path, "w", encoding="utf-8") as stream:
+                    stream.write(report + "\n")
+            except OSError as error:
+                rospy.logerr("%s: cannot write the score to %s: %s", rospy.get_name(),
+                             self.config.score_log_path, error)
+
+    @staticmethod
+    def _on_job_error(error: Exception) -> None:
+        rospy.logerr("cell: a queued command failed: %s", error)
+
+
+def default_trial_path() -> str:
+    """``$(find agile_cell)/config/trials/default.yaml`` ('' if the package is not found)."""
+    try:
+        return os.path.join(rospkg.RosPack().get_path("agile_cell"), "config", "trials", "default.yaml")
+    except rospkg.ResourceNotFound:
+        return ""
+
+
+def main(argv: Optional[list] = None) -> None:
+    """Entry point (scripts/cell_node). A bad parameter, trial or cell is one fatal line, exit 1."""
+    stop = StopSignal()
+    rospy.init_node(NODE_NAME, argv=argv, disable_signals=True)
+    stop.install()
+    try:
+        config = CellNodeConfig.from_params(rospy.get_param, default_trial_path())
+        node = CellNode(config, load_trial(config.trial_path))
+    except (GearError, SimError) as error:
+        rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
+        sys.exit(1)
+    node.setup()
+    node.run(stop)

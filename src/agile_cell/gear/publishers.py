@@ -1,0 +1,176 @@
+"""Every topic the cell node publishes, fed from the cell by the simulation thread.
+
+:meth:`CellPublishers.publish_due` runs after each physics step and publishes what is due in
+sim time (rates below), plus some topics at once when their value changes:
+
+=====================================  ===============================================
+``/clock``                             every ``clock_period_s`` (default 2 ms)
+``/ariac/gripper/state``               every ``gripper_state_period_s`` (2 ms) and on change
+``/ariac/joint_states``                50 Hz
+``/ariac/break_beam_<position>``       each 20 Hz sample; ``..._change`` (latched) on change
+``/ariac/logical_camera_<name>``,      10 Hz (one image per camera per tick: the TF frames of
+``/ariac/quality_control_sensor_N``    its models come from the same, equally noisy, image)
+``/ariac/competition_state``,          10 Hz and on change
+``/ariac/drone/state``,
+``/ariac/conveyor/state``
+``/ariac/orders`` (latched)            when an order or update is announced
+``/ariac/shipping_boxes``,             10 Hz, development mode only
+``/ariac/current_score``
+=====================================  ===============================================
+
+During a sensor blackout the break beams, logical cameras and QC sensors publish nothing
+(ARIAC); gripper, joint, belt and drone states go on. Images nobody listens to (neither the
+topic nor /tf) are not computed.
+"""
+from __future__ import annotations
+
+from typing import Callable, Dict, Optional, Tuple
+
+import rospy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float32, String
+
+from agile_cell.gear import conversions
+from agile_cell.gear.config import CellNodeConfig
+from agile_cell.gear.timing import PeriodicSchedule
+from agile_cell.msg import (ConveyorBeltState, LogicalCameraImage, Order, Proximity,
+                            ShippingBoxContents, VacuumGripperState)
+from agile_cell.sim.cell import Cell
+from agile_cell.sim.sensors import CameraImage
+
+JOINT_STATES_PERIOD_S = 0.02          # 50 Hz (ARIAC's joint_state_controller)
+STATE_PERIOD_S = 0.1                  # 10 Hz: competition, drone and belt states, score, boxes
+CAMERA_PERIOD_S = 0.1                 # 10 Hz (ARIAC's logical camera update rate)
+ORDERS_QUEUE_SIZE = 1000              # ARIAC's
+
+Images = Dict[str, Tuple[CameraImage, bool]]     # sensor name -> (image, anonymous models)
+
+
+class CellPublishers:
+    """The node's publishers; call :meth:`publish_due` after every physics step."""
+
+    def __init__(self, cell: Cell, config: CellNodeConfig,
+                 on_clock: Optional[Callable[[float], None]] = None) -> None:
+        """``on_clock(sim_s)`` is called with every /clock value published."""
+        self.cell = cell
+        self.on_clock = on_clock
+        self.development_mode = config.development_mode
+        self.clock = rospy.Publisher("/clock", Clock, queue_size=10)
+        self.competition_state = rospy.Publisher("/ariac/competition_state", String, queue_size=10)
+        self.orders = rospy.Publisher("/ariac/orders", Order, queue_size=ORDERS_QUEUE_SIZE, latch=True)
+        self.joint_states = rospy.Publisher("/ariac/joint_states", JointState, queue_size=10)
+        self.gripper_state = rospy.Publisher("/ariac/gripper/state", VacuumGripperState, queue_size=100)
+        self.conveyor_state = rospy.Publisher("/ariac/conveyor/state", ConveyorBeltState, queue_size=10)
+        self.drone_state = rospy.Publisher("/ariac/drone/state", String, queue_size=10)
+        topic = conversions.topic_of
+        self.beams = {name: rospy.Publisher(topic(name), Proximity, queue_size=10)
+                      for name in cell.break_beam_names}
+        self.beam_changes = {name: rospy.Publisher(topic(name) + "_change", Proximity, queue_size=10,
+                                                   latch=True)
+                             for name in cell.break_beam_names}
+        self.cameras = {name: rospy.Publisher(topic(name), LogicalCameraImage, queue_size=10)
+                        for name in cell.camera_names}
+        self.quality_control = {
+            index: rospy.Publisher(topic(name), LogicalCameraImage, queue_size=10)
+            for index, name in enumerate(cell.quality_control_names, start=1)}
+        self.shipping_boxes: Optional[rospy.Publisher] = None
+        self.current_score: Optional[rospy.Publisher] = None
+        if config.development_mode:
+            self.shipping_boxes = rospy.Publisher("/ariac/shipping_boxes", ShippingBoxContents,
+                                                  queue_size=10)
+            self.current_score = rospy.Publisher("/ariac/current_score", Float32, queue_size=10)
+        self._clock_due = PeriodicSchedule(config.clock_period_s)
+        self._gripper_due = PeriodicSchedule(config.gripper_state_period_s)
+        self._joints_due = PeriodicSchedule(JOINT_STATES_PERIOD_S)
+        self._states_due = PeriodicSchedule(STATE_PERIOD_S)
+        self._cameras_due = PeriodicSchedule(CAMERA_PERIOD_S)
+        self._last_gripper: Optional[Tuple[bool, bool]] = None
+        self._last_competition: Optional[str] = None
+        self._last_drone: Optional[str] = None
+        self._last_conveyor: Optional[Tuple[float, bool]] = None
+        self._last_beam_stamp_s: Optional[float] = None
+        self._last_beams: Dict[str, bool] = {}
+
+    def publish_due(self, now_s: float, want_images: bool = False) -> Images:
+        """Publish what is due at sim time ``now_s``; returns the camera images taken (for TF).
+
+        ``want_images``: take the images on a camera tick even if no topic subscriber wants
+        them (someone listens to their TF frames).
+        """
+        cell = self.cell
+        if self._clock_due.due(now_s):
+            self.clock.publish(conversions.clock_msg(now_s))
+            if self.on_clock is not None:
+                self.on_clock(now_s)
+        self._publish_gripper(now_s)
+        if self._joints_due.due(now_s):
+            self.joint_states.publish(conversions.joint_state_msg(now_s, *cell.joint_state()))
+        for order in cell.pop_announced_orders():
+            self.orders.publish(conversions.order_msg(order))
+        if cell.break_beams_stamp_s != self._last_beam_stamp_s:
+            self._publish_beams()
+        self._publish_states(force=self._states_due.due(now_s))
+        if self._cameras_due.due(now_s):
+            return self._publish_images(want_images)
+        return {}
+
+    def publish_changed_states(self) -> None:
+        """Competition, drone and belt states now if they changed (call after running commands:
+        ``end_game`` entered by /ariac/end_competition lasts a single step)."""
+        self._publish_states(force=False)
+
+    # ---- pieces -----------------------------------------------------------------------------
+    def _publish_gripper(self, now_s: float) -> None:
+        state = self.cell.gripper_state()
+        if self._gripper_due.due(now_s) or state != self._last_gripper:
+            self._last_gripper = state
+            self.gripper_state.publish(VacuumGripperState(enabled=state[0], attached=state[1]))
+
+    def _publish_beams(self) -> None:
+        stamp_s = self.cell.break_beams_stamp_s
+        self._last_beam_stamp_s = stamp_s
+        for name, detected in self.cell.break_beams().items():     # {} during a blackout
+            message = conversions.proximity_msg(name, detected, stamp_s)
+            self.beams[name].publish(message)
+            if self._last_beams.get(name) != detected:
+                self._last_beams[name] = detected
+                self.beam_changes[name].publish(message)
+
+    def _publish_states(self, force: bool) -> None:
+        cell = self.cell
+        competition, drone, conveyor = cell.competition_state, cell.drone_state, cell.conveyor_state()
+        if force or competition != self._last_competition:
+            self._last_competition = competition
+            self.competition_state.publish(String(data=competition))
+        if force or drone != self._last_drone:
+            self._last_drone = drone
+            self.drone_state.publish(String(data=drone))
+        if force or conveyor != self._last_conveyor:
+            self._last_conveyor = conveyor
+            self.conveyor_state.publish(ConveyorBeltState(power=conveyor[0], enabled=conveyor[1]))
+        if force and self.development_mode:
+            self.current_score.publish(Float32(data=cell.current_score()))
+            if self.shipping_boxes.get_num_connections() > 0:
+                for box_name in cell.box_poses():
+                    self.shipping_boxes.publish(
+                        conversions.box_contents_msg(box_name, cell.box_contents(box_name)))
+
+    def _publish_images(self, want_images: bool) -> Images:
+        cell = self.cell
+        images: Images = {}
+        for name, publisher in self.cameras.items():
+            if want_images or publisher.get_num_connections() > 0:
+                image = cell.logical_camera(name)
+                if image is None:                       # sensor blackout
+                    return images
+                images[name] = (image, False)
+                publisher.publish(conversions.camera_image_msg(image))
+        for index, publisher in self.quality_control.items():
+            if want_images or publisher.get_num_connections() > 0:
+                image = cell.quality_control(index)
+                if image is None:
+                    return images
+                images[cell.quality_control_names[index - 1]] = (image, True)
+                publisher.publish(conversions.camera_image_msg(image))
+        return images

@@ -1,0 +1,77 @@
+"""Sim-time schedules for the publishers and wall-clock pacing of the simulation loop (no rospy)."""
+from __future__ import annotations
+
+import math
+import time
+from typing import Callable, Optional
+
+_EPS_S = 1e-9
+
+
+class PeriodicSchedule:
+    """Says when a periodic job is due in sim time: at ``first_s``, ``first_s + period_s``, ...
+
+    A late check fires once and skips the missed slots (no bursts), keeping the phase.
+    """
+
+    def __init__(self, period_s: float, first_s: float = 0.0) -> None:
+        if period_s <= 0.0:
+            raise ValueError(f"period_s must be > 0, got {period_s}")
+        self.period_s = float(period_s)
+        self.next_s = float(first_s)
+
+    def due(self, now_s: float) -> bool:
+        """True (and advance) when a slot has come since the last due one."""
+        if now_s + _EPS_S < self.next_s:
+            return False
+        missed = math.floor((now_s + _EPS_S - self.next_s) / self.period_s)
+        self.next_s += (missed + 1) * self.period_s
+        return True
+
+
+class RealTimePacer:
+    """Keeps sim time at ``real_time_factor`` x wall time; 0 means never wait.
+
+    :meth:`delay_s` says how long to wait now. If the simulation falls behind by more than
+    ``max_lag_s`` of wall time (it cannot keep up, or it was paused), the reference is moved
+    up so the loop does not run fast afterwards to catch up: the factor is a ceiling.
+    """
+
+    def __init__(self, real_time_factor: float, wall_clock: Callable[[], float] = time.monotonic,
+                 max_lag_s: float = 0.1) -> None:
+        if real_time_factor < 0.0:
+            raise ValueError(f"real_time_factor must be >= 0, got {real_time_factor}")
+        self.real_time_factor = float(real_time_factor)
+        self.wall_clock = wall_clock
+        self.max_lag_s = float(max_lag_s)
+        self._ref_wall_s: Optional[float] = None
+        self._ref_sim_s = 0.0
+        self._start_wall_s: Optional[float] = None
+        self._start_sim_s = 0.0
+
+    def start(self, sim_s: float) -> None:
+        """Take the reference: ``sim_s`` corresponds to the wall time now."""
+        now = self.wall_clock()
+        self._ref_wall_s, self._ref_sim_s = now, float(sim_s)
+        self._start_wall_s, self._start_sim_s = now, float(sim_s)
+
+    def delay_s(self, sim_s: float) -> float:
+        """Wall seconds to wait before simulating past ``sim_s`` (0 when behind or unpaced)."""
+        if self._ref_wall_s is None:
+            self.start(sim_s)
+        if self.real_time_factor == 0.0:
+            return 0.0
+        now = self.wall_clock()
+        target_wall_s = self._ref_wall_s + (sim_s - self._ref_sim_s) / self.real_time_factor
+        ahead_s = target_wall_s - now
+        if ahead_s < -self.max_lag_s:
+            self._ref_wall_s, self._ref_sim_s = now, float(sim_s)
+            return 0.0
+        return max(ahead_s, 0.0)
+
+    def achieved_factor(self, sim_s: float) -> float:
+        """Sim seconds per wall second since :meth:`start` (0 before any wall time passed)."""
+        if self._start_wall_s is None:
+            return 0.0
+        wall_s = self.wall_clock() - self._start_wall_s
+        return (sim_s - self._start_sim_s) / wall_s if wall_s > 0.0 else 0.0
