@@ -79,7 +79,14 @@ def test_writer_handles_models_built_in_code():
     assert parse_problem(write_problem(mixed)).objects == mixed.objects
 
 
-@pytest.mark.parametrize("value, text", [(3.0, "3"), (-1.0, "-1"), (0.25, "0.25"), (1.5e-7, "1.5e-07")])
-def test_numbers_are_written_short_and_exact(value, text):
+@pytest.mark.parametrize("value, text", [(3.0, "3"), (-1.0, "-1"), (0.25, "0.25"), (1.5e-7, "0.00000015"),
+                                         (62.5310001, "62.5310001")])
+def test_numbers_are_written_short_without_exponents(value, text):
+    """LPG-td rejects exponent notation; 9 decimals are exact for every duration and position."""
     assert format_number(value) == text
     assert float(format_number(value)) == value
+
+
+def test_non_finite_numbers_are_refused():
+    with pytest.raises(ValueError):
+        format_number(float("inf"))

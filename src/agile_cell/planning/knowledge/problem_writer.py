@@ -30,6 +30,7 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Dict, List, Optional, Sequence, Tuple
 
+from agile_cell.planning.pddl import writer as pddl_writer
 from agile_cell.planning.knowledge.items import (
     Fact, FormulaGoal, FunctionValue, Goal, Inequality, Instance, Metric, TimedKnowledge)
 from agile_cell.planning.pddl.model import (
@@ -77,54 +78,14 @@ def snapshot_from_store(store: "KnowledgeStore", now_s: Optional[float] = None) 
 # ---- renderers -----------------------------------------------------------------------------
 
 
-def format_number(value: float) -> str:
-    """A PDDL number: integers without a decimal point, never exponent notation (LPG rejects it)."""
-    if not math.isfinite(value):
-        raise ValueError(f"cannot write the non-finite number {value} in PDDL")
-    if value == int(value) and abs(value) < 1e15:
-        return str(int(value))
-    text = f"{value:.9f}".rstrip("0").rstrip(".")
-    return "0" if text in ("", "-0") else text
+# One PDDL spelling for the whole package: the problem text uses the PDDL writer's formatters.
+format_number = pddl_writer.format_number
+expr_to_pddl = pddl_writer.format_expr
+formula_to_pddl = pddl_writer.format_formula
 
 
 def _call(name: str, args: Sequence[str]) -> str:
     return "(" + " ".join([name, *args]) + ")"
-
-
-def expr_to_pddl(expr: Expr) -> str:
-    """Render a numeric expression, e.g. ``(+ (f a) 2)``; ``total-time`` as ``(total-time)``."""
-    if isinstance(expr, Num):
-        return format_number(expr.value)
-    if isinstance(expr, FluentRef):
-        return _call(expr.name, expr.args)
-    if isinstance(expr, BinOp):
-        return f"({expr.op} {expr_to_pddl(expr.lhs)} {expr_to_pddl(expr.rhs)})"
-    if isinstance(expr, Neg):
-        return f"(- {expr_to_pddl(expr.operand)})"
-    if isinstance(expr, Special):
-        return "(total-time)" if expr.name == "total-time" else expr.name
-    raise TypeError(f"not a PDDL expression: {expr!r}")
-
-
-def formula_to_pddl(formula: Formula) -> str:
-    """Render a goal/condition formula on one line."""
-    if isinstance(formula, Atom):
-        return _call(formula.predicate, formula.args)
-    if isinstance(formula, Not):
-        return f"(not {formula_to_pddl(formula.operand)})"
-    if isinstance(formula, (And, Or)):
-        word = "and" if isinstance(formula, And) else "or"
-        return "(" + " ".join([word, *(formula_to_pddl(f) for f in formula.operands)]) + ")"
-    if isinstance(formula, Imply):
-        return f"(imply {formula_to_pddl(formula.antecedent)} {formula_to_pddl(formula.consequent)})"
-    if isinstance(formula, Equals):
-        return f"(= {formula.lhs} {formula.rhs})"
-    if isinstance(formula, Comparison):
-        return f"({formula.op} {expr_to_pddl(formula.lhs)} {expr_to_pddl(formula.rhs)})"
-    if isinstance(formula, Quantified):
-        variables = " ".join(f"{v} - {t}" for v, t in formula.variables)
-        return f"({formula.quantifier} ({variables}) {formula_to_pddl(formula.body)})"
-    raise TypeError(f"not a PDDL formula: {formula!r}")
 
 
 def fact_to_pddl(fact: Fact) -> str:

@@ -1,6 +1,8 @@
 """PDDL 2.1 writer: the model back to readable domain/problem text, plus one-line formatters."""
 from __future__ import annotations
 
+import math
+
 import io
 from typing import IO, Iterable, List, Sequence, Tuple, Union
 
@@ -14,10 +16,14 @@ _INDENT = "  "
 
 
 def format_number(value: float) -> str:
-    """``3.0`` -> ``3``, ``0.25`` -> ``0.25`` (shortest text that reads back as the same float)."""
+    """A PDDL number: ``3.0`` -> ``3``, ``0.25`` -> ``0.25``; never exponent notation (LPG-td rejects
+    ``1e-05``), at most 9 decimals. Raises ValueError for inf/nan, which PDDL cannot write."""
+    if not math.isfinite(value):
+        raise ValueError(f"cannot write the non-finite number {value} in PDDL")
     if value == int(value) and abs(value) < 1e15:
         return str(int(value))
-    return repr(float(value))
+    text = f"{value:.9f}".rstrip("0").rstrip(".")
+    return "0" if text in ("", "-0") else text
 
 
 def format_expr(expr: Expr) -> str:
