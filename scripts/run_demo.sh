@@ -1,11 +1,32 @@
 #!/usr/bin/env bash
-# make demo: runs demo.launch headless on a trial and exits with the launch's status.
-set -euo pipefail
+# make demo: runs demo.launch headless on a trial and exits 0 when the trial ended (the demo
+# supervisor wrote kpi.json after the cell reached end_game/done), non-zero otherwise (a crash,
+# a setup failure, no end). Usage: run_demo.sh [TRIAL] [OUT] [GUI 0|1] [VIZ true|false] [RTF]
+set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-TRIAL="$(cd "$ROOT" && realpath "${1:-config/trials/default.yaml}")"
+TRIAL="$(cd "$ROOT" && realpath "${1:-config/trials/default.yaml}")" || { echo "run_demo: no trial '${1:-}'" >&2; exit 2; }
 OUT="$(mkdir -p "$ROOT/${2:-output}" 2>/dev/null; cd "$ROOT" && realpath -m "${2:-output}")"
 GUI="${3:-0}"
+VIZ="${4:-true}"
+RTF="${5:-1.0}"
 gui=false; [ "$GUI" = "1" ] && gui=true
 mkdir -p "$OUT"
+rm -f "$OUT/kpi.json" "$OUT/score.log" "$OUT/problem.pddl" "$OUT/plan.pddl"
 export ROS_LOG_DIR="$OUT/ros_log"
-exec roslaunch --required agile_cell demo.launch trial:="$TRIAL" output_dir:="$OUT" gui:="$gui"
+start=$(date +%s)
+roslaunch --required agile_cell demo.launch trial:="$TRIAL" output_dir:="$OUT" gui:="$gui" viz:="$VIZ" \
+    real_time_factor:="$RTF"
+status=$?
+wall=$(( $(date +%s) - start ))
+if [ -f "$OUT/kpi.json" ] && python3 - "$OUT/kpi.json" <<'PY'
+import json, sys
+state = json.load(open(sys.argv[1])).get("competition_state")
+sys.exit(0 if state in ("end_game", "done") else 1)
+PY
+then
+  echo "run_demo: trial ended; outputs in $OUT (make demo wall time ${wall} s)"
+  exit 0
+fi
+echo "run_demo: the trial did not end (roslaunch exit $status, ${wall} s); logs in $OUT/ros_log" >&2
+[ "$status" -ne 0 ] && exit "$status"
+exit 1

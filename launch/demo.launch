@@ -1,0 +1,64 @@
+<?xml version="1.0"?>
+<!-- The product end to end: the simulated cell (GEAR-like interface), the planning system on
+     pddl/domain.pddl, the knowledge population (KB filled from the sensors and orders), the
+     cell's action interfaces, the live plan picture and the demo supervisor. The supervisor is
+     required: when the trial is over it writes the outputs and exits, and the launch ends.
+     roslaunch agile_cell demo.launch trial:=$(pwd)/config/trials/default.yaml output_dir:=$(pwd)/output -->
+<launch>
+  <arg name="trial" default="$(find agile_cell)/config/trials/default.yaml" doc="trial YAML"/>
+  <arg name="output_dir" default="/tmp/agile_cell_demo" doc="score.log, kpi.json, problem.pddl, plan.pddl, plan.png"/>
+  <arg name="gui" default="false" doc="show the PyBullet GUI"/>
+  <arg name="viz" default="true" doc="draw the live plan picture (plan.png in output_dir)"/>
+  <arg name="real_time_factor" default="1.0" doc="sim s per wall s (0 = as fast as it can); planning time counts in sim time"/>
+  <arg name="max_planning_time_s" default="3" doc="wall s of anytime planning per cycle (LPG finds its best default-trial plan in ~1.2 s)"/>
+  <arg name="planner_workers" default="0" doc="parallel planner runs (0 = number of cores)"/>
+  <arg name="duration_model" default="$(find agile_cell)/config/duration_model.yaml" doc="calibrated duration factors"/>
+  <arg name="seed" default="0" doc="seed of the sensor noise"/>
+  <arg name="max_replans" default="10"/>
+  <arg name="max_wall_time_s" default="1800" doc="the supervisor ends the competition after this many wall s"/>
+  <arg name="supervisor_required" default="true" doc="false in rostests: the test node, not the supervisor, ends the launch"/>
+
+  <include file="$(find agile_cell)/launch/cell.launch">
+    <arg name="trial" value="$(arg trial)"/>
+    <arg name="gui" value="$(arg gui)"/>
+    <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <arg name="score_log_path" value="$(arg output_dir)/score.log"/>
+    <arg name="seed" value="$(arg seed)"/>
+  </include>
+
+  <include file="$(find agile_cell)/launch/planning.launch">
+    <arg name="domain_path" value="$(find agile_cell)/pddl/domain.pddl"/>
+    <arg name="max_planning_time_s" value="$(arg max_planning_time_s)"/>
+    <arg name="workers" value="$(arg planner_workers)"/>
+    <arg name="use_simulated_actions" value="false"/>
+    <arg name="max_replans" value="$(arg max_replans)"/>
+    <arg name="output_dir" value="$(arg output_dir)"/>
+    <arg name="data_path" value="$(arg output_dir)/planning/"/>
+  </include>
+  <!-- A halted belt move finishes at the next logical position (up to ~4 s) before the actions
+       report: the dispatcher waits for them, so the next problem sees the re-sensed world. -->
+  <param name="/rosplan_plan_dispatcher/cancel_wait_s" value="15.0"/>
+  <!-- Dispatch each action as soon as the plan's causal order allows (the esterel edges), not at
+       its planned start time: an action that ran shorter than planned does not leave the arm idle. -->
+  <param name="/rosplan_plan_dispatcher/wait_for_planned_start" value="false"/>
+
+  <node name="knowledge_population" pkg="agile_cell" type="knowledge_population" output="log" required="true">
+    <param name="duration_model_path" value="$(arg duration_model)"/>
+  </node>
+
+  <node name="rosplan_interface_cell" pkg="agile_cell" type="cell_actions" output="log" required="true"/>
+
+  <node if="$(arg viz)" name="plan_viz" pkg="agile_cell" type="plan_viz_node" output="log">
+    <param name="output_dir" value="$(arg output_dir)"/>
+    <param name="title" value="$(arg trial)"/>
+  </node>
+
+  <node name="demo_supervisor" pkg="agile_cell" type="demo_supervisor" output="screen"
+        required="$(arg supervisor_required)">
+    <param name="output_dir" value="$(arg output_dir)"/>
+    <param name="trial" value="$(arg trial)"/>
+    <param name="real_time_factor" value="$(arg real_time_factor)"/>
+    <param name="duration_model_path" value="$(arg duration_model)"/>
+    <param name="max_wall_time_s" value="$(arg max_wall_time_s)"/>
+  </node>
+</launch>

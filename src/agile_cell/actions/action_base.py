@@ -1,0 +1,101 @@
+"""What the five action handlers share: the cell's I/O, the arm, the held part, parameters.
+
+A handler's :meth:`ActionHandler.run` carries out one dispatched action and returns a short
+message on success; it raises :class:`~agile_cell.actions.errors.ActionFailure` when its own
+checks fail (the message says what the sensors reported) and
+:class:`~agile_cell.actions.errors.ActionCancelled` when ``should_stop()`` asked it to stop (it
+stops at a safe point first: an arm motion runs to the end of its segment, the belt stops at a
+logical position).
+"""
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass
+from typing import Callable, Dict, Optional
+
+import rospy
+
+from agile_cell.actions import naming
+from agile_cell.actions.cell_io import CellIO
+from agile_cell.actions.cell_model import CellLayout
+from agile_cell.actions.errors import ActionCancelled, ActionFailure
+from agile_cell.actions.motion_executor import MotionExecutor
+from agile_cell.actions.prefetch import PlanFollower, Prefetcher
+from agile_cell.planning.ros.action_interface import DispatchedAction
+
+StopFn = Callable[[], bool]
+
+
+@dataclass(frozen=True)
+class HeldPart:
+    """What the gripper holds after a confirmed pick: the part, its type and how it sits on the cup."""
+
+    name: str
+    type: str
+    grasp: object          # agile_cell.kinematics.grasp.GraspOffset
+
+
+class SharedCell:
+    """One per process: the I/O, the arm executor, the layout and the held part."""
+
+    def __init__(self, io: CellIO, layout: CellLayout, prefetch: bool = True) -> None:
+        self.io = io
+        self.layout = layout
+        self.arm = MotionExecutor(io)
+        self.plan = PlanFollower() if prefetch else None
+        self.prefetcher = Prefetcher()
+        #: set by agile_cell.actions.lookahead: plans the next arm action's motion in the background
+        self.prefetch_next: Callable[[DispatchedAction, object, Optional[object]], None] = \
+            lambda action, q_end, grasp=None: None
+        self._lock = threading.Lock()
+        self._held: Optional[HeldPart] = None
+
+    @property
+    def held(self) -> Optional[HeldPart]:
+        with self._lock:
+            return self._held
+
+    def set_held(self, held: Optional[HeldPart]) -> None:
+        """Remember the held part and publish its type (``/agile_cell/gripper/held_type``)."""
+        with self._lock:
+            self._held = held
+        rospy.set_param(naming.HELD_PARAM, held.type if held else "")
+
+    def box_poses(self, exclude: str = "") -> Dict[str, tuple]:
+        """World poses of the boxes still on the belt (from TF), optionally without one."""
+        names = [n for n in self.io.known_box_names() if n != exclude]
+        return self.io.box_frames(names)
+
+
+def param(path: str) -> Dict[str, object]:
+    """A parameter-server dict (parts, slots, boxes); ActionFailure if missing."""
+    try:
+        value = rospy.get_param(path)
+    except KeyError:
+        raise ActionFailure(f"parameter {path} is not set (the knowledge population writes it)") from None
+    if not isinstance(value, dict):
+        raise ActionFailure(f"parameter {path} is not a dictionary: {value!r}")
+    return value
+
+
+class ActionHandler:
+    """Base of the per-operator handlers."""
+
+    OPERATOR = ""
+
+    def __init__(self, cell: SharedCell) -> None:
+        self.cell = cell
+
+    def run(self, action: DispatchedAction, should_stop: StopFn) -> str:
+        """Carry out ``action``; the success message. Raises ActionFailure / ActionCancelled."""
+        raise NotImplementedError
+
+    @staticmethod
+    def check_stop(should_stop: StopFn, where: str) -> None:
+        """Raise ActionCancelled if a stop was requested (called at safe points)."""
+        if should_stop():
+            raise ActionCancelled(f"stopped {where}")
+
+    @staticmethod
+    def say(action: DispatchedAction, text: str) -> None:
+        rospy.loginfo("%s: [%d] %s: %s", rospy.get_name(), action.action_id, action.name, text)

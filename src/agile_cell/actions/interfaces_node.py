@@ -1,0 +1,182 @@
+"""``/rosplan_interface_cell``: the five action interfaces of the cell in one process.
+
+One :class:`~agile_cell.planning.ros.action_interface.ActionInterface` serves ``ur_move``,
+``ur_pick``, ``ur_place``, ``shippingbox_move`` and ``ship_box`` (the base applies the PDDL
+effects to the knowledge base and publishes the feedback); each dispatch runs the handler of its
+operator. One process, so that a failure can halt the other running actions at safe points and
+have the world re-sensed before anyone reports (see :mod:`agile_cell.actions.coordination`).
+"""
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass
+from typing import Any, Callable, Dict
+
+import rospy
+from std_srvs.srv import Trigger
+
+from agile_cell.actions import lookahead
+from agile_cell.actions.action_base import ActionHandler, SharedCell
+from agile_cell.actions.cell_io import CellIO
+from agile_cell.actions.coordination import HaltCoordinator
+from agile_cell.actions.errors import ActionCancelled, ActionFailure, ActionsError, ConfigError
+from agile_cell.actions.model_source import layout_only
+from agile_cell.actions.ship_box import ShipBox
+from agile_cell.actions.shippingbox_move import ShippingboxMove
+from agile_cell.actions.ur_move import UrMove
+from agile_cell.actions.ur_pick import UrPick
+from agile_cell.actions.ur_place import UrPlace
+from agile_cell.kinematics.grasp import MotionError
+from agile_cell.planning.errors import PlanningError
+from agile_cell.planning.ros.action_interface import (ActionInterface, ActionInterfaceConfig, ActionOutcome,
+                                                      DispatchedAction)
+
+GetParam = Callable[[str, Any], Any]
+HANDLERS = (UrMove, UrPick, UrPlace, ShippingboxMove, ShipBox)
+HALTED_REPORT_DELAY_S = 0.3     # wall s a halted action waits so that the failed one reports first
+OPERATORS = tuple(h.OPERATOR for h in HANDLERS)
+
+
+@dataclass(frozen=True)
+class CellActionsConfig:
+    """The node's own ``~`` parameters (the base reads its own, see ActionInterface)."""
+
+    resense_service: str = "/knowledge_population/resense"
+    resense_timeout_s: float = 10.0
+    setup_timeout_s: float = 120.0
+
+    @classmethod
+    def from_params(cls, get_param: GetParam = rospy.get_param) -> "CellActionsConfig":
+        try:
+            config = cls(str(get_param("~resense_service", cls.resense_service)).strip() or cls.resense_service,
+                         float(get_param("~resense_timeout_s", cls.resense_timeout_s)),
+                         float(get_param("~setup_timeout_s", cls.setup_timeout_s)))
+        except (TypeError, ValueError) as error:
+            raise ConfigError(f"bad cell-actions parameter: {error}") from None
+        if config.resense_timeout_s <= 0 or config.setup_timeout_s <= 0:
+            raise ConfigError("~resense_timeout_s and ~setup_timeout_s must be > 0")
+        return config
+
+
+class CellActionsNode(ActionInterface):
+    """Executes the cell's operators through the GEAR-like interface only (topics, services, TF).
+
+    Each handler detects its own failure and the dispatcher gets ACTION_FAILED with the reason:
+    ``ur_move`` (no path, rail not at the station), ``ur_pick`` (part not seen near its
+    registered pose, not attached after the descent, lost during the lift), ``ur_place`` (no
+    part held, dropped in transit, not released, not within 3 cm of the slot), ``shippingbox_move``
+    (target break beam silent for planned x 1.5 + 3 s, overshoot), ``ship_box`` (drone not
+    ready, refused, box still there). Then every running action halts at a safe point, the last
+    one calls ``~resense_service`` and only then do they report.
+
+    ROS Parameters (besides the base's ~knowledge_base and feedback/dispatch topics):
+        * **~resense_service** (str, "/knowledge_population/resense"): std_srvs/Trigger.
+        * **~resense_timeout_s** (float, 10): wall s to wait for it.
+        * **~setup_timeout_s** (float, 120): wall s to wait for the KB, the cell and that service.
+
+    Topics and services of the cell: see :class:`~agile_cell.actions.cell_io.CellIO`.
+    Parameters read: /agile_cell/parts/*, /agile_cell/slots/*, /agile_cell/boxes/*; written:
+    /agile_cell/gripper/held_type.
+    """
+
+    PDDL_ACTION_NAMES = OPERATORS
+
+    def __init__(self, config: CellActionsConfig) -> None:
+        base = ActionInterfaceConfig.from_params(default_names=OPERATORS)
+        super().__init__(base)
+        self.cell_config = config
+        layout = layout_only()
+        self.io = CellIO(cameras=[f"logical_camera_{b}" for b in layout.bins]
+                         + [f"logical_camera_belt_{p}" for p in layout.belt_positions],
+                         beam_positions=layout.belt_positions)
+        self.cell = SharedCell(self.io, layout)
+        lookahead.install(self.cell)
+        self.handlers: Dict[str, ActionHandler] = {h.OPERATOR: h(self.cell) for h in HANDLERS}
+        self._resense_proxy = rospy.ServiceProxy(config.resense_service, Trigger)
+        self.coordinator = HaltCoordinator(self._resense, log=lambda text: rospy.loginfo(
+            "%s: %s", rospy.get_name(), text))
+        self.cell.set_held(None)
+
+    def setup(self, timeout_s: float) -> bool:
+        """The base's setup, then the cell's interface and the re-sense service."""
+        if not super().setup(timeout_s):
+            return False
+        ok, missing = self.io.wait_for_cell(timeout_s)
+        if not ok:
+            rospy.logerr("%s: %s not available after %.0f s", rospy.get_name(), missing, timeout_s)
+            return False
+        try:
+            self._resense_proxy.wait_for_service(timeout_s)
+        except rospy.ROSException:
+            rospy.logerr("%s: %s not available after %.0f s", rospy.get_name(),
+                         self.cell_config.resense_service, timeout_s)
+            return False
+        return True
+
+    def _resense(self) -> bool:
+        try:
+            self._resense_proxy.wait_for_service(self.cell_config.resense_timeout_s)
+            response = self._resense_proxy()
+        except (rospy.ServiceException, rospy.ROSException) as error:
+            rospy.logerr("%s: %s failed: %s", rospy.get_name(), self.cell_config.resense_service, error)
+            return False
+        if not response.success:
+            rospy.logerr("%s: re-sensing refused: %s", rospy.get_name(), response.message)
+        return bool(response.success)
+
+    def execute(self, action: DispatchedAction) -> ActionOutcome:
+        key = (action.plan_id, action.action_id)
+        handler = self.handlers[action.name]
+        self.coordinator.begin(key, action.signature())
+        started = time.monotonic()
+        rospy.loginfo("%s: [%d] %s planned %.2f s", rospy.get_name(), action.action_id, action.signature(),
+                      action.duration_s)
+
+        def should_stop() -> bool:
+            return self.cancelled(action.action_id, action.plan_id) or self.coordinator.halted()
+
+        succeeded, message = False, ""
+        try:
+            message = handler.run(action, should_stop)
+            succeeded = True
+        except ActionCancelled as stop:
+            message = f"halted ({self.coordinator.reason or 'cancelled'}): {stop}"
+        except (ActionFailure, MotionError) as error:
+            message = str(error)
+            rospy.logwarn("%s: [%d] %s FAILED: %s", rospy.get_name(), action.action_id, action.signature(),
+                          message)
+            self.coordinator.request_halt(f"{action.signature()} failed: {message}")
+        except (ActionsError, rospy.ROSException) as error:
+            message = f"{type(error).__name__}: {error}"
+            self.coordinator.request_halt(f"{action.signature()} failed: {message}")
+        if succeeded and self.cancelled(action.action_id, action.plan_id):
+            succeeded = False
+            message = "cancelled after it completed"
+        halted_only = succeeded or message.startswith("halted")
+        allowed = self.coordinator.end(key, succeeded)
+        if halted_only and not allowed:
+            # let the action whose failure caused the halt report first: the dispatcher and the
+            # planning loop then name the real reason
+            time.sleep(HALTED_REPORT_DELAY_S)
+        if succeeded and not allowed:
+            return ActionOutcome.failed(f"completed, but reported as halted: {message}")
+        if succeeded:
+            rospy.loginfo("%s: [%d] %s done: %s (%.2f wall s)", rospy.get_name(), action.action_id,
+                          action.name, message, time.monotonic() - started)
+        return ActionOutcome(succeeded, message)
+
+
+def main() -> None:
+    """Entry point (scripts/cell_actions)."""
+    rospy.init_node("rosplan_interface_cell")
+    try:
+        config = CellActionsConfig.from_params()
+        node = CellActionsNode(config)
+    except (ActionsError, PlanningError) as error:
+        rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
+        sys.exit(1)
+    if not node.setup(config.setup_timeout_s):
+        rospy.logfatal("%s: setup failed", rospy.get_name())
+        sys.exit(1)
+    node.spin()

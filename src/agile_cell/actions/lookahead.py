@@ -1,0 +1,53 @@
+"""Background planning of the next arm action (see :mod:`agile_cell.actions.prefetch`)."""
+from __future__ import annotations
+
+from typing import Optional
+
+import numpy as np
+
+from agile_cell.actions.action_base import SharedCell
+from agile_cell.actions.errors import ActionFailure
+from agile_cell.actions.prefetch import Prefetched
+from agile_cell.kinematics.motion import plan_pick, plan_place
+from agile_cell.planning.ros.action_interface import DispatchedAction
+
+IDLE_POWER = 0.0
+
+
+def install(cell: SharedCell) -> None:
+    """Make ``cell.prefetch_next`` plan the next pick or place after the current arm action."""
+    from agile_cell.actions import ur_pick, ur_place
+
+    def prefetch_next(action: DispatchedAction, q_end, grasp: Optional[object] = None) -> None:
+        if cell.plan is None:
+            return
+        step = cell.plan.next_arm_step(action.action_id)
+        if step is None:
+            return
+        q_start = np.asarray(q_end, dtype=float).copy()
+        if step.name == "ur_pick":
+            _, _, part, part_type, bin_name = step.args
+
+            def pick_job() -> Optional[Prefetched]:
+                record = ur_pick.part_record(part, part_type, bin_name)
+                target = ur_pick.sense_part(cell, record, bin_name, wait=False)
+                motion = plan_pick(q_start, target, part_type, box_poses_world=list(cell.box_poses().values()))
+                return Prefetched(q_start, target, motion)
+
+            cell.prefetcher.submit(step.action_id, pick_job)
+        elif step.name == "ur_place" and grasp is not None:
+            _, _, part_type, slot, box, _ = step.args
+
+            def place_job() -> Optional[Prefetched]:
+                if cell.io.conveyor_power() != IDLE_POWER:
+                    return None            # the box will be elsewhere: plan it when it is there
+                try:
+                    target, boxes = ur_place.place_target(cell, slot, box, part_type)
+                except ActionFailure:
+                    return None
+                motion = plan_place(q_start, target, grasp, box_poses_world=boxes)
+                return Prefetched(q_start, target, motion, (grasp,))
+
+            cell.prefetcher.submit(step.action_id, place_job)
+
+    cell.prefetch_next = prefetch_next

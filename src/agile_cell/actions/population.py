@@ -1,0 +1,296 @@
+"""Knowledge of the cell for ``pddl/domain.pddl``, from its configuration, sensors and orders (pure).
+
+Three kinds of knowledge, each a :class:`KnowledgeSet` of knowledge-base items:
+
+* :func:`static_knowledge`: objects (arm, stations, bins, boxes, belt offsets, part types)
+  and facts/fluents that never change: ``can_pick``, ``can_place``, ``can_ship``,
+  ``belt_forward`` (every pair of offsets toward the drone), the duration fluents,
+  ``offset_value`` and ``ship_gain``.
+* :func:`part_knowledge` and :func:`order_knowledge`: a part or slot object with its static
+  facts (``is_type``; ``slot_of``, ``slot_type``) and the goals (``filled`` per slot,
+  ``shipped`` per box with a shipment).
+* :func:`sensed_knowledge`: the dynamic facts and fluents as the sensors report them
+  (:class:`WorldState`), with the scope they cover, so :func:`fact_updates` can turn them into
+  the removals and additions that make the knowledge base say the same, leaving alone what was
+  not sensed.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Dict, FrozenSet, Iterable, List, Mapping, Optional, Sequence, Set, Tuple
+
+from agile_cell.actions import naming
+from agile_cell.actions.cell_model import BeltModel, CellLayout, Durations
+from agile_cell.actions.errors import PopulationError
+from agile_cell.actions.orders import Slot
+from agile_cell.actions.parts import PartRecord
+from agile_cell.planning.knowledge.items import Fact, FunctionValue, Instance, Update, UpdateType
+from agile_cell.planning.pddl.model import Metric, Special
+
+DYNAMIC_PREDICATES: Tuple[str, ...] = (
+    "arm_at", "gripper_free", "holding", "in_bin", "belt_at", "belt_idle", "slot_empty", "filled",
+    "box_on_belt", "shipped", "drone_ready")
+DYNAMIC_FUNCTIONS: Tuple[str, ...] = ("unfilled", "belt_max_offset")
+
+
+@dataclass(frozen=True)
+class KnowledgeSet:
+    """Items to add to the knowledge base (goals are facts to reach)."""
+
+    instances: Tuple[Instance, ...] = ()
+    facts: Tuple[Fact, ...] = ()
+    functions: Tuple[FunctionValue, ...] = ()
+    goals: Tuple[Fact, ...] = ()
+
+    def __add__(self, other: "KnowledgeSet") -> "KnowledgeSet":
+        return KnowledgeSet(self.instances + other.instances, self.facts + other.facts,
+                            self.functions + other.functions, self.goals + other.goals)
+
+
+# ---- static ---------------------------------------------------------------------------------
+
+def static_knowledge(layout: CellLayout, belt: BeltModel, durations: Durations,
+                     part_types: Iterable[str]) -> KnowledgeSet:
+    """Objects, reachability and durations of the cell (see the module docstring).
+
+    Raises:
+        PopulationError: a duration the model needs is missing.
+    """
+    arm = naming.ARM
+    stations = list(layout.stations)
+    boxes = sorted(belt.box_start_index)
+    offsets = {k: naming.offset_name(k) for k in belt.offsets}
+    instances = [Instance("arm", arm)]
+    instances += [Instance("station", s) for s in stations]
+    instances += [Instance("bin", b) for b in layout.bins]
+    instances += [Instance("shippingbox", x) for x in boxes]
+    instances += [Instance("offset", name) for name in offsets.values()]
+    instances += [Instance("ptype", k) for k in sorted(set(part_types))]
+
+    facts: List[Fact] = [Fact("can_pick", (s, b)) for s in stations for b in layout.bins
+                         if (s, b) in layout.can_pick]
+    functions: List[FunctionValue] = []
+    for box in boxes:
+        for k, offset in offsets.items():
+            position = belt.position_at(box, k)
+            if position is None:
+                continue
+            for station in stations:
+                if (station, position) in layout.can_place:
+                    facts.append(Fact("can_place", (station, box, offset)))
+                    functions.append(FunctionValue(
+                        "place_duration", (station, box, offset),
+                        _need(durations.place_s, (station, position), "place")))
+            if position == layout.drone_position:
+                facts.append(Fact("can_ship", (box, offset)))
+        functions.append(FunctionValue("ship_gain", (box,), float(belt.ship_gain(box))))
+    for a in stations:
+        for b in stations:
+            if a != b and (a, b) in durations.move_s:
+                functions.append(FunctionValue("move_duration", (a, b), float(durations.move_s[(a, b)])))
+    for station in stations:
+        for bin_name in layout.bins:
+            if (station, bin_name) in layout.can_pick:
+                functions.append(FunctionValue("pick_duration", (station, bin_name),
+                                               _need(durations.pick_s, (station, bin_name), "pick")))
+    for k_from, from_name in offsets.items():
+        functions.append(FunctionValue("offset_value", (from_name,), float(k_from)))
+        for k_to, to_name in offsets.items():
+            if k_to > k_from:
+                facts.append(Fact("belt_forward", (from_name, to_name)))
+                functions.append(FunctionValue("belt_duration", (from_name, to_name),
+                                               _need(durations.belt_s, k_to - k_from, "belt")))
+    functions.append(FunctionValue("ship_duration", (), float(durations.ship_s)))
+    return KnowledgeSet(tuple(instances), tuple(facts), tuple(functions))
+
+
+def _need(table: Mapping, key, what: str) -> float:
+    if key not in table:
+        raise PopulationError(f"no {what} duration for {key} (the duration model must cover "
+                              f"every reachable combination)")
+    return float(table[key])
+
+
+# ---- parts and orders ---------------------------------------------------------------------------
+
+def part_knowledge(records: Iterable[PartRecord]) -> KnowledgeSet:
+    """Part objects, their types (as ptype objects too) and ``is_type`` facts."""
+    records = list(records)
+    types = sorted({r.type for r in records})
+    return KnowledgeSet(
+        tuple(Instance("ptype", k) for k in types) + tuple(Instance("part", r.name) for r in records),
+        tuple(Fact("is_type", (r.name, r.type)) for r in records))
+
+
+def order_knowledge(slots: Sequence[Slot]) -> KnowledgeSet:
+    """Slot objects, ``slot_of``/``slot_type``, and goals: every slot filled, every box shipped."""
+    types = sorted({slot.type for slot in slots})
+    boxes = []
+    for slot in slots:
+        if slot.box not in boxes:
+            boxes.append(slot.box)
+    instances = tuple(Instance("ptype", k) for k in types) + tuple(Instance("slot", s.name) for s in slots)
+    facts = tuple(f for s in slots for f in (Fact("slot_of", (s.name, s.box)),
+                                             Fact("slot_type", (s.name, s.type))))
+    goals = tuple(Fact("filled", (s.name,)) for s in slots) + tuple(Fact("shipped", (b,)) for b in boxes)
+    return KnowledgeSet(instances, facts, (), goals)
+
+
+# ---- sensed state ------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class WorldState:
+    """The dynamic state as sensed; None (or a missing key) means "not sensed, keep".
+
+    Attributes:
+        station: the station the arm stands at.
+        gripper_attached: the gripper holds something.
+        held_type: the type of what it holds (the last confirmed pick).
+        parts_in_bin: part -> bin for every sensed part lying in a bin (for ``sensed_bins``).
+        sensed_bins: bins whose camera reported; parts registered in them and not in
+            ``parts_in_bin`` are not in any bin.
+        registered_parts: part -> the bin it was registered in (every known part).
+        offset: the belt offset.
+        belt_moving: the belt is running (then no ``belt_at`` and no ``belt_idle``).
+        boxes_on_belt: boxes still in the cell (None: not sensed).
+        filled_slots: slot -> filled, for the slots of boxes a camera saw.
+        drone_ready: the drone can take a box.
+    """
+
+    station: Optional[str] = None
+    gripper_attached: Optional[bool] = None
+    held_type: Optional[str] = None
+    parts_in_bin: Mapping[str, str] = field(default_factory=dict)
+    sensed_bins: FrozenSet[str] = frozenset()
+    registered_parts: Mapping[str, str] = field(default_factory=dict)   # part -> registered bin
+    offset: Optional[int] = None
+    belt_moving: Optional[bool] = None
+    boxes_on_belt: Optional[FrozenSet[str]] = None
+    filled_slots: Mapping[str, bool] = field(default_factory=dict)
+    drone_ready: Optional[bool] = None
+
+
+@dataclass(frozen=True)
+class Sensed:
+    """Sensed facts and fluents plus the scope they cover (facts outside it are left alone)."""
+
+    facts: FrozenSet[Fact]
+    functions: Tuple[FunctionValue, ...]
+    covers: Callable[[Fact], bool]
+
+
+def sensed_knowledge(state: WorldState, belt: BeltModel, slots: Sequence[Slot],
+                     all_boxes: Sequence[str], shipped_before: Iterable[str] = ()) -> Sensed:
+    """The dynamic facts/fluents ``state`` determines, and which facts it covers."""
+    arm = naming.ARM
+    facts: Set[Fact] = set()
+    covered_predicates: Set[str] = set()
+    covered_args: Dict[str, Set[Tuple[str, ...]]] = {}
+    functions: List[FunctionValue] = []
+
+    if state.station is not None:
+        facts.add(Fact("arm_at", (arm, state.station)))
+        covered_predicates.add("arm_at")
+    if state.gripper_attached is not None:
+        covered_predicates.update(("gripper_free", "holding"))
+        if not state.gripper_attached:
+            facts.add(Fact("gripper_free", (arm,)))
+        elif state.held_type:
+            facts.add(Fact("holding", (arm, state.held_type)))
+        else:
+            raise PopulationError("the gripper holds a part of unknown type (no confirmed pick)")
+    if state.sensed_bins:
+        in_bin_scope = covered_args.setdefault("in_bin", set())
+        for part, registered_bin in state.registered_parts.items():
+            if registered_bin in state.sensed_bins or part in state.parts_in_bin:
+                for bin_name in belt.layout.bins:
+                    in_bin_scope.add((part, bin_name))
+        for part, bin_name in state.parts_in_bin.items():
+            facts.add(Fact("in_bin", (part, bin_name)))
+    if state.belt_moving is not None:
+        covered_predicates.update(("belt_at", "belt_idle"))
+        if not state.belt_moving:
+            facts.add(Fact("belt_idle"))
+            if state.offset is not None:
+                facts.add(Fact("belt_at", (naming.offset_name(state.offset),)))
+    shipped = set(shipped_before)
+    if state.boxes_on_belt is not None:
+        covered_predicates.update(("box_on_belt", "shipped"))
+        for box in all_boxes:
+            if box in state.boxes_on_belt:
+                facts.add(Fact("box_on_belt", (box,)))
+            else:
+                facts.add(Fact("shipped", (box,)))
+                shipped.add(box)
+        functions.append(FunctionValue("belt_max_offset", (), float(belt.max_offset(
+            [b for b in all_boxes if b in state.boxes_on_belt]))))
+    slot_scope = covered_args.setdefault("slot_empty", set())
+    filled_scope = covered_args.setdefault("filled", set())
+    unfilled: Dict[str, int] = {}
+    slot_known: Dict[str, bool] = {}
+    for slot in slots:
+        filled = state.filled_slots.get(slot.name)
+        if filled is None and slot.box in shipped:
+            filled = True           # shipped boxes keep whatever they had; nothing to do there
+        if filled is None:
+            continue
+        slot_known[slot.name] = filled
+        slot_scope.add((slot.name,))
+        filled_scope.add((slot.name,))
+        facts.add(Fact("filled" if filled else "slot_empty", (slot.name,)))
+    for box in all_boxes:
+        box_slots = [s for s in slots if s.box == box]
+        if all(s.name in slot_known for s in box_slots):
+            unfilled[box] = sum(1 for s in box_slots if not slot_known[s.name])
+    functions += [FunctionValue("unfilled", (box,), float(n)) for box, n in sorted(unfilled.items())]
+    if state.drone_ready is not None:
+        covered_predicates.add("drone_ready")
+        if state.drone_ready:
+            facts.add(Fact("drone_ready"))
+
+    def covers(fact: Fact) -> bool:
+        if fact.predicate in covered_predicates:
+            return True
+        return tuple(fact.args) in covered_args.get(fact.predicate, ())
+
+    return Sensed(frozenset(facts), tuple(functions), covers)
+
+
+def fact_updates(current: Iterable[Fact], sensed: Sensed) -> Tuple[List[Fact], List[Fact]]:
+    """(facts to remove, facts to add) so that the covered part of ``current`` equals ``sensed``."""
+    current_set = {Fact(f.predicate, tuple(f.args)) for f in current if not f.is_negative}
+    remove = sorted((f for f in current_set if sensed.covers(f) and f not in sensed.facts), key=str)
+    add = sorted((f for f in sensed.facts if f not in current_set), key=str)
+    return remove, add
+
+
+def initial_dynamic_defaults() -> Tuple[Fact, ...]:
+    """Facts true at the start before anything is sensed: the belt is idle, the drone ready."""
+    return (Fact("belt_idle"), Fact("drone_ready"))
+
+
+# ---- knowledge-base updates ----------------------------------------------------------------------
+
+def total_time_metric() -> Metric:
+    """``(:metric minimize (total-time))``: the plan's makespan."""
+    return Metric("minimize", Special("total-time"))
+
+
+def add_updates(knowledge: KnowledgeSet) -> List[Update]:
+    """ADD_KNOWLEDGE for instances, facts and fluents (in that order), then ADD_GOAL."""
+    updates = [Update(UpdateType.ADD_KNOWLEDGE, item)
+               for item in knowledge.instances + knowledge.facts + knowledge.functions]
+    return updates + [Update(UpdateType.ADD_GOAL, goal) for goal in knowledge.goals]
+
+
+def sensed_updates(current_facts: Iterable[Fact], sensed: Sensed) -> List[Update]:
+    """Removals, then additions, then fluent assignments that make the KB say what was sensed."""
+    remove, add = fact_updates(current_facts, sensed)
+    return ([Update(UpdateType.REMOVE_KNOWLEDGE, fact) for fact in remove]
+            + [Update(UpdateType.ADD_KNOWLEDGE, fact) for fact in add]
+            + [Update(UpdateType.ADD_KNOWLEDGE, value) for value in sensed.functions])
+
+
+def removal_updates(instances: Iterable[Instance]) -> List[Update]:
+    """REMOVE_KNOWLEDGE of objects (the store also drops their facts, fluents and goals)."""
+    return [Update(UpdateType.REMOVE_KNOWLEDGE, instance) for instance in instances]

@@ -1,0 +1,373 @@
+"""The ``/knowledge_population`` node: fills ``/rosplan_knowledge_base`` from the cell's sensors and orders."""
+from __future__ import annotations
+
+import sys
+import threading
+import time
+from dataclasses import dataclass
+from typing import Any, Callable, Dict, List, Optional, Sequence
+
+import rospy
+from std_srvs.srv import Trigger, TriggerResponse
+
+from agile_cell.actions import naming
+from agile_cell.actions.calibration import load_duration_model
+from agile_cell.actions.cell_io import CellIO, now_s, pose_of_msg
+from agile_cell.actions.cell_model import BeltModel, CellLayout, Durations
+from agile_cell.actions.errors import ActionsError, ConfigError, PopulationError
+from agile_cell.actions.model_source import build_cell_model
+from agile_cell.actions.orders import OrderBook, OrderSpec, ProductSpec, ShipmentSpec, Slot, box_params
+from agile_cell.actions.parts import PartRegistry, PartSighting
+from agile_cell.actions.population import (
+    DYNAMIC_PREDICATES, KnowledgeSet, WorldState, add_updates, order_knowledge, part_knowledge,
+    removal_updates, sensed_knowledge, sensed_updates, static_knowledge, total_time_metric)
+from agile_cell.actions.sensing import box_products, filled_slots, world_products, bin_sightings
+from agile_cell.msg import Order
+from agile_cell.planning.errors import PlanningError
+from agile_cell.planning.knowledge.items import Fact, FunctionValue, Instance, Update, UpdateType
+from agile_cell.planning.ros import convert
+from agile_cell.planning.ros.kb_client import DEFAULT_KNOWLEDGE_BASE, KbClient, KnowledgeBaseCallError
+from agile_cell.srv import GetAttributeService
+
+GetParam = Callable[[str, Any], Any]
+CAMERA_TIMEOUT_S = 1.0
+BOX_FRAME_MAX_AGE_S = 0.5
+
+
+@dataclass(frozen=True)
+class PopulationConfig:
+    """The node's ``~`` parameters (see PopulationNode)."""
+
+    knowledge_base: str = DEFAULT_KNOWLEDGE_BASE
+    duration_model_path: str = ""
+    order_batch_s: float = 0.5
+    setup_timeout_s: float = 120.0
+
+    @classmethod
+    def from_params(cls, get_param: GetParam = rospy.get_param) -> "PopulationConfig":
+        """Read and validate the parameters.
+
+        Raises:
+            ConfigError: a number is not a number or out of range.
+        """
+        try:
+            config = cls(
+                knowledge_base=str(get_param("~knowledge_base", DEFAULT_KNOWLEDGE_BASE)).strip()
+                or DEFAULT_KNOWLEDGE_BASE,
+                duration_model_path=str(get_param("~duration_model_path", "") or "").strip(),
+                order_batch_s=float(get_param("~order_batch_s", cls.order_batch_s)),
+                setup_timeout_s=float(get_param("~setup_timeout_s", cls.setup_timeout_s)),
+            )
+        except (TypeError, ValueError) as error:
+            raise ConfigError(f"bad knowledge-population parameter: {error}") from None
+        if config.order_batch_s < 0 or config.setup_timeout_s <= 0:
+            raise ConfigError("~order_batch_s must be >= 0 and ~setup_timeout_s > 0")
+        return config
+
+
+def order_spec_of(msg: Order) -> OrderSpec:
+    """An OrderSpec of an ARIAC Order message."""
+    shipments = []
+    for shipment in msg.shipments:
+        products = []
+        for product in shipment.products:
+            xyz, quat = pose_of_msg(product.pose)
+            products.append(ProductSpec(product.type.strip().lower(), xyz, quat))
+        shipments.append(ShipmentSpec(shipment.shipment_type, tuple(products)))
+    return OrderSpec(msg.order_id, tuple(shipments))
+
+
+class PopulationNode:
+    """Fills the knowledge base: no hand-written problem, everything from the cell's interface.
+
+    At setup (after the cell, the KB and the sensors are up): the objects, static facts and
+    durations of ``pddl/domain.pddl`` (see :mod:`agile_cell.actions.population`), the parts the
+    bin cameras see (named ``<type>_<bin>_<i>``), the dynamic facts as sensed, and the metric
+    ``minimize total-time``. Then every order on ``/ariac/orders`` (collected for
+    ``~order_batch_s`` so simultaneous orders make one goal change) adds its slots and goals.
+    ``~resense`` re-senses the dynamic facts and replaces what the KB says about them (the
+    action interfaces call it once the cell is still after a failure or cancel; the planning
+    loop's next problem then describes the sensed world).
+
+    ROS Parameters:
+        * **~knowledge_base** (str, "rosplan_knowledge_base")
+        * **~duration_model_path** (str, ""): calibrated factors (config/duration_model.yaml).
+        * **~order_batch_s** (float, 0.5): sim s to collect orders announced together.
+        * **~setup_timeout_s** (float, 120): wall s to wait for the KB and the cell's sensors.
+
+    Parameters written: **/agile_cell/parts/<part>** {bin, type, xyz, quat} (sensed world pose),
+    **/agile_cell/slots/<slot>** {box, shipment_type, type, xyz, rpy} (box frame),
+    **/agile_cell/boxes/<box>** {shipment_type}, **/agile_cell/belt** {start_positions, offsets}.
+
+    ROS Subscribers: **/ariac/orders** (agile_cell/Order), and the sensors of
+    :class:`~agile_cell.actions.cell_io.CellIO` (bin and belt logical cameras, joint and gripper
+    states, conveyor and drone states, TF).
+
+    ROS Services:
+        * **~resense** (std_srvs/Trigger): advertised once the KB is filled; re-senses the dynamic
+          facts (arm_at, gripper_free/holding, in_bin, belt_at, belt_idle, slot_empty/filled,
+          box_on_belt/shipped, drone_ready, unfilled, belt_max_offset).
+
+    Services used: /rosplan_knowledge_base/update_array, state/propositions.
+
+    No predicate is marked sensed (``update_sensed_predicates``): the action interfaces' effects
+    keep the KB in step while a plan runs, and the world is re-sensed whenever it may differ
+    (at the start, and after a failure or cancel, once every action has stopped), so sensing
+    never fights the effects of a running action. ``drone_ready`` is always sensed true: a
+    ``ship_box`` waits for the drone itself, and false would make every shipping goal
+    unreachable for the planner. The arm is at the station nearest its rail position.
+    """
+
+    def __init__(self, config: PopulationConfig, layout: CellLayout, durations: Durations) -> None:
+        self.config = config
+        self.layout = layout
+        self.durations = durations
+        self.bin_cameras = {b: f"logical_camera_{b}" for b in layout.bins}
+        self.belt_cameras = {p: f"logical_camera_belt_{p}" for p in layout.belt_positions}
+        self.io = CellIO(cameras=list(self.bin_cameras.values()) + list(self.belt_cameras.values()))
+        self.kb = KbClient(config.knowledge_base)
+        self._propositions = rospy.ServiceProxy(self.kb.prefix + "state/propositions", GetAttributeService)
+        self.registry = PartRegistry()
+        self.belt: Optional[BeltModel] = None
+        self.book: Optional[OrderBook] = None
+        self.boxes: List[str] = []
+        self._lock = threading.RLock()
+        self._pending: List[OrderSpec] = []
+        self._batch_timer: Optional[threading.Timer] = None
+        self._orders_sub: Optional[rospy.Subscriber] = None
+        self._resense_srv: Optional[rospy.Service] = None
+        self.orders_seen: List[OrderSpec] = []
+
+    # ---- lifecycle -----------------------------------------------------------------------
+
+    def setup(self, timeout_s: float) -> bool:
+        """Wait for the KB and the sensors, fill the KB, then take orders and offer ~resense."""
+        ok, missing = self.kb.wait(timeout_s, ["update_array", "state/goals"])
+        if ok:
+            ok, missing = self.io.wait_for_cell(timeout_s)
+        if not ok:
+            rospy.logerr("%s: %s not available after %.0f s", rospy.get_name(), missing, timeout_s)
+            return False
+        try:
+            self._propositions.wait_for_service(timeout_s)
+            boxes = self._wait_for_boxes(timeout_s)
+            with self._lock:
+                self._initial_fill(boxes)
+        except (ActionsError, PlanningError, rospy.ROSException) as error:
+            rospy.logerr("%s: cannot fill the knowledge base: %s", rospy.get_name(), error)
+            return False
+        self._orders_sub = rospy.Subscriber("/ariac/orders", Order, self._on_order, queue_size=100)
+        self._resense_srv = rospy.Service("~resense", Trigger, self._on_resense)
+        return True
+
+    def _wait_for_boxes(self, timeout_s: float) -> Dict[str, tuple]:
+        deadline = time.monotonic() + timeout_s
+        while not rospy.is_shutdown():
+            names = self.io.known_box_names()
+            poses = self.io.box_frames(names, BOX_FRAME_MAX_AGE_S)
+            if poses:
+                return poses
+            if time.monotonic() > deadline:
+                break
+            time.sleep(0.1)
+        raise PopulationError("no shipping_box_<n>_frame in TF: no box on the belt?")
+
+    def _initial_fill(self, box_poses: Dict[str, tuple]) -> None:
+        self.boxes = sorted(box_poses)
+        self.belt = BeltModel.from_box_positions(self.layout, {b: p[0][1] for b, p in box_poses.items()})
+        self.book = OrderBook(self.belt.boxes_right_to_left())
+        rospy.set_param(naming.PARAM_ROOT + "/belt", {
+            "start_positions": {b: self.layout.belt_positions[i] for b, i in self.belt.box_start_index.items()},
+            "offsets": [naming.offset_name(k) for k in self.belt.offsets]})
+        sightings = self._bin_sightings(now_s())
+        if sightings is None:
+            raise PopulationError("the bin cameras report nothing")
+        self.registry.update(sightings, bins_seen=self.layout.bins)
+        self._publish_parts()
+        knowledge = (static_knowledge(self.layout, self.belt, self.durations, self.registry.types())
+                     + part_knowledge(self.registry.records.values()))
+        updates = add_updates(knowledge)
+        updates.append(Update(UpdateType.ADD_METRIC, total_time_metric()))
+        if not self.kb.update(updates):
+            raise PopulationError("the knowledge base rejected the cell's objects and static facts (see its log)")
+        if not self._sync([]):
+            raise PopulationError("the knowledge base rejected the sensed state (see its log)")
+        rospy.loginfo("%s: knowledge base filled: %d stations, %d bins, %d boxes (%s), %d belt offsets, %d parts "
+                      "(%s)", rospy.get_name(), len(self.layout.stations), len(self.layout.bins), len(self.boxes),
+                      ", ".join(f"{b} at {self.layout.belt_positions[i]}" for b, i in
+                                sorted(self.belt.box_start_index.items())),
+                      len(self.belt.offsets), len(self.registry.records), ", ".join(
+                          f"{sum(1 for r in self.registry.records.values() if r.type == t)} {t}"
+                          for t in self.registry.types()))
+
+    # ---- sensing ---------------------------------------------------------------------------
+
+    def _bin_sightings(self, since_s: float) -> Optional[List[PartSighting]]:
+        sightings: List[PartSighting] = []
+        for bin_name, camera in self.bin_cameras.items():
+            view = self.io.camera_view(camera, newer_than_s=since_s, timeout_s=CAMERA_TIMEOUT_S)
+            frame = self.io.frame_pose(f"{bin_name}_frame")
+            if view is None or frame is None:
+                return None
+            sightings += bin_sightings(bin_name, view, frame)
+        return sightings
+
+    def _world_state(self, since_s: float) -> WorldState:
+        """Everything the sensors say now (images taken after ``since_s``)."""
+        q = self.io.joint_positions()
+        station = self.layout.nearest_station(q[0]) if q is not None else None
+        gripper = self.io.gripper_state()
+        attached = gripper[1] if gripper is not None else None
+        held_type = str(rospy.get_param(naming.HELD_PARAM, "") or "") or None
+        if attached and not held_type:
+            rospy.logwarn("%s: the gripper holds something of unknown type; holding left as it is",
+                          rospy.get_name())
+            attached = None
+        sightings = self._bin_sightings(since_s)
+        sensed_bins = frozenset()
+        if sightings is not None:
+            new = self.registry.update(sightings, bins_seen=self.layout.bins)
+            sensed_bins = frozenset(self.layout.bins)
+            if new:
+                rospy.loginfo("%s: new parts sensed: %s", rospy.get_name(), ", ".join(new))
+                self.kb.update(add_updates(part_knowledge(self.registry.get(n) for n in new)))
+            self._publish_parts()
+        box_poses = self.io.box_frames(self.boxes, BOX_FRAME_MAX_AGE_S)
+        power = self.io.conveyor_power()
+        offset = self.belt.sensed_offset({b: p[0][1] for b, p in box_poses.items()})
+        filled: Dict[str, bool] = {}
+        views = [self.io.camera_view(c, newer_than_s=since_s, timeout_s=CAMERA_TIMEOUT_S)
+                 for c in self.belt_cameras.values()]
+        if all(view is not None for view in views):
+            products = world_products(views)
+            for box, pose in box_poses.items():
+                slots = self.book.slots_of_box(box)
+                if slots:
+                    full = filled_slots(slots, box_products(products, pose))
+                    filled.update({s.name: s.name in full for s in slots})
+        return WorldState(
+            station=station, gripper_attached=attached, held_type=held_type,
+            parts_in_bin=self.registry.in_bin(), sensed_bins=sensed_bins,
+            registered_parts={n: r.bin for n, r in self.registry.records.items()},
+            offset=offset, belt_moving=None if power is None else power != 0.0,
+            boxes_on_belt=frozenset(box_poses), filled_slots=filled, drone_ready=True)
+
+    def _current_facts(self) -> List[Fact]:
+        try:
+            response = self._propositions(predicate_name="")
+        except (rospy.ServiceException, rospy.ROSException) as error:
+            raise KnowledgeBaseCallError(f"state/propositions: {error}") from error
+        facts = []
+        for item in response.attributes:
+            knowledge = convert.knowledge_from_msg(item)
+            if isinstance(knowledge, Fact) and knowledge.predicate in DYNAMIC_PREDICATES:
+                facts.append(knowledge)
+        return facts
+
+    def _sync(self, shipped_before: Sequence[str]) -> bool:
+        """Make the KB's dynamic facts say what the sensors say (lock held)."""
+        state = self._world_state(now_s())
+        sensed = sensed_knowledge(state, self.belt, self.book.slots(), self.boxes, shipped_before)
+        updates = sensed_updates(self._current_facts(), sensed)
+        removed = [str(u.item) for u in updates if u.update_type == UpdateType.REMOVE_KNOWLEDGE]
+        added = [str(u.item) for u in updates if u.update_type == UpdateType.ADD_KNOWLEDGE
+                 and isinstance(u.item, Fact)]
+        ok = self.kb.update(updates)
+        if removed or added:
+            rospy.loginfo("%s: sensed: %s%s", rospy.get_name(),
+                          "removed " + " ".join(removed) + "; " if removed else "",
+                          "added " + " ".join(added) if added else "")
+        return ok
+
+    def _on_resense(self, _request: Any) -> TriggerResponse:
+        try:
+            with self._lock:
+                ok = self._sync([])
+        except (ActionsError, PlanningError) as error:
+            rospy.logerr("%s: re-sensing failed: %s", rospy.get_name(), error)
+            return TriggerResponse(success=False, message=str(error))
+        return TriggerResponse(success=ok, message="knowledge base re-sensed" if ok else
+                               "the knowledge base rejected the sensed facts (see its log)")
+
+    def _publish_parts(self) -> None:
+        rospy.set_param(naming.PARTS_PARAM, {naming.param_key(n): r.as_param()
+                                             for n, r in self.registry.records.items()})
+
+    # ---- orders ------------------------------------------------------------------------------
+
+    def _on_order(self, msg: Order) -> None:
+        spec = order_spec_of(msg)
+        rospy.loginfo("%s: order %s: %s", rospy.get_name(), spec.order_id, "; ".join(
+            f"{s.shipment_type}: {len(s.products)} products" for s in spec.shipments))
+        with self._lock:
+            self._pending.append(spec)
+            self.orders_seen.append(spec)
+            if self._batch_timer is None:
+                self._batch_timer = threading.Timer(0.0, self._take_orders_after_batch)
+                self._batch_timer.daemon = True
+                self._batch_timer.start()
+
+    def _take_orders_after_batch(self) -> None:
+        start = now_s()
+        while not rospy.is_shutdown() and now_s() - start < self.config.order_batch_s:
+            time.sleep(0.01)
+        with self._lock:
+            orders, self._pending = self._pending, []
+            self._batch_timer = None
+            try:
+                self._take_orders(orders)
+            except (ActionsError, PlanningError) as error:
+                rospy.logerr("%s: orders %s not taken: %s", rospy.get_name(),
+                             ", ".join(o.order_id for o in orders), error)
+
+    def _take_orders(self, orders: Sequence[OrderSpec]) -> None:
+        shipped = [b for b in self.boxes if b not in self.io.box_frames(self.boxes, BOX_FRAME_MAX_AGE_S)]
+        added: List[Slot] = []
+        removed: List[Slot] = []
+        for order in orders:
+            new, old = self.book.add_order(order, shipped)
+            added = [s for s in added if s.name not in {o.name for o in old}] + new
+            removed += old
+        if self.book.unassigned:
+            rospy.logwarn("%s: no free box for %s", rospy.get_name(), ", ".join(self.book.unassigned))
+        for slot in removed:
+            if rospy.has_param(f"{naming.SLOTS_PARAM}/{slot.name}"):
+                rospy.delete_param(f"{naming.SLOTS_PARAM}/{slot.name}")
+        for slot in added:
+            rospy.set_param(f"{naming.SLOTS_PARAM}/{slot.name}", slot.as_param())
+        for box, value in box_params(self.book).items():
+            rospy.set_param(f"{naming.BOXES_PARAM}/{box}", value)
+        knowledge = order_knowledge(added)
+        updates = removal_updates(Instance("slot", s.name) for s in removed)
+        updates += add_updates(KnowledgeSet(knowledge.instances, knowledge.facts))
+        if not self.kb.update(updates):
+            raise PopulationError("the knowledge base rejected the slots (see its log)")
+        state = WorldState(filled_slots={s.name: False for s in added})
+        sensed = sensed_knowledge(state, self.belt, self.book.slots(), self.boxes)
+        boxes = {s.box for s in added} | {s.box for s in removed}
+        updates = [u for u in sensed_updates(self._current_facts(), sensed)
+                   if not isinstance(u.item, FunctionValue) or (u.item.args and u.item.args[0] in boxes)]
+        updates += [Update(UpdateType.ADD_GOAL, goal) for goal in knowledge.goals]
+        if not self.kb.update(updates):
+            raise PopulationError("the knowledge base rejected the orders' goals (see its log)")
+        rospy.loginfo("%s: %d slot(s) and %d goal(s) added for %s (boxes: %s)", rospy.get_name(), len(added),
+                      len(knowledge.goals), ", ".join(o.order_id for o in orders),
+                      ", ".join(f"{b} <- {s}" for s, b in self.book.box_of_shipment.items()))
+
+
+def main() -> None:
+    """Entry point (scripts/knowledge_population): exit 1 on a bad configuration or setup."""
+    rospy.init_node("knowledge_population")
+    try:
+        config = PopulationConfig.from_params()
+        started = time.monotonic()
+        layout, durations = build_cell_model(load_duration_model(config.duration_model_path))
+        rospy.loginfo("%s: cell model from the kinematics in %.1f s", rospy.get_name(), time.monotonic() - started)
+        node = PopulationNode(config, layout, durations)
+    except (ActionsError, PlanningError, OSError) as error:
+        rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
+        sys.exit(1)
+    if not node.setup(config.setup_timeout_s):
+        rospy.logfatal("%s: setup failed", rospy.get_name())
+        sys.exit(1)
+    rospy.spin()

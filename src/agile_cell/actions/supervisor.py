@@ -1,0 +1,329 @@
+"""The demo supervisor: starts the trial once everything is up, reports it, writes the outputs."""
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import threading
+import time
+from dataclasses import dataclass
+from typing import Any, Callable, Dict, List, Optional, Tuple
+
+import rosgraph
+import rospy
+from std_msgs.msg import Float32, String
+from std_srvs.srv import Trigger
+
+from agile_cell.actions.calibration import load_duration_model
+from agile_cell.actions.errors import ActionsError, ConfigError
+from agile_cell.actions.kpi import (ActionTiming, CycleRecord, KpiReport, max_score_of_orders,
+                                    parse_score_report)
+from agile_cell.actions.population_node import order_spec_of
+from agile_cell.msg import ActionDispatch, ActionFeedback, Order, PlanningCycle
+
+GetParam = Callable[[str, Any], Any]
+ENDED_STATES = ("end_game", "done")
+POLL_S = 0.05
+
+
+@dataclass(frozen=True)
+class SupervisorConfig:
+    """The node's ``~`` parameters (see DemoSupervisor)."""
+
+    output_dir: str = ""
+    trial: str = ""
+    real_time_factor: float = float("nan")
+    duration_model_path: str = ""
+    setup_timeout_s: float = 240.0
+    max_wall_time_s: float = 1800.0
+    score_log_wait_s: float = 10.0
+    population_node: str = "/knowledge_population"
+    interface_node: str = "/rosplan_interface_cell"
+    planning_loop: str = "/rosplan_planning_loop"
+    plan_dispatcher: str = "/rosplan_plan_dispatcher"
+
+    @classmethod
+    def from_params(cls, get_param: GetParam = rospy.get_param) -> "SupervisorConfig":
+        """Read and validate the parameters.
+
+        Raises:
+            ConfigError: a time is not a positive number.
+        """
+        def text(key: str, default: str) -> str:
+            return str(get_param("~" + key, default) or "").strip() or default
+        try:
+            config = cls(
+                output_dir=text("output_dir", ""), trial=text("trial", ""),
+                real_time_factor=float(get_param("~real_time_factor", float("nan"))),
+                duration_model_path=text("duration_model_path", ""),
+                setup_timeout_s=float(get_param("~setup_timeout_s", cls.setup_timeout_s)),
+                max_wall_time_s=float(get_param("~max_wall_time_s", cls.max_wall_time_s)),
+                score_log_wait_s=float(get_param("~score_log_wait_s", cls.score_log_wait_s)),
+                population_node=text("population_node", cls.population_node),
+                interface_node=text("interface_node", cls.interface_node),
+                planning_loop=text("planning_loop", cls.planning_loop),
+                plan_dispatcher=text("plan_dispatcher", cls.plan_dispatcher))
+        except (TypeError, ValueError) as error:
+            raise ConfigError(f"bad supervisor parameter: {error}") from None
+        if min(config.setup_timeout_s, config.max_wall_time_s, config.score_log_wait_s) <= 0:
+            raise ConfigError("~setup_timeout_s, ~max_wall_time_s and ~score_log_wait_s must be > 0")
+        return config
+
+
+@dataclass
+class _Running:
+    signature: str
+    kind: str
+    planned_s: float
+    dispatched_s: float
+
+
+class DemoSupervisor:
+    """Runs one trial: setup with timeouts, start, progress on the console, outputs at the end.
+
+    Setup waits (``~setup_timeout_s`` wall s in all) for ``/ariac/start_competition`` and the state
+    ``init``, the knowledge population's ``~resense`` (the KB is filled), the planning loop's
+    ``~start`` and the action interfaces' subscription to the dispatch topic. Then it calls
+    ``/ariac/start_competition`` and prints every planning phase, every dispatched action, its end
+    (executed vs planned) and failures. The trial ends when the cell reaches ``end_game``/``done``
+    (all orders shipped, or ARIAC's time limit); ``~max_wall_time_s`` ends the competition if it
+    never does. Then it prints ARIAC's score block and writes to ``~output_dir``: ``kpi.json`` (see
+    :mod:`agile_cell.actions.kpi`), and ``score.log`` is the cell's printout (the loop writes
+    ``problem.pddl`` and ``plan.pddl`` there). Exit code 0 when the trial ended, 1 otherwise.
+
+    ROS Parameters: **~output_dir**, **~trial**, **~real_time_factor** (reported),
+    **~duration_model_path** (reported factors), **~setup_timeout_s** (240), **~max_wall_time_s**
+    (1800), **~score_log_wait_s** (10), **~population_node**, **~interface_node**,
+    **~planning_loop**, **~plan_dispatcher** (node names).
+
+    ROS Subscribers: /ariac/competition_state, /ariac/orders, /ariac/current_score,
+    <planning_loop>/cycle, <plan_dispatcher>/action_dispatch, <plan_dispatcher>/action_feedback.
+
+    Services used: /ariac/start_competition, /ariac/end_competition.
+    """
+
+    def __init__(self, config: SupervisorConfig) -> None:
+        self.config = config
+        self.report = KpiReport(real_time_factor=config.real_time_factor, trial=config.trial)
+        try:
+            self.report.duration_factors = dict(load_duration_model(config.duration_model_path).factors)
+        except ActionsError as error:
+            rospy.logwarn("%s: %s", rospy.get_name(), error)
+        self._lock = threading.Lock()
+        self._state = ""
+        self._go_time_s: Optional[float] = None
+        self._go_wall_s: Optional[float] = None
+        self._orders: List[Any] = []
+        self._running: Dict[Tuple[int, int], _Running] = {}
+        self._start_srv = rospy.ServiceProxy("/ariac/start_competition", Trigger)
+        self._end_srv = rospy.ServiceProxy("/ariac/end_competition", Trigger)
+        self._subs = [
+            rospy.Subscriber("/ariac/competition_state", String, self._on_state, queue_size=10),
+            rospy.Subscriber("/ariac/orders", Order, self._on_order, queue_size=100),
+            rospy.Subscriber("/ariac/current_score", Float32, self._on_score, queue_size=5),
+            rospy.Subscriber(config.planning_loop + "/cycle", PlanningCycle, self._on_cycle, queue_size=50),
+            rospy.Subscriber(config.plan_dispatcher + "/action_dispatch", ActionDispatch, self._on_dispatch,
+                             queue_size=100),
+            rospy.Subscriber(config.plan_dispatcher + "/action_feedback", ActionFeedback, self._on_feedback,
+                             queue_size=100),
+        ]
+        self._wall_start_s = time.monotonic()
+
+    # ---- console -------------------------------------------------------------------------
+
+    def _t(self) -> float:
+        now = rospy.get_rostime().to_sec()
+        return now - self._go_time_s if self._go_time_s is not None else 0.0
+
+    def say(self, text: str) -> None:
+        print(f"[{self._t():7.2f} s] {text}", flush=True)
+
+    # ---- callbacks -----------------------------------------------------------------------
+
+    def _on_state(self, msg: String) -> None:
+        with self._lock:
+            if msg.data == self._state:
+                return
+            self._state = msg.data
+            if msg.data == "go" and self._go_time_s is None:
+                self._go_time_s = rospy.get_rostime().to_sec()
+                self._go_wall_s = time.monotonic()
+        self.say(f"competition state: {msg.data}")
+
+    def _on_order(self, msg: Order) -> None:
+        spec = order_spec_of(msg)
+        with self._lock:
+            self._orders.append(spec)
+        self.say(f"order {spec.order_id}: " + "; ".join(
+            f"{s.shipment_type} ({len(s.products)} products: "
+            f"{', '.join(sorted(set(p.type for p in s.products)))})" for s in spec.shipments))
+
+    def _on_score(self, msg: Float32) -> None:
+        self.report.current_score = float(msg.data)
+
+    def _on_cycle(self, msg: PlanningCycle) -> None:
+        if msg.phase == "planning":
+            self.say(f"planning (cycle {msg.cycle}) ...")
+        elif msg.phase == "parsing":
+            self.report.cycles.append(CycleRecord(msg.cycle, True, msg.plan_makespan_s, msg.planning_time_s))
+            self.say(f"plan found (cycle {msg.cycle}): makespan {msg.plan_makespan_s:.2f} s, planned in "
+                     f"{msg.planning_time_s:.2f} s")
+        elif msg.phase == "failed":
+            if not msg.plan_found and msg.planning_time_s > 0:
+                self.report.cycles.append(CycleRecord(msg.cycle, False, 0.0, msg.planning_time_s))
+            if msg.message.endswith("replanning"):
+                self.report.replans += 1
+            self.say(f"cycle {msg.cycle} ended: {msg.message}")
+        elif msg.phase == "done":
+            self.say(f"cycle {msg.cycle} done: {msg.message}")
+
+    def _on_dispatch(self, msg: ActionDispatch) -> None:
+        if msg.name == "cancel_action":
+            return
+        signature = "(" + " ".join([msg.name] + [kv.value for kv in msg.parameters]) + ")"
+        with self._lock:
+            self._running[(msg.plan_id, msg.action_id)] = _Running(signature, msg.name, float(msg.duration),
+                                                                   rospy.get_rostime().to_sec())
+        self.say(f"dispatch #{msg.action_id} {signature} [{msg.duration:.2f} s]")
+
+    def _on_feedback(self, msg: ActionFeedback) -> None:
+        if msg.status not in (ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE, ActionFeedback.ACTION_FAILED,
+                              ActionFeedback.ACTION_PRECONDITION_FALSE):
+            return
+        with self._lock:
+            running = self._running.pop((msg.plan_id, msg.action_id), None)
+        if running is None:
+            return
+        executed = rospy.get_rostime().to_sec() - running.dispatched_s
+        ok = msg.status == ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE
+        self.report.timings.append(ActionTiming(running.signature, running.kind, running.planned_s, executed, ok))
+        if ok:
+            self.say(f"done     #{msg.action_id} {running.kind} in {executed:.2f} s (planned {running.planned_s:.2f})")
+        else:
+            why = "; ".join(kv.value for kv in msg.information) or "no reason given"
+            self.say(f"FAILED   #{msg.action_id} {running.kind} after {executed:.2f} s: {why}")
+
+    # ---- setup and run ---------------------------------------------------------------------
+
+    def setup(self, timeout_s: float) -> bool:
+        """Wait for the cell, the KB filling, the loop and the action interfaces."""
+        deadline = time.monotonic() + timeout_s
+        for service in ("/ariac/start_competition", self.config.population_node + "/resense",
+                        self.config.planning_loop + "/start"):
+            try:
+                rospy.wait_for_service(service, max(0.1, deadline - time.monotonic()))
+            except rospy.ROSException:
+                rospy.logerr("%s: %s not available after %.0f s", rospy.get_name(), service, timeout_s)
+                return False
+        topic = self.config.plan_dispatcher + "/action_dispatch"
+        while not self._subscribed(topic, self.config.interface_node):
+            if time.monotonic() > deadline or rospy.is_shutdown():
+                rospy.logerr("%s: %s does not listen to %s", rospy.get_name(), self.config.interface_node, topic)
+                return False
+            time.sleep(0.2)
+        while self._state != "init":
+            if time.monotonic() > deadline or rospy.is_shutdown():
+                rospy.logerr("%s: the competition is '%s', not 'init'", rospy.get_name(), self._state or "unknown")
+                return False
+            time.sleep(0.05)
+        return True
+
+    @staticmethod
+    def _subscribed(topic: str, node: str) -> bool:
+        try:
+            _, subscribers, _ = rosgraph.Master(rospy.get_name()).getSystemState()
+        except (rosgraph.MasterException, OSError):
+            return False
+        return any(name == topic and node in nodes for name, nodes in subscribers)
+
+    def run(self) -> int:
+        """Start the trial and supervise it; the exit code."""
+        setup_wall_s = time.monotonic() - self._wall_start_s
+        self.say(f"everything is up after {setup_wall_s:.1f} wall s; starting the competition")
+        try:
+            response = self._start_srv()
+        except (rospy.ServiceException, rospy.ROSException) as error:
+            rospy.logerr("%s: /ariac/start_competition failed: %s", rospy.get_name(), error)
+            return 1
+        if not response.success:
+            rospy.logerr("%s: /ariac/start_competition refused: %s", rospy.get_name(), response.message)
+            return 1
+        trial_wall_start = time.monotonic()
+        ended = False
+        while not rospy.is_shutdown():
+            if self._state in ENDED_STATES:
+                ended = True
+                break
+            if time.monotonic() - trial_wall_start > self.config.max_wall_time_s:
+                self.say(f"no end after {self.config.max_wall_time_s:.0f} wall s: ending the competition")
+                try:
+                    self._end_srv()
+                except (rospy.ServiceException, rospy.ROSException) as error:
+                    rospy.logerr("%s: /ariac/end_competition failed: %s", rospy.get_name(), error)
+                break
+            time.sleep(POLL_S)
+        sim_end_s = self._t()
+        trial_wall_s = time.monotonic() - (self._go_wall_s or trial_wall_start)
+        self.report.wall_time_s = round(time.monotonic() - self._wall_start_s, 3)
+        self.report.achieved_real_time_factor = round(sim_end_s / trial_wall_s, 3) if trial_wall_s > 0 else math.nan
+        self.report.competition_state = self._state
+        with self._lock:
+            self.report.max_score = max_score_of_orders(self._orders) if self._orders else math.nan
+        self._finish()
+        return 0 if ended else 1
+
+    def _finish(self) -> None:
+        text = self._score_text()
+        summary = parse_score_report(text) if text else None
+        self.report.score = summary
+        print("\n" + (text or f"(no ARIAC score block; current score {self.report.current_score})\n"), flush=True)
+        data = self.report.as_dict()
+        if self.config.output_dir:
+            os.makedirs(self.config.output_dir, exist_ok=True)
+            path = os.path.join(self.config.output_dir, "kpi.json")
+            with open(path, "w", encoding="utf-8") as stream:
+                json.dump(data, stream, indent=2)
+            self.say(f"wrote {path}")
+        ratios = data.get("duration_ratios") or {}
+        self.say(f"game score {data['game_score']} / {data['max_score']}, total process time "
+                 f"{data['total_process_time']} s, product travel time {data['product_travel_time']} s, "
+                 f"{data['replans']} replan(s), planning {data['planning_time_s']} s, wall {data['wall_time_s']} s")
+        for kind, stats in ratios.items():
+            self.say(f"  {kind}: executed/planned {stats['ratio']:.3f} over {stats['samples']} "
+                     f"({100 * stats['within_10_percent']:.0f} % within 10 %)")
+
+    def _score_text(self) -> str:
+        """The cell's score.log (it writes it at ``done``), waiting a little for it."""
+        if not self.config.output_dir:
+            return ""
+        path = os.path.join(self.config.output_dir, "score.log")
+        deadline = time.monotonic() + self.config.score_log_wait_s
+        while time.monotonic() < deadline and not rospy.is_shutdown():
+            if os.path.isfile(path) and os.path.getmtime(path) >= self._wall_start_epoch():
+                with open(path, encoding="utf-8") as stream:
+                    text = stream.read()
+                if "</game_score>" in text:
+                    return text
+            time.sleep(0.1)
+        return ""
+
+    def _wall_start_epoch(self) -> float:
+        return time.time() - (time.monotonic() - self._wall_start_s)
+
+
+def main() -> None:
+    """Entry point (scripts/demo_supervisor)."""
+    rospy.init_node("demo_supervisor")
+    try:
+        config = SupervisorConfig.from_params()
+    except ActionsError as error:
+        rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
+        sys.exit(1)
+    supervisor = DemoSupervisor(config)
+    if not supervisor.setup(config.setup_timeout_s):
+        rospy.logfatal("%s: setup failed", rospy.get_name())
+        sys.exit(1)
+    code = supervisor.run()
+    rospy.signal_shutdown("trial over")
+    sys.exit(code)

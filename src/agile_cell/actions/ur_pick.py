@@ -1,0 +1,119 @@
+"""``ur_pick ?a ?s ?p ?k ?b``: pick part ``?p`` (type ``?k``) from bin ``?b``, standing at ``?s``.
+
+The part is where the bin's logical camera sees it now (the detection of type ``?k`` nearest
+the registered pose of ``?p``: the plan follows the sensed world, not the nominal layout).
+Steps: approach above it, enable suction, descend; ``attached`` must come by the end of the
+descent (else: suction off, back out, fail); lift, watching ``attached`` (it going false means
+the part was lost: fail); then the arm holds it in the transport pose facing the bins.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from agile_cell.actions import naming
+from agile_cell.actions.action_base import ActionHandler, HeldPart, SharedCell, StopFn, param
+from agile_cell.actions.cell_io import now_s, wait_until
+from agile_cell.actions.errors import ActionCancelled, ActionFailure
+from agile_cell.actions.parts import PartRecord, nearest_sighting
+from agile_cell.actions.sensing import bin_sightings
+from agile_cell.kinematics import ur10
+from agile_cell.kinematics.grasp import MotionError, grasp_from_poses
+from agile_cell.kinematics.motion import plan_pick
+from agile_cell.planning.ros.action_interface import DispatchedAction
+
+MAX_SIGHTING_DISTANCE_M = 0.15       # the part must be within this of its registered pose
+ATTACH_GRACE_S = 0.1                 # after the descent, attached may still come this late
+CAMERA_TIMEOUT_S = 1.0
+IMAGE_MAX_AGE_S = 0.25               # parts lie still: a recent image is as good as a new one
+
+
+def part_record(part: str, part_type: str, bin_name: str) -> PartRecord:
+    """The registered part (``/agile_cell/parts/<part>``); ActionFailure if it does not fit."""
+    value = param(f"{naming.PARTS_PARAM}/{naming.param_key(part)}")
+    try:
+        record = PartRecord(part, str(value["type"]), str(value["bin"]), tuple(value["xyz"]), tuple(value["quat"]))
+    except (KeyError, TypeError) as error:
+        raise ActionFailure(f"parameter of part {part} is malformed: {error}") from None
+    if record.type != part_type:
+        raise ActionFailure(f"{part} is registered as {record.type}, not {part_type}")
+    if record.bin != bin_name:
+        raise ActionFailure(f"{part} is registered in {record.bin}, not {bin_name}")
+    return record
+
+
+def sense_part(cell: SharedCell, record: PartRecord, bin_name: str, wait: bool = True):
+    """World pose of the bin camera's detection of ``record``'s type nearest its registered pose.
+
+    ``wait``: wait for an image at most IMAGE_MAX_AGE_S old; else take the latest one.
+    """
+    io = cell.io
+    camera = f"logical_camera_{bin_name}"
+    if camera not in io.cameras:
+        raise ActionFailure(f"no logical camera over {bin_name}")
+    newer_than = now_s() - IMAGE_MAX_AGE_S if wait else None
+    view = io.camera_view(camera, newer_than_s=newer_than, timeout_s=CAMERA_TIMEOUT_S)
+    if view is None:
+        raise ActionFailure(f"{camera} reported nothing for {CAMERA_TIMEOUT_S:.1f} s")
+    bin_frame = io.frame_pose(f"{bin_name}_frame")
+    if bin_frame is None:
+        raise ActionFailure(f"TF has no {bin_name}_frame")
+    sighting = nearest_sighting(record, bin_sightings(bin_name, view, bin_frame), MAX_SIGHTING_DISTANCE_M)
+    if sighting is None:
+        raise ActionFailure(f"{camera} sees no {record.type} within {MAX_SIGHTING_DISTANCE_M * 100:.0f} cm of "
+                            f"where {record.name} was registered")
+    return sighting.xyz, sighting.quat
+
+
+class UrPick(ActionHandler):
+    """Sensed-pose pick with attach confirmation and loss detection."""
+
+    OPERATOR = "ur_pick"
+
+    def run(self, action: DispatchedAction, should_stop: StopFn) -> str:
+        _, station, part, part_type, bin_name = action.args
+        io = self.cell.io
+        self.check_stop(should_stop, "before picking")
+        if io.attached():
+            raise ActionFailure("the gripper already holds something")
+        record = part_record(part, part_type, bin_name)
+        target = sense_part(self.cell, record, bin_name)
+        q_now = self.cell.arm.current_q()
+        ready = self.cell.prefetcher.take(action.action_id)
+        if ready is not None and ready.usable(q_now, target):
+            motion, how = ready.motion, "prefetched"
+        else:
+            try:
+                motion = plan_pick(q_now, target, part_type, box_poses_world=list(self.cell.box_poses().values()))
+            except MotionError as error:
+                raise ActionFailure(f"no pick of {part} in {bin_name}: {error}") from None
+            how = "planned"
+        offset_mm = 1000.0 * float(np.linalg.norm(np.subtract(target[0], record.xyz)))
+        self.say(action, f"{part} seen at {np.round(target[0], 3).tolist()} ({offset_mm:.0f} mm from its "
+                         f"registered pose); pick {motion.duration_s:.2f} s {how}")
+        self.cell.arm.run(motion.approach, "pick approach")
+        self.check_stop(should_stop, "above the part")
+        if not io.set_suction(True):
+            raise ActionFailure("/ariac/gripper/control refused to enable suction")
+        self.cell.arm.run(motion.descend, "pick descend", until=io.attached)
+        if not wait_until(io.attached, ATTACH_GRACE_S):
+            io.set_suction(False)
+            self.cell.arm.run(motion.lift, "back out after a missed grasp")
+            raise ActionFailure(f"{part} not attached after the descent (gripper attached=false)")
+        grasp = grasp_from_poses(ur10.suction_face_pose_world(self.cell.arm.current_q()), target, part_type)
+        self.cell.prefetch_next(action, motion.lift.end, grasp)
+        lost = []
+
+        def watch() -> None:
+            if not lost and not io.attached():
+                lost.append(now_s())
+
+        self.cell.arm.run(motion.lift, "pick lift", on_tick=watch)
+        watch()
+        if lost:
+            io.set_suction(False)
+            self.cell.set_held(None)
+            raise ActionFailure(f"{part} was lost during the lift (attached went false at t={lost[0]:.2f} s)")
+        self.cell.set_held(HeldPart(part, part_type, grasp))
+        if should_stop():
+            raise ActionCancelled(f"stopped holding {part}")
+        return f"holding {part}"

@@ -1,0 +1,131 @@
+"""``ur_place ?a ?s ?k ?l ?x ?o``: put the held part (type ``?k``) at slot ``?l`` of box ``?x``.
+
+The target is the slot's pose in the box frame (``/agile_cell/slots/<slot>``) composed with
+the box frame as TF reports it now (``world -> shipping_box_<n>_frame``). Steps: approach above
+it (``attached`` watched: a drop in transit fails), descend to the release height, suction
+off, confirm ``attached`` false, retreat; then a belt camera must see a part of type ``?k``
+within ARIAC's 3 cm of the slot pose.
+"""
+from __future__ import annotations
+
+import math
+from typing import List, Tuple
+
+import rospy
+
+from agile_cell.actions import naming
+from agile_cell.actions.action_base import ActionHandler, SharedCell, StopFn, param
+from agile_cell.actions.cell_io import now_s, wait_until
+from agile_cell.actions.errors import ActionFailure
+from agile_cell.actions.geometry import Pose, compose, planar_distance, relative
+from agile_cell.actions.sensing import SLOT_POSITION_TOLERANCE_M, world_products
+from agile_cell.kinematics.grasp import MotionError
+from agile_cell.kinematics.motion import RELEASE_DWELL_S, plan_place
+from agile_cell.planning.ros.action_interface import DispatchedAction
+from agile_cell.sim.poses import rpy_to_quat
+
+RELEASE_TIMEOUT_S = 0.5
+BOX_FRAME_MAX_AGE_S = 0.3
+CHECK_TIMEOUT_S = 1.0
+SETTLE_S = 0.2                     # the released part has settled in the box after this
+
+
+def slot_pose(slot: str, box: str, part_type: str) -> Pose:
+    """The slot's pose in the box frame (``/agile_cell/slots/<slot>``), on the box floor."""
+    value = param(f"{naming.SLOTS_PARAM}/{naming.param_key(slot)}")
+    try:
+        xyz = tuple(float(v) for v in value["xyz"])
+        rpy = tuple(float(v) for v in value["rpy"])
+        slot_box, slot_type = str(value["box"]), str(value["type"])
+    except (KeyError, TypeError, ValueError) as error:
+        raise ActionFailure(f"parameter of slot {slot} is malformed: {error}") from None
+    if slot_box != box or slot_type != part_type:
+        raise ActionFailure(f"slot {slot} is a {slot_type} in {slot_box}, not a {part_type} in {box}")
+    return (xyz[0], xyz[1], 0.0), rpy_to_quat(*rpy)
+
+
+def place_target(cell: SharedCell, slot: str, box: str, part_type: str) -> Tuple[Pose, List[Pose]]:
+    """(world pose of the slot now, every box's pose with ``box`` first), from TF."""
+    box_pose = cell.io.frame_pose(f"{box}_frame", BOX_FRAME_MAX_AGE_S)
+    if box_pose is None:
+        raise ActionFailure(f"TF has no recent {box}_frame (shipped?)")
+    target = compose(box_pose, slot_pose(slot, box, part_type))
+    return target, [box_pose] + list(cell.box_poses(exclude=box).values())
+
+
+class UrPlace(ActionHandler):
+    """Place at the slot pose in the box's sensed frame, release, confirm, check the result."""
+
+    OPERATOR = "ur_place"
+
+    def run(self, action: DispatchedAction, should_stop: StopFn) -> str:
+        _, station, part_type, slot, box, _offset = action.args
+        io = self.cell.io
+        held = self.cell.held
+        if held is None or not io.attached():
+            raise ActionFailure("the gripper holds no part (no confirmed pick, or it was lost)")
+        if held.type != part_type:
+            raise ActionFailure(f"the gripper holds a {held.type}, not a {part_type}")
+        target, boxes = place_target(self.cell, slot, box, part_type)
+        q_now = self.cell.arm.current_q()
+        ready = self.cell.prefetcher.take(action.action_id)
+        if ready is not None and ready.extra and ready.extra[0] is held.grasp and ready.usable(q_now, target):
+            motion, how = ready.motion, "prefetched"
+        else:
+            try:
+                motion = plan_place(q_now, target, held.grasp, box_poses_world=boxes)
+            except MotionError as error:
+                raise ActionFailure(f"no place into {slot} of {box}: {error}") from None
+            how = "planned"
+        self.say(action, f"{held.name} -> {slot} in {box} at {[round(v, 3) for v in target[0]]}, "
+                         f"{motion.duration_s:.2f} s {how}")
+        self.cell.prefetch_next(action, motion.retreat.end)
+        lost = []
+
+        def watch() -> None:
+            if not lost and not io.attached():
+                lost.append(now_s())
+
+        self.cell.arm.run(motion.approach, "place approach", on_tick=watch)
+        self.cell.arm.run(motion.descend, "place descend", on_tick=watch)
+        if lost:
+            io.set_suction(False)
+            self.cell.set_held(None)
+            self.cell.arm.run(motion.retreat, "retreat after a drop")
+            raise ActionFailure(f"{held.name} was dropped on the way to {box} (attached went false)")
+        if not io.set_suction(False):
+            raise ActionFailure("/ariac/gripper/control refused to disable suction")
+        released = wait_until(lambda: not io.attached(), RELEASE_TIMEOUT_S)
+        rospy.sleep(RELEASE_DWELL_S)
+        released_s = now_s()
+        self.cell.set_held(None)
+        self.cell.arm.run(motion.retreat, "place retreat")
+        if not released:
+            raise ActionFailure(f"{held.name} still attached {RELEASE_TIMEOUT_S:.1f} s after the suction was off")
+        self._check(box, slot, part_type, target, released_s + SETTLE_S)
+        return f"{held.name} in {slot}"
+
+    def _check(self, box: str, slot: str, part_type: str, target: Pose, image_after_s: float) -> None:
+        """A belt camera image taken after ``image_after_s`` must show a ``part_type`` within
+        tolerance of the slot (compared in the box frame the place aimed at)."""
+        io = self.cell.io
+        box_pose = io.frame_pose(f"{box}_frame", BOX_FRAME_MAX_AGE_S)
+        if box_pose is None:
+            return
+        position = self.cell.layout.belt_positions[self.cell.layout.nearest_position_index(box_pose[0][1])]
+        camera = f"logical_camera_belt_{position}"
+        if camera not in io.cameras:
+            return
+        view = io.camera_view(camera, newer_than_s=image_after_s, timeout_s=CHECK_TIMEOUT_S)
+        if view is None:
+            return                       # sensors silent (blackout): nothing to check against
+        slot_xyz = relative(box_pose, target)[0]
+        best = math.inf
+        for model_type, world in world_products([view]):
+            if model_type != part_type:
+                continue
+            local = relative(box_pose, world)
+            best = min(best, planar_distance(local[0], slot_xyz))
+        if best > SLOT_POSITION_TOLERANCE_M:
+            raise ActionFailure(f"{camera} sees no {part_type} within {SLOT_POSITION_TOLERANCE_M * 100:.0f} cm of "
+                                f"{slot} (nearest {best * 100:.1f} cm)")
