@@ -23,6 +23,7 @@
     <arg name="gui" value="$(arg gui)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="score_log_path" value="$(arg output_dir)/score.log"/>
+    <arg name="print_score" value="false"/>
     <arg name="seed" value="$(arg seed)"/>
   </include>
 

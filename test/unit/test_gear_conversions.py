@@ -33,17 +33,19 @@ def test_config_defaults_match_the_documented_ones():
     assert (config.exit_on_done, config.development_mode, config.score_log_path) == (False, True, "")
     assert config.clock_period_s == pytest.approx(0.002)
     assert config.gripper_state_period_s == pytest.approx(0.002)
-    assert config.paced
+    assert config.paced and config.print_score
 
 
 def test_config_reads_launch_style_values():
     config = CellNodeConfig.from_params(
         params(trial=" /tmp/t.yaml ", gui="true", real_time_factor=0, seed=3.0, exit_on_done=True,
-               score_log_path="/tmp/score.log", development_mode=False), DEFAULT_TRIAL)
+               score_log_path="/tmp/score.log", development_mode=False, print_score="false"),
+        DEFAULT_TRIAL)
     assert config.trial_path == "/tmp/t.yaml"
     assert config.gui and config.exit_on_done and not config.development_mode
     assert config.real_time_factor == 0.0 and not config.paced
     assert config.seed == 3 and config.score_log_path == "/tmp/score.log"
+    assert not config.print_score
 
 
 def test_empty_trial_parameter_falls_back_to_the_default():

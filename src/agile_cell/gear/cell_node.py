@@ -60,6 +60,8 @@ class CellNode:
         * **~physics_dt_s** (float, 0.001): physics step.
         * **~seed** (int, 0): seed of the sensor noise.
         * **~score_log_path** (str, ""): also write the end-of-trial score block there.
+        * **~print_score** (bool, true): print the score block on stdout at the end (the demo's
+          supervisor prints it itself).
         * **~exit_on_done** (bool, false): shut down once the competition is ``done``.
         * **~development_mode** (bool, true): offer ARIAC's development-mode extras.
         * **~clock_period_s** (float, 0.002): /clock period in sim s (2 physics steps: sim-time
@@ -178,7 +180,8 @@ class CellNode:
     def _report_score(self) -> None:
         self._score_reported = True
         report = self.cell.score_report()
-        print(report, flush=True)
+        if self.config.print_score:
+            print(report, flush=True)
         rospy.loginfo("%s: end of trial, final score %g", rospy.get_name(), self.cell.game_score().total)
         if self.config.score_log_path:
             try:

@@ -27,6 +27,7 @@ class CellNodeConfig:
     physics_dt_s: float = DEFAULT_PHYSICS_DT_S
     seed: int = 0
     score_log_path: str = ""
+    print_score: bool = True
     exit_on_done: bool = False
     development_mode: bool = True
     clock_period_s: float = DEFAULT_CLOCK_PERIOD_S
@@ -57,6 +58,7 @@ class CellNodeConfig:
             physics_dt_s=physics_dt_s,
             seed=_integer(get_param("~seed", 0), "~seed"),
             score_log_path=_text(get_param("~score_log_path", ""), "~score_log_path"),
+            print_score=_flag(get_param("~print_score", True), "~print_score"),
             exit_on_done=_flag(get_param("~exit_on_done", False), "~exit_on_done"),
             development_mode=_flag(get_param("~development_mode", True), "~development_mode"),
             clock_period_s=_period(get_param("~clock_period_s", DEFAULT_CLOCK_PERIOD_S),
