@@ -1,0 +1,87 @@
+"""Fit the planning model's duration factors to the durations the cell really takes.
+
+The seed paper's "final multiplication factor" (section 5.2), one per action kind: each
+factor becomes old factor x (sum of executed / sum of planned durations) over the successful
+actions of that kind in one or more kpi.json files (written by the demo supervisor). Without
+--kpi it runs the demo (scripts/run_demo.sh, no GUI, no plan picture) on --trial first, and
+with --iterations N it repeats run + fit N times, each run planning with the latest factors.
+
+  scripts/calibrate_durations --kpi output/kpi.json
+  scripts/calibrate_durations --trial config/trials/default.yaml --iterations 2
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+from agile_cell.actions.calibration import (DurationModel, factors_from_kpi, fit_duration_model,
+                                            load_duration_model, timings_from_kpi)
+from agile_cell.actions.errors import ConfigError
+from agile_cell.actions.kpi import duration_ratios
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "..", ".."))
+DEFAULT_MODEL = os.path.join(ROOT, "config", "duration_model.yaml")
+
+
+def run_demo(trial: str, output_dir: str, real_time_factor: str) -> str:
+    """Run the demo once; the path of its kpi.json (raises SystemExit if the run failed)."""
+    command = [os.path.join(ROOT, "scripts", "run_demo.sh"), trial, output_dir, "0", "false", real_time_factor]
+    print(f"calibrate_durations: running {' '.join(command)}", flush=True)
+    result = subprocess.run(command, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, check=False)
+    path = os.path.join(output_dir, "kpi.json")
+    if result.returncode != 0 or not os.path.isfile(path):
+        sys.exit(f"calibrate_durations: the demo run failed (exit {result.returncode}); see {output_dir}")
+    return path
+
+
+def fit(model: DurationModel, kpi_paths, output: str) -> DurationModel:
+    timings = []
+    base = None
+    for path in kpi_paths:
+        with open(path, encoding="utf-8") as stream:
+            report = json.load(stream)
+        timings += timings_from_kpi(report)
+        base = base or factors_from_kpi(report)
+    if not timings:
+        sys.exit("calibrate_durations: no executed actions in " + ", ".join(kpi_paths))
+    base = base or model
+    before = duration_ratios(timings)
+    sources = [os.path.relpath(p, ROOT) if p.startswith(ROOT + os.sep) else p for p in kpi_paths]
+    fitted = fit_duration_model(base, timings, source=", ".join(sources))
+    for kind, stats in before.items():
+        print(f"  {kind:17s} executed/planned {stats['ratio']:.3f} over {stats['samples']:2d} actions "
+              f"({100 * stats['within_10_percent']:.0f} % within 10 %): factor {base.factor(kind):.3f} -> "
+              f"{fitted.factor(kind):.3f}")
+    with open(output, "w", encoding="utf-8") as stream:
+        stream.write(fitted.as_yaml())
+    print(f"calibrate_durations: wrote {output}")
+    return fitted
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--kpi", nargs="*", default=[], help="kpi.json file(s) to fit (default: run the demo)")
+    parser.add_argument("--trial", default=os.path.join(ROOT, "config", "trials", "default.yaml"))
+    parser.add_argument("--iterations", type=int, default=1, help="demo runs + fits (without --kpi)")
+    parser.add_argument("--real-time-factor", default="1.0", help="of the calibration runs (default 1.0)")
+    parser.add_argument("--output", default=DEFAULT_MODEL, help="duration model to write")
+    args = parser.parse_args()
+    try:
+        model = load_duration_model(args.output)
+    except ConfigError as error:
+        print(f"calibrate_durations: {error}; starting from factors 1.0", file=sys.stderr)
+        model = DurationModel()
+    if args.kpi:
+        fit(model, [os.path.abspath(p) for p in args.kpi], args.output)
+        return 0
+    work = tempfile.mkdtemp(prefix="agile_cell_calibration_")
+    for iteration in range(max(1, args.iterations)):
+        output_dir = os.path.join(work, f"run_{iteration}")
+        model = fit(model, [run_demo(os.path.abspath(args.trial), output_dir, args.real_time_factor)], args.output)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
