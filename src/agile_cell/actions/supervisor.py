@@ -111,6 +111,7 @@ class DemoSupervisor:
         except ActionsError as error:
             rospy.logwarn("%s: %s", rospy.get_name(), error)
         self._lock = threading.Lock()
+        self._console_lock = threading.Lock()
         self._state = ""
         self._go_time_s: Optional[float] = None
         self._go_wall_s: Optional[float] = None
@@ -137,7 +138,11 @@ class DemoSupervisor:
         return now - self._go_time_s if self._go_time_s is not None else 0.0
 
     def say(self, text: str) -> None:
-        print(f"[{self._t():7.2f} s] {text}", flush=True)
+        """One console line; whole lines under a lock (callbacks run in several threads)."""
+        line = f"[{self._t():7.2f} s] {text}\n"
+        with self._console_lock:
+            sys.stdout.write(line)
+            sys.stdout.flush()
 
     # ---- callbacks -----------------------------------------------------------------------
 
