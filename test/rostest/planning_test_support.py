@@ -2,10 +2,11 @@
 from __future__ import annotations
 
 import threading
-import time
 from typing import Callable, Generic, List, Optional, Sequence, Type, TypeVar
 
 import rospy
+
+import rostest_support
 
 from agile_cell.msg import ActionFeedback, PlanningCycle
 from agile_cell.planning.knowledge import Fact, FunctionValue, Instance, Metric, Update, UpdateType, flatten_goal
@@ -19,14 +20,10 @@ DISPATCHER = "/rosplan_plan_dispatcher/"
 T = TypeVar("T")
 
 
+
 def wait_for(condition: Callable[[], bool], timeout_s: float, poll_s: float = 0.05) -> bool:
-    """Poll ``condition`` (wall clock) until it holds or ``timeout_s`` passes."""
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline and not rospy.is_shutdown():
-        if condition():
-            return True
-        time.sleep(poll_s)
-    return condition()
+    """Wall-clock wait that also gives up when rospy shuts down."""
+    return rostest_support.wait_for(lambda: rospy.is_shutdown() or condition(), timeout_s, poll_s) and condition()
 
 
 class Recorder(Generic[T]):

@@ -7,13 +7,14 @@ belt (speed from TF, arrivals from the break beams), the arm, the end of the gam
 """
 import subprocess
 import sys
-import time
 import unittest
 from typing import Callable, Dict, List, Tuple
 
 import genpy
 import rosgraph.masterapi
 import rospy
+
+import rostest_support
 import rosservice
 import rostest
 import tf2_ros
@@ -66,14 +67,9 @@ EXPECTED_SERVICES: Dict[str, str] = {
 }
 
 
+
 def wait_for(condition: Callable[[], bool], timeout_s: float = TIMEOUT_S) -> bool:
-    """Poll ``condition`` (wall clock) until it holds or ``timeout_s`` passes."""
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(0.005)
-    return condition()
+    return rostest_support.wait_for(condition, timeout_s)
 
 
 class Latest:

@@ -11,13 +11,14 @@ block (~score_log_path) and /ariac/current_score: presence 1, bonus 1, pose 1.
 """
 import os
 import sys
-import time
 import unittest
 from typing import Callable, Dict
 
 import genpy
 import numpy as np
 import rospy
+
+import rostest_support
 import rostest
 import tf2_ros
 from sensor_msgs.msg import JointState
@@ -39,14 +40,9 @@ BOX_FRAME = "shipping_box_0_frame"
 JOINT_TOLERANCE = 0.003
 
 
+
 def wait_for(condition: Callable[[], bool], timeout_s: float = TIMEOUT_S) -> bool:
-    """Poll ``condition`` (wall clock) until it holds or ``timeout_s`` passes."""
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(0.002)
-    return condition()
+    return rostest_support.wait_for(condition, timeout_s)
 
 
 # ---- the client --------------------------------------------------------------------------------------

@@ -4,13 +4,14 @@ import os
 import subprocess
 import sys
 import threading
-import time
 import unittest
 from pathlib import Path
 from typing import Callable, List
 
 import rospkg
 import rospy
+
+import rostest_support
 import rostest
 from diagnostic_msgs.msg import KeyValue
 from std_msgs.msg import String
@@ -36,14 +37,9 @@ TIMEOUT_S = 20.0
 ADD, ADD_GOAL, REMOVE, REMOVE_GOAL = 0, 1, 2, 3
 
 
+
 def wait_for(condition: Callable[[], bool], timeout_s: float = TIMEOUT_S) -> bool:
-    """Poll ``condition`` until it holds or ``timeout_s`` passes."""
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        rospy.sleep(0.02)
-    return condition()
+    return rostest_support.wait_for(condition, timeout_s)
 
 
 def fact_msg(predicate: str, *args: str, negative: bool = False) -> KnowledgeItem:

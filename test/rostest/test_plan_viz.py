@@ -2,11 +2,12 @@
 """rostest: /plan_viz redraws after each dispatch and writes plan.png when the plan completes (see plan_viz.test)."""
 import os
 import threading
-import time
 import unittest
 from typing import Callable, List
 
 import rospy
+
+import rostest_support
 import rostest
 from diagnostic_msgs.msg import KeyValue
 from sensor_msgs.msg import Image
@@ -27,14 +28,9 @@ PLAN = [  # (name, args, dispatch_time, duration): the paper model
 ]
 
 
+
 def wait_for(condition: Callable[[], bool], timeout_s: float = TIMEOUT_S) -> bool:
-    """Poll ``condition`` until it holds or ``timeout_s`` passes."""
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        rospy.sleep(0.02)
-    return condition()
+    return rostest_support.wait_for(condition, timeout_s)
 
 
 def dispatch_msg(action_id: int) -> ActionDispatch:
