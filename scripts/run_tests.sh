@@ -22,7 +22,10 @@ for t in test/rostest/*.test; do
   [ -e "$t" ] || continue
   name="$(basename "$t")"
   start=$(date +%s)
-  if rostest --text agile_cell "$name" > "$RESULTS/${name%.test}.log" 2>&1; then
+  # Not --text: with it rostest's exit status says nothing about the result. The SUMMARY check
+  # guards against a run that exits 0 without passing.
+  if rostest agile_cell "$name" > "$RESULTS/${name%.test}.log" 2>&1 \
+      && grep -q "RESULT: SUCCESS" "$RESULTS/${name%.test}.log"; then
     passed+=("$name ($(( $(date +%s) - start )) s)")
   else
     failed+=("$name ($(( $(date +%s) - start )) s)")

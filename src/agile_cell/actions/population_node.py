@@ -151,6 +151,7 @@ class PopulationNode:
         try:
             self._propositions.wait_for_service(timeout_s)
             boxes = self._wait_for_boxes(timeout_s)
+            self._wait_for_bin_sensors(timeout_s)
             with self._lock:
                 self._initial_fill(boxes)
         except (ActionsError, PlanningError, rospy.ROSException) as error:
@@ -171,6 +172,23 @@ class PopulationNode:
                 break
             time.sleep(0.1)
         raise PopulationError("no shipping_box_<n>_frame in TF: no box on the belt?")
+
+    def _wait_for_bin_sensors(self, timeout_s: float) -> None:
+        """Wait (wall s) until every bin camera has sent an image and every bin frame is in TF.
+
+        At start-up, under load, the first images and the static TF can take longer than the
+        1 s a later sensing round allows; the first fill must not fail on that.
+        """
+        deadline = time.monotonic() + timeout_s
+        while not rospy.is_shutdown():
+            missing = [camera for bin_name, camera in self.bin_cameras.items()
+                       if self.io.camera_view(camera, timeout_s=0.0) is None
+                       or self.io.frame_pose(f"{bin_name}_frame") is None]
+            if not missing:
+                return
+            if time.monotonic() > deadline:
+                raise PopulationError(f"no image or TF frame from {', '.join(missing)} after {timeout_s:.0f} s")
+            time.sleep(0.1)
 
     def _initial_fill(self, box_poses: Dict[str, tuple]) -> None:
         self.boxes = sorted(box_poses)
