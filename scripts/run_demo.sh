@@ -5,7 +5,8 @@
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 TRIAL="$(cd "$ROOT" && realpath "${1:-config/trials/default.yaml}")" || { echo "run_demo: no trial '${1:-}'" >&2; exit 2; }
-OUT="$(mkdir -p "$ROOT/${2:-output}" 2>/dev/null; cd "$ROOT" && realpath -m "${2:-output}")"
+OUT="$(cd "$ROOT" && realpath -m "${2:-output}")"
+python -m agile_cell.sim.check_trial "$TRIAL" || exit 1
 GUI="${3:-0}"
 VIZ="${4:-true}"
 RTF="${5:-1.0}"
