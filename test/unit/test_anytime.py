@@ -191,17 +191,6 @@ def test_real_lpg_portfolio_returns_a_valid_plan(models):
 
 
 @needs_lpg
-def test_an_unsolvable_problem_ends_the_search_early(models):
-    """LPG-td proves the goal unreachable in milliseconds; the portfolio must not keep re-seeding."""
-    domain, _ = models
-    unsolvable = os.path.join(PLANNER_DATA, "minicell_unsolvable_problem.pddl")
-    result = AnytimePlanner(max_planning_time_s=20.0, workers=2).plan(DOMAIN, unsolvable)
-    assert not result.success
-    assert len(result.runs) <= 3
-    assert "no plan found" in result.reason
-
-
-@needs_lpg
 def test_valid_plans_are_tightened_by_rescheduling():
     """A valid plan with slack is replaced by its rescheduled copy when that validates and is shorter."""
     from agile_cell.planning.planner.anytime import _Progress

@@ -189,8 +189,6 @@ class AnytimePlanner:
                 active.pop(run_id, None)
                 if event[0] == "done":
                     runs.append(payload)
-                    if self._proven_unsolvable(runs, state):
-                        stop.set()
                 else:
                     errors.append(payload)
                     stop.set()
@@ -264,19 +262,6 @@ class AnytimePlanner:
         if callback is not None:
             callback(found_at_s, best_plan, best_metric)
         return True
-
-    @staticmethod
-    def _proven_unsolvable(runs: List[PlannerRun], state: "_Progress") -> bool:
-        """True once two runs ended on their own (no timeout, crash or cancel) without any plan.
-
-        LPG-td exits at once with status 1 when its reachability analysis proves the goal
-        unreachable; that verdict does not depend on the seed, so more seeds only waste time.
-        """
-        if state.total:
-            return False
-        gave_up = [run for run in runs if not run.found and not run.timed_out and not run.crashed
-                   and not run.cancelled and run.returncode not in (None, 0)]
-        return len(gave_up) >= 2
 
     def _reason(self, state: "_Progress", runs: List[PlannerRun], elapsed_s: float) -> str:
         if state.best_plan is not None:
