@@ -10,20 +10,16 @@ WS="$("$ROOT/scripts/workspace_path.sh")"
 SYS_PY=/usr/bin/python3
 export PATH="/usr/bin:/bin:/usr/sbin:/sbin:$PATH"
 
-APT_PACKAGES=(
-  ros-core-dev catkin python3-rospy python3-rostest python3-roslaunch python3-rosservice
-  python3-rostopic python3-tf2-ros python3-tf2-msgs python3-actionlib
-  ros-std-msgs ros-std-srvs ros-geometry-msgs ros-sensor-msgs ros-trajectory-msgs
-  ros-diagnostic-msgs ros-rosgraph-msgs libgeometry-msgs-dev libsensor-msgs-dev
-  libtrajectory-msgs-dev libdiagnostic-msgs-dev libstd-srvs-dev libtf2-msgs-dev
-  python3-venv python3-dev python3-yaml python3-numpy python3-catkin-pkg
-  build-essential cmake unzip graphviz
-)
+# The Debian packages: every `deb:` provider of config/dependencies.txt (what the code, the launch
+# files, the tests and the README use), plus what the bootstrap itself needs.
+DEPS="$ROOT/config/dependencies.txt"
+mapfile -t APT_PACKAGES < <(awk '!/^#/ && NF >= 3 && $3 ~ /^deb:/ {print substr($3, 5)}' "$DEPS" | sort -u)
 
 say() { printf '[bootstrap] %s\n' "$*"; }
 
-# ---- 1. Debian packages -------------------------------------------------------------------
+# ---- 1. Debian packages (AGILE_CELL_SKIP_APT=1 skips this step; the final check still runs) ---
 missing=()
+[ "${AGILE_CELL_SKIP_APT:-0}" = "1" ] && { say "Debian packages: step skipped (AGILE_CELL_SKIP_APT=1)"; APT_PACKAGES=(); }
 for p in "${APT_PACKAGES[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
     missing+=("$p")
@@ -32,7 +28,7 @@ done
 if [ ${#missing[@]} -gt 0 ]; then
   say "installing Debian packages: ${missing[*]}"
   SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
-  $SUDO apt-get update -q
+  $SUDO apt-get update -q > /dev/null
   installable=()
   for p in "${missing[@]}"; do
     if apt-cache show "$p" > /dev/null 2>&1; then installable+=("$p")
@@ -41,7 +37,7 @@ if [ ${#missing[@]} -gt 0 ]; then
   if [ ${#installable[@]} -gt 0 ]; then
     DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${installable[@]}"
   fi
-else
+elif [ ${#APT_PACKAGES[@]} -gt 0 ]; then
   say "Debian packages: all ${#APT_PACKAGES[@]} present"
 fi
 
@@ -96,4 +92,9 @@ if [ "$need_build" -eq 1 ]; then
 else
   say "catkin workspace: up to date"
 fi
+# ---- 4. proof: every module of config/dependencies.txt imports in the nodes' python and every
+# command is on PATH in the shell setup.bash gives; one line per gap naming its package.
+# shellcheck disable=SC1091
+( set +u; source "$ROOT/setup.bash" && "$VENV/bin/python" -m agile_cell.dependencies "$DEPS" ) \
+  || { say "not ready: install the packages named above (or run without AGILE_CELL_SKIP_APT)"; exit 1; }
 say "ready: source $ROOT/setup.bash"
