@@ -24,7 +24,14 @@
   <depend>rosgraph_msgs</depend>
   <depend>tf2_msgs</depend>
   <exec_depend>tf2_ros</exec_depend>
+  <exec_depend>genpy</exec_depend>
+  <exec_depend>rosgraph</exec_depend>
+  <exec_depend>roslaunch</exec_depend>
+  <exec_depend>python3-rospkg</exec_depend>
+  <exec_depend>image_view</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>rosservice</test_depend>
+  <test_depend>python3-pytest</test_depend>
 </package>

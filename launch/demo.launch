@@ -2,7 +2,8 @@
 <!-- The product end to end: the simulated cell (GEAR-like interface), the planning system on
      pddl/domain.pddl, the knowledge population (KB filled from the sensors and orders), the
      cell's action interfaces, the live plan picture and the demo supervisor. The supervisor is
-     required: when the trial is over it writes the outputs and exits, and the launch ends.
+     required: when the trial is over it writes the outputs and stops the launch (as Ctrl-C would),
+     so the launch ends cleanly; if it crashes, roslaunch reports it and ends too.
      roslaunch agile_cell demo.launch trial:=$(pwd)/config/trials/default.yaml output_dir:=$(pwd)/output -->
 <launch>
   <arg name="trial" default="$(find agile_cell)/config/trials/default.yaml" doc="trial YAML"/>
@@ -35,6 +36,7 @@
     <arg name="max_replans" value="$(arg max_replans)"/>
     <arg name="output_dir" value="$(arg output_dir)"/>
     <arg name="data_path" value="$(arg output_dir)/planning/"/>
+    <arg name="resense_service" value="/knowledge_population/resense"/>
   </include>
   <!-- A halted belt move finishes at the next logical position (up to ~4 s) before the actions
        report: the dispatcher waits for them, so the next problem sees the re-sensed world. -->
@@ -61,5 +63,6 @@
     <param name="real_time_factor" value="$(arg real_time_factor)"/>
     <param name="duration_model_path" value="$(arg duration_model)"/>
     <param name="max_wall_time_s" value="$(arg max_wall_time_s)"/>
+    <param name="end_launch" value="$(arg supervisor_required)"/>
   </node>
 </launch>

@@ -22,6 +22,7 @@
   <arg name="timeout_actions" default="true"/>
   <arg name="action_probability" default="1.0" doc="simulated actions' success probability"/>
   <arg name="fail_once_on_args" default="[]" doc="simulated actions: YAML list of 'name arg...' that fail once"/>
+  <arg name="resense_service" default="" doc="the loop calls this std_srvs/Trigger before a replan after 'no plan'"/>
 
   <include file="$(find agile_cell)/launch/includes/knowledge_base.launch">
     <arg name="domain_path" value="$(arg domain_path)"/>
@@ -57,5 +58,7 @@
     <arg name="max_replans" value="$(arg max_replans)"/>
     <arg name="output_dir" value="$(arg output_dir)"/>
     <arg name="data_path" value="$(arg data_path)loop/"/>
+    <arg name="domain_path" value="$(arg domain_path)"/>
+    <arg name="resense_service" value="$(arg resense_service)"/>
   </include>
 </launch>

@@ -7,3 +7,5 @@ float64 planning_time_s
 bool dispatch_success
 bool goal_achieved
 string message
+bool replanning       # failed: a replan follows
+bool gave_up          # failed: the run ended without the goal (~max_replans used up)

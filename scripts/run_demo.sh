@@ -19,14 +19,25 @@ roslaunch --required agile_cell demo.launch trial:="$TRIAL" output_dir:="$OUT" g
     real_time_factor:="$RTF"
 status=$?
 wall=$(( $(date +%s) - start ))
-if [ -f "$OUT/kpi.json" ] && python3 - "$OUT/kpi.json" <<'PY'
+verdict=1
+if [ -f "$OUT/kpi.json" ]; then
+  python3 - "$OUT/kpi.json" <<'PY'
 import json, sys
-state = json.load(open(sys.argv[1])).get("competition_state")
-sys.exit(0 if state in ("end_game", "done") else 1)
+kpi = json.load(open(sys.argv[1]))
+if kpi.get("planning_gave_up"):
+    print(f"run_demo: the planning loop gave up: {kpi['planning_gave_up']}", file=sys.stderr)
+    sys.exit(3)
+sys.exit(0 if kpi.get("competition_state") in ("end_game", "done") else 1)
 PY
-then
+  verdict=$?
+fi
+if [ "$verdict" -eq 0 ]; then
   echo "run_demo: trial ended; outputs in $OUT (make demo wall time ${wall} s)"
   exit 0
+fi
+if [ "$verdict" -eq 3 ]; then
+  echo "run_demo: the trial was ended early; outputs in $OUT, logs in $OUT/ros_log" >&2
+  exit 1
 fi
 echo "run_demo: the trial did not end (roslaunch exit $status, ${wall} s); logs in $OUT/ros_log" >&2
 [ "$status" -ne 0 ] && exit "$status"

@@ -9,6 +9,11 @@ rm -rf "$RESULTS"; mkdir -p "$RESULTS"
 export ROS_LOG_DIR="$RESULTS/ros_log"
 export ROS_HOME="$RESULTS/ros_home"
 export PYTHONDONTWRITEBYTECODE=1
+# Third-party IPC domains are read in place from the checkout's ../shared (never copied in).
+if [ -z "${AGILE_CELL_IPC_DATA:-}" ] && [ -d "$ROOT/../shared/data/ipc" ]; then
+  export AGILE_CELL_IPC_DATA="$(realpath "$ROOT/../shared/data/ipc")"
+fi
+echo "IPC data: ${AGILE_CELL_IPC_DATA:-absent (the IPC tests skip, saying so)}"
 status=0
 
 if [ "${1:-}" != "--rostest-only" ]; then

@@ -9,6 +9,8 @@
   <arg name="output_dir" default="" doc="if set, the last problem.pddl and plan.pddl are saved there"/>
   <arg name="data_path" default="" doc="folder for problem/plan files ('' = a fresh temporary folder)"/>
   <arg name="use_planning_params" default="true" doc="false: planning_server + parse_plan as the tutorials"/>
+  <arg name="domain_path" default="" doc="the domain, to diagnose a problem without a plan"/>
+  <arg name="resense_service" default="" doc="std_srvs/Trigger called before a replan after 'no plan'"/>
 
   <node name="$(arg node_name)" pkg="agile_cell" type="planning_loop" output="screen">
     <param name="knowledge_base" value="$(arg knowledge_base)"/>
@@ -18,5 +20,7 @@
     <param name="output_dir" value="$(arg output_dir)"/>
     <param name="data_path" value="$(arg data_path)"/>
     <param name="use_planning_params" value="$(arg use_planning_params)"/>
+    <param name="domain_path" value="$(arg domain_path)"/>
+    <param name="resense_service" value="$(arg resense_service)"/>
   </node>
 </launch>

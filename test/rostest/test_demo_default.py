@@ -74,6 +74,8 @@ class TestDemoDefault(unittest.TestCase):
                         f"the trial did not end; competition states {watcher.states}")
         report = watcher.wait_for_kpi()
         self.assertIsNotNone(report, f"no fresh kpi.json in {watcher.output_dir}")
+        self.assertIsNone(report.get("planning_gave_up"), "the planning loop gave up (the supervisor then "
+                          "ended the trial)")
         self.assertEqual(report["game_score"], watcher.expected_score, report)
         self.assertEqual(report["max_score"], watcher.expected_score)
         self.assertGreater(len(report["actions"]), 24)         # 12 picks and 12 places at least

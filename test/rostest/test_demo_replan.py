@@ -83,6 +83,8 @@ class TestDemoReplan(unittest.TestCase):
         report = watcher.wait_for_kpi()
         self.assertIsNotNone(report, "no fresh kpi.json")
         self.assertGreaterEqual(report["replans"], 1)
+        self.assertIsNone(report.get("planning_gave_up"), "the planning loop gave up (the supervisor then "
+                          "ended the trial)")
         self.assertEqual(report["game_score"], watcher.expected_score, report)
 
 

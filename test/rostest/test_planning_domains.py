@@ -27,7 +27,8 @@ class TestPlanningDomains(unittest.TestCase):
     def setUpClass(cls) -> None:
         rospy.init_node("test_planning_domains")
         cls.data_root = Path(rospy.get_param("~data_root"))
-        cls.ipc_root = Path(rospy.get_param("~ipc_root"))
+        ipc_root = str(rospy.get_param("~ipc_root", "")).strip()
+        cls.ipc_root = Path(ipc_root) if ipc_root else None
         cls.work_dir = Path(rospy.get_param("~work_dir"))
         cls.run_id = rospy.get_param("/run_id")
         roslaunch.configure_logging(cls.run_id)
@@ -70,9 +71,11 @@ class TestPlanningDomains(unittest.TestCase):
                           self.data_root / "depots_like" / "problem.pddl")
 
     def run_ipc(self, name: str) -> None:
+        if self.ipc_root is None:
+            self.skipTest("IPC data not configured: AGILE_CELL_IPC_DATA is unset and ../shared/data/ipc is absent")
         folder = self.ipc_root / name
-        if not (folder / "domain.pddl").is_file():
-            self.skipTest(f"{folder} is absent")
+        self.assertTrue((folder / "domain.pddl").is_file(),
+                        f"AGILE_CELL_IPC_DATA={self.ipc_root} but {folder}/domain.pddl is missing")
         self.run_pipeline(f"ipc_{name}", folder / "domain.pddl", folder / "p01.pddl")
 
     def test_ipc_satellite_p01(self):

@@ -11,7 +11,7 @@ import pytest
 from agile_cell.planning.pddl.parser import load_domain, load_problem
 from agile_cell.planning.plan import parse_plan_text
 from agile_cell.planning.planner.anytime import AnytimePlanner, make_checked_planner
-from agile_cell.planning.planner.repair import make_repairer, make_validator, reschedule
+from agile_cell.planning.planner.repair import make_repairer, make_validator, reschedule, with_model_durations
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 DATA = os.path.join(ROOT, "test", "data")
@@ -20,7 +20,7 @@ LPG_OUTPUTS = os.path.join(DATA, "lpg_outputs")
 FAKE = os.path.join(PLANNER_DATA, "fake_planner.py")
 DOMAIN = os.path.join(PLANNER_DATA, "minicell_domain.pddl")
 PROBLEM = os.path.join(PLANNER_DATA, "minicell_problem.pddl")
-needs_lpg = pytest.mark.skipif(shutil.which("lpg") is None, reason="lpg is not on PATH")
+needs_lpg = pytest.mark.requires("lpg")
 
 
 @pytest.fixture(scope="module")
@@ -211,3 +211,19 @@ def test_valid_plans_are_tightened_by_rescheduling():
     assert planner._consider(slack, 1, 0.0, {}, progress, None)
     assert validate(progress.best_plan).valid
     assert progress.best_plan.makespan < slack.makespan - 1.0
+
+
+@needs_lpg
+def test_published_plans_carry_the_models_durations_exactly(models, tmp_path):
+    """LPG prints 4 decimals; a strict validator compares durations exactly. Every published plan has
+    the durations the domain evaluates, and its text reads back to the same values."""
+    from agile_cell.planning.plan import format_plan_text
+    domain, problem = models
+    result = make_checked_planner(domain, problem, max_planning_time_s=1.5, workers=2).plan(DOMAIN, PROBLEM)
+    assert result.success
+    exact = with_model_durations(result.plan, domain, problem)
+    assert [a.duration_s for a in result.plan.actions] == [a.duration_s for a in exact.actions]
+    reread = parse_plan_text(format_plan_text(result.plan))
+    assert [(a.start_s, a.duration_s) for a in reread.actions] == \
+        [(round(a.start_s, 9), round(a.duration_s, 9)) for a in result.plan.actions]
+

@@ -92,7 +92,7 @@ def test_main_reports_a_missing_problem_without_traceback(tmp_path, capsys):
     assert "no such file" in error and "Traceback" not in error
 
 
-@pytest.mark.skipif(shutil.which("lpg") is None, reason="LPG-td not on PATH")
+@pytest.mark.requires("lpg")
 def test_main_runs_real_lpg_on_a_tiny_domain(tmp_path, capsys):
     status = main(["--domain", DOMAIN, "--problem", PROBLEM, "--runs", "2", "--solutions", "2", "--time-limit-s",
                    "0.5", "--portfolio-time-s", "0.5", "--workers", "2", "--out-dir", str(tmp_path), "--no-progress"])

@@ -1,4 +1,4 @@
-"""LPG-td 1.4 plans for the IPC, paper and test domains must pass the validator (skipped without lpg)."""
+"""LPG-td 1.4 plans for the IPC, paper and test domains pass the validator (lpg required; IPC data from ../shared)."""
 import re
 import shutil
 import subprocess
@@ -14,11 +14,10 @@ from agile_cell.planning.pddl.writer import write_domain, write_problem
 REPO = Path(__file__).resolve().parents[2]
 PAPER = REPO / "pddl" / "paper"
 DATA = REPO / "test" / "data"
-IPC = Path("/work/shared/data/ipc")
 LPG = shutil.which("lpg")
 OPTIMUM_PAPER_S = 62.5  # exhaustive search, see pddl/paper/README.md
 
-pytestmark = pytest.mark.skipif(LPG is None, reason="lpg (LPG-td) not on PATH")
+pytestmark = pytest.mark.requires("lpg")
 _PLAN_LINE = re.compile(r"^\s*([0-9.]+)\s*:\s*\(([^)]*)\)\s*\[([0-9.]+)\]")
 
 
@@ -45,12 +44,10 @@ IPC_CASES = [(name, p) for name in ("depots", "driverlog", "elevators", "rovers"
              for p in ("p01", "p02")]
 
 
-@pytest.mark.skipif(not IPC.is_dir(), reason="IPC benchmarks not available")
 @pytest.mark.parametrize("name, problem_name", IPC_CASES, ids=[f"{n}-{p}" for n, p in IPC_CASES])
-def test_lpg_plans_for_ipc_problems_are_valid(tmp_path, name, problem_name):
-    domain_path, problem_path = IPC / name / "domain.pddl", IPC / name / f"{problem_name}.pddl"
-    if not problem_path.exists():
-        pytest.skip(f"{problem_path} not available")
+def test_lpg_plans_for_ipc_problems_are_valid(tmp_path, ipc_root, name, problem_name):
+    domain_path, problem_path = ipc_root / name / "domain.pddl", ipc_root / name / f"{problem_name}.pddl"
+    assert problem_path.is_file(), f"{problem_path} is missing from the IPC data"
     domain = load_domain(domain_path)
     problem = load_problem(problem_path, domain)
     plans = _lpg(domain_path, problem_path, tmp_path, ["-speed", "-cputime", "10"])

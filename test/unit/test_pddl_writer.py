@@ -11,7 +11,6 @@ from agile_cell.planning.pddl.writer import format_number, write_domain, write_p
 REPO = Path(__file__).resolve().parents[2]
 PAPER = REPO / "pddl" / "paper"
 DATA = REPO / "test" / "data"
-IPC = Path("/work/shared/data/ipc")
 
 OWN_CASES = [(PAPER / "domain.pddl", [PAPER / "problem.pddl"]),
              (PAPER / "domain_as_printed.pddl", [PAPER / "problem_as_printed.pddl"])] + \
@@ -37,12 +36,10 @@ def test_round_trip_of_project_domains(domain_path, problem_paths):
     _assert_round_trip(domain_path, problem_paths)
 
 
-@pytest.mark.skipif(not IPC.is_dir(), reason="IPC benchmarks not available")
 @pytest.mark.parametrize("name", ["depots", "driverlog", "elevators", "rovers", "satellite", "zenotravel"])
-def test_round_trip_of_ipc_domains(name):
-    folder = IPC / name
-    if not (folder / "domain.pddl").exists():
-        pytest.skip(f"{folder} not available")
+def test_round_trip_of_ipc_domains(ipc_root, name):
+    folder = ipc_root / name
+    assert (folder / "domain.pddl").is_file(), f"{folder}/domain.pddl is missing from the IPC data"
     _assert_round_trip(folder / "domain.pddl", [folder / "p01.pddl", folder / "p02.pddl"])
 
 

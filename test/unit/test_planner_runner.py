@@ -19,7 +19,7 @@ LPG_OUTPUTS = os.path.join(DATA, "lpg_outputs")
 FAKE = os.path.join(PLANNER_DATA, "fake_planner.py")
 DOMAIN = os.path.join(PLANNER_DATA, "minicell_domain.pddl")
 PROBLEM = os.path.join(PLANNER_DATA, "minicell_problem.pddl")
-needs_lpg = pytest.mark.skipif(shutil.which("lpg") is None, reason="lpg is not on PATH")
+needs_lpg = pytest.mark.requires("lpg")
 
 
 def fake_template(*options):

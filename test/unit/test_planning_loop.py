@@ -84,6 +84,32 @@ def test_no_plan_replans_until_max_replans_then_gives_up():
     assert not outcome.goal_achieved and outcome.cycles == 3 and outcome.replans == 2
     assert steps.calls.count("plan") == 3 and "dispatch" not in steps.calls
     assert "giving up" in reports[-1].message and reports[-1].phase == PHASE_FAILED
+    assert reports[-1].gave_up and not reports[-1].replanning
+    assert [r.replanning for r in reports if r.phase == PHASE_FAILED] == [True, True, False]
+
+
+def test_no_plan_is_followed_by_a_resense_before_the_replan():
+    steps = ScriptedSteps(plans=(PlanOutcome(False, message="goals unreachable"), PlanOutcome(True, 10.0, 1.0)))
+    resensed = []
+    outcome, _ = run(steps, resense=lambda: resensed.append(len(steps.calls)))
+    assert outcome.goal_achieved and outcome.replans == 1
+    assert resensed == [3]                     # after goal, generate, plan; before the next cycle
+    assert steps.calls[3:] == ["goal", "generate", "plan", "parse", "dispatch"]
+
+
+def test_a_failed_dispatch_needs_no_resense_from_the_loop():
+    """The action interfaces re-sense after a failure themselves; the loop adds no second round."""
+    steps = ScriptedSteps(dispatches=(DispatchOutcome(False, False, "action 3 failed"), DispatchOutcome(True, True)))
+    outcome, _ = run(steps, resense=lambda: pytest.fail("no re-sense expected"))
+    assert outcome.goal_achieved
+
+
+def test_a_failed_resense_does_not_end_the_run():
+    def broken():
+        raise LoopStepError("resense service gone")
+    steps = ScriptedSteps(plans=(PlanOutcome(False), PlanOutcome(True, 10.0, 1.0)))
+    outcome, _ = run(steps, resense=broken)
+    assert outcome.goal_achieved and outcome.replans == 1
 
 
 def test_step_errors_fail_the_cycle_not_the_loop():

@@ -372,7 +372,7 @@ def test_the_knowledge_fits_the_domain_and_makes_a_problem():
     assert "(belt_at belt_offset_0)" in text and "(:metric minimize (total-time))" in text
 
 
-@pytest.mark.skipif(shutil.which("lpg") is None, reason="lpg is not on PATH")
+@pytest.mark.requires("lpg")
 def test_lpg_solves_the_populated_paper_problem(tmp_path):
     problem = tmp_path / "problem.pddl"
     problem.write_text(write_problem_text(snapshot_from_store(_paper_store())))
@@ -435,3 +435,18 @@ def test_a_prefetched_motion_is_used_only_where_the_arm_is_and_for_the_sensed_ta
     assert ready.usable(q + 0.005, ((0.501, 0.1, 0.7), IDENTITY_QUAT))
     assert not ready.usable(q + 0.05, target)                              # the arm is elsewhere
     assert not ready.usable(q, ((0.51, 0.1, 0.7), IDENTITY_QUAT))           # the part moved 1 cm
+
+
+# ---- start-up: the first fill waits for every kind of fact ----------------------------------------------------------
+
+def test_an_incomplete_sensed_state_names_each_missing_kind():
+    from agile_cell.actions.population import WorldState, unsensed_kinds
+    bins = ("bin1", "bin2")
+    missing = unsensed_kinds(WorldState(sensed_bins=frozenset({"bin1"})), bins)
+    assert any("joint_states" in m for m in missing) and any("gripper" in m for m in missing)
+    assert any("bin2" in m for m in missing) and not any("bin1," in m for m in missing)
+    assert any("belt offset" in m for m in missing) and any("conveyor/state" in m for m in missing)
+    assert any("boxes" in m for m in missing)
+    complete = WorldState(station="station_bin1", gripper_attached=False, sensed_bins=frozenset(bins), offset=0,
+                          belt_moving=False, boxes_on_belt=frozenset({"box_0"}))
+    assert unsensed_kinds(complete, bins) == []

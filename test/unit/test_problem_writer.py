@@ -128,7 +128,7 @@ def test_inequality_goal_round_trip(domain):
                                             Num(3)),))
 
 
-@pytest.mark.skipif(shutil.which("lpg") is None, reason="lpg (LPG-td 1.4) is not on PATH")
+@pytest.mark.requires("lpg")
 def test_lpg_parses_and_solves_the_written_problem(store, tmp_path):
     store.update(Update(UpdateType.ADD_KNOWLEDGE, Fact("holding", ("ur10", "p2"), True)))
     (tmp_path / "problem.pddl").write_text(write_problem_text(snapshot_from_store(store)))

@@ -335,7 +335,7 @@ def test_latest_frame_worker_survives_a_failing_render():
     assert done == ["good"] and isinstance(errors[0], ValueError)
 
 
-@pytest.mark.skipif(shutil.which("dot") is None, reason="graphviz dot not installed")
+@pytest.mark.requires("dot")
 def test_render_dot_writes_a_png_and_reports_bad_dot(tmp_path):
     from agile_cell.viz.dot_render import dot_to_rgb, render_dot
 

@@ -20,16 +20,20 @@ from agile_cell.actions.calibration import (DurationModel, factors_from_kpi, fit
                                             load_duration_model, timings_from_kpi)
 from agile_cell.actions.errors import ConfigError
 from agile_cell.actions.kpi import duration_ratios
+from agile_cell.package_paths import PackageNotFound, package_file
 
-ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "..", ".."))
-DEFAULT_MODEL = os.path.join(ROOT, "config", "duration_model.yaml")
 
 
 def run_demo(trial: str, output_dir: str, real_time_factor: str) -> str:
     """Run the demo once; the path of its kpi.json (raises SystemExit if the run failed)."""
-    command = [os.path.join(ROOT, "scripts", "run_demo.sh"), trial, output_dir, "0", "false", real_time_factor]
+    root = package_file()
+    script = os.path.join(root, "scripts", "run_demo.sh")
+    if not os.path.isfile(script):
+        sys.exit(f"calibrate_durations: {script} is absent (an installed package has no demo runner); "
+                 f"pass --kpi from a demo run instead")
+    command = [script, trial, output_dir, "0", "false", real_time_factor]
     print(f"calibrate_durations: running {' '.join(command)}", flush=True)
-    result = subprocess.run(command, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, check=False)
+    result = subprocess.run(command, cwd=root, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, check=False)
     path = os.path.join(output_dir, "kpi.json")
     if result.returncode != 0 or not os.path.isfile(path):
         sys.exit(f"calibrate_durations: the demo run failed (exit {result.returncode}); see {output_dir}")
@@ -48,7 +52,8 @@ def fit(model: DurationModel, kpi_paths, output: str) -> DurationModel:
         sys.exit("calibrate_durations: no executed actions in " + ", ".join(kpi_paths))
     base = base or model
     before = duration_ratios(timings)
-    sources = [os.path.relpath(p, ROOT) if p.startswith(ROOT + os.sep) else p for p in kpi_paths]
+    cwd = os.getcwd()
+    sources = [os.path.relpath(p, cwd) if os.path.abspath(p).startswith(cwd + os.sep) else p for p in kpi_paths]
     fitted = fit_duration_model(base, timings, source=", ".join(sources))
     for kind, stats in before.items():
         print(f"  {kind:17s} executed/planned {stats['ratio']:.3f} over {stats['samples']:2d} actions "
@@ -63,11 +68,18 @@ def fit(model: DurationModel, kpi_paths, output: str) -> DurationModel:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--kpi", nargs="*", default=[], help="kpi.json file(s) to fit (default: run the demo)")
-    parser.add_argument("--trial", default=os.path.join(ROOT, "config", "trials", "default.yaml"))
+    parser.add_argument("--trial", default=None, help="default: the package's config/trials/default.yaml")
     parser.add_argument("--iterations", type=int, default=1, help="demo runs + fits (without --kpi)")
     parser.add_argument("--real-time-factor", default="1.0", help="of the calibration runs (default 1.0)")
-    parser.add_argument("--output", default=DEFAULT_MODEL, help="duration model to write")
+    parser.add_argument("--output", default=None,
+                        help="duration model to write (default: the package's config/duration_model.yaml)")
     args = parser.parse_args()
+    try:
+        args.trial = args.trial or package_file("config", "trials", "default.yaml")
+        args.output = args.output or package_file("config", "duration_model.yaml")
+    except PackageNotFound as error:
+        print(f"calibrate_durations: {error}", file=sys.stderr)
+        return 2
     try:
         model = load_duration_model(args.output)
     except ConfigError as error:

@@ -109,6 +109,7 @@ class KpiReport:
     trial: str = ""
     replans: int = 0
     achieved_real_time_factor: float = math.nan
+    planning_gave_up: str = ""
 
     def as_dict(self) -> Dict[str, object]:
         """The kpi.json content (NaN becomes null)."""
@@ -123,6 +124,7 @@ class KpiReport:
             "plan_makespans": [round(c.plan_makespan_s, 4) for c in plans],
             "planning_time_s": round(sum(c.planning_time_s for c in self.cycles), 4),
             "replans": self.replans,
+            "planning_gave_up": self.planning_gave_up or None,
             "wall_time_s": self.wall_time_s,
             "real_time_factor": self.real_time_factor,
             "achieved_real_time_factor": self.achieved_real_time_factor,

@@ -179,6 +179,27 @@ class Sensed:
     covers: Callable[[Fact], bool]
 
 
+def unsensed_kinds(state: WorldState, bins: Iterable[str]) -> List[str]:
+    """The kinds of dynamic facts the population owns that ``state`` does not say, each naming its
+    source (empty: complete). The first fill waits until this is empty, so the first problem never
+    lacks a belt offset, the belt's motion, the arm's station, the gripper or a bin's parts."""
+    missing: List[str] = []
+    if state.station is None:
+        missing.append("arm station (/ariac/joint_states)")
+    if state.gripper_attached is None:
+        missing.append("gripper (/ariac/gripper/state)")
+    unseen = sorted(set(bins) - set(state.sensed_bins))
+    if unseen:
+        missing.append("bin parts (logical cameras over " + ", ".join(unseen) + ")")
+    if state.offset is None:
+        missing.append("belt offset (shipping box frames in TF)")
+    if state.belt_moving is None:
+        missing.append("belt motion (/ariac/conveyor/state)")
+    if not state.boxes_on_belt:
+        missing.append("boxes (shipping_box_<n>_frame in TF)")
+    return missing
+
+
 def sensed_knowledge(state: WorldState, belt: BeltModel, slots: Sequence[Slot],
                      all_boxes: Sequence[str], shipped_before: Iterable[str] = ()) -> Sensed:
     """The dynamic facts/fluents ``state`` determines, and which facts it covers."""

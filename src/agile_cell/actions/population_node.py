@@ -20,7 +20,7 @@ from agile_cell.actions.orders import OrderBook, OrderSpec, ProductSpec, Shipmen
 from agile_cell.actions.parts import PartRegistry, PartSighting
 from agile_cell.actions.population import (
     DYNAMIC_PREDICATES, KnowledgeSet, WorldState, add_updates, order_knowledge, part_knowledge,
-    removal_updates, sensed_knowledge, sensed_updates, static_knowledge, total_time_metric)
+    removal_updates, sensed_knowledge, sensed_updates, static_knowledge, total_time_metric, unsensed_kinds)
 from agile_cell.actions.sensing import box_products, filled_slots, world_products, bin_sightings
 from agile_cell.msg import Order
 from agile_cell.planning.errors import PlanningError
@@ -153,7 +153,7 @@ class PopulationNode:
             boxes = self._wait_for_boxes(timeout_s)
             self._wait_for_bin_sensors(timeout_s)
             with self._lock:
-                self._initial_fill(boxes)
+                self._initial_fill(boxes, timeout_s)
         except (ActionsError, PlanningError, rospy.ROSException) as error:
             rospy.logerr("%s: cannot fill the knowledge base: %s", rospy.get_name(), error)
             return False
@@ -190,7 +190,20 @@ class PopulationNode:
                 raise PopulationError(f"no image or TF frame from {', '.join(missing)} after {timeout_s:.0f} s")
             time.sleep(0.1)
 
-    def _initial_fill(self, box_poses: Dict[str, tuple]) -> None:
+    def _complete_world_state(self, timeout_s: float) -> WorldState:
+        """The sensed state once every kind of fact is sensed (wall s; PopulationError naming the
+        kinds still missing after ``timeout_s``)."""
+        deadline = time.monotonic() + timeout_s
+        while True:
+            state = self._world_state(now_s())
+            missing = unsensed_kinds(state, self.layout.bins)
+            if not missing:
+                return state
+            if time.monotonic() > deadline or rospy.is_shutdown():
+                raise PopulationError(f"not sensed after {timeout_s:.0f} s: {', '.join(missing)}")
+            time.sleep(0.1)
+
+    def _initial_fill(self, box_poses: Dict[str, tuple], timeout_s: float) -> None:
         self.boxes = sorted(box_poses)
         self.belt = BeltModel.from_box_positions(self.layout, {b: p[0][1] for b, p in box_poses.items()})
         self.book = OrderBook(self.belt.boxes_right_to_left())
@@ -208,10 +221,11 @@ class PopulationNode:
         updates.append(Update(UpdateType.ADD_METRIC, total_time_metric()))
         if not self.kb.update(updates):
             raise PopulationError("the knowledge base rejected the cell's objects and static facts (see its log)")
-        if not self._sync([]):
+        if not self._sync([], self._complete_world_state(timeout_s)):
             raise PopulationError("the knowledge base rejected the sensed state (see its log)")
-        rospy.loginfo("%s: knowledge base filled: %d stations, %d bins, %d boxes (%s), %d belt offsets, %d parts "
-                      "(%s)", rospy.get_name(), len(self.layout.stations), len(self.layout.bins), len(self.boxes),
+        rospy.loginfo("%s: ready, every kind of fact sensed; knowledge base filled: %d stations, %d bins, "
+                      "%d boxes (%s), %d belt offsets, %d parts (%s)", rospy.get_name(), len(self.layout.stations),
+                      len(self.layout.bins), len(self.boxes),
                       ", ".join(f"{b} at {self.layout.belt_positions[i]}" for b, i in
                                 sorted(self.belt.box_start_index.items())),
                       len(self.belt.offsets), len(self.registry.records), ", ".join(
@@ -282,9 +296,9 @@ class PopulationNode:
                 facts.append(knowledge)
         return facts
 
-    def _sync(self, shipped_before: Sequence[str]) -> bool:
+    def _sync(self, shipped_before: Sequence[str], state: Optional[WorldState] = None) -> bool:
         """Make the KB's dynamic facts say what the sensors say (lock held)."""
-        state = self._world_state(now_s())
+        state = state if state is not None else self._world_state(now_s())
         sensed = sensed_knowledge(state, self.belt, self.book.slots(), self.boxes, shipped_before)
         updates = sensed_updates(self._current_facts(), sensed)
         removed = [str(u.item) for u in updates if u.update_type == UpdateType.REMOVE_KNOWLEDGE]

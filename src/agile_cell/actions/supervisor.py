@@ -4,6 +4,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import signal
 import sys
 import threading
 import time
@@ -25,6 +26,7 @@ from agile_cell.msg import ActionDispatch, ActionFeedback, Order, PlanningCycle
 GetParam = Callable[[str, Any], Any]
 ENDED_STATES = ("end_game", "done")
 POLL_S = 0.05
+END_LAUNCH_WAIT_S = 30.0
 
 
 @dataclass(frozen=True)
@@ -42,6 +44,7 @@ class SupervisorConfig:
     interface_node: str = "/rosplan_interface_cell"
     planning_loop: str = "/rosplan_planning_loop"
     plan_dispatcher: str = "/rosplan_plan_dispatcher"
+    end_launch: bool = False
 
     @classmethod
     def from_params(cls, get_param: GetParam = rospy.get_param) -> "SupervisorConfig":
@@ -63,7 +66,8 @@ class SupervisorConfig:
                 population_node=text("population_node", cls.population_node),
                 interface_node=text("interface_node", cls.interface_node),
                 planning_loop=text("planning_loop", cls.planning_loop),
-                plan_dispatcher=text("plan_dispatcher", cls.plan_dispatcher))
+                plan_dispatcher=text("plan_dispatcher", cls.plan_dispatcher),
+                end_launch=bool(get_param("~end_launch", cls.end_launch)))
         except (TypeError, ValueError) as error:
             raise ConfigError(f"bad supervisor parameter: {error}") from None
         if min(config.setup_timeout_s, config.max_wall_time_s, config.score_log_wait_s) <= 0:
@@ -90,12 +94,16 @@ class DemoSupervisor:
     (all orders shipped, or ARIAC's time limit); ``~max_wall_time_s`` ends the competition if it
     never does. Then it prints ARIAC's score block and writes to ``~output_dir``: ``kpi.json`` (see
     :mod:`agile_cell.actions.kpi`), and ``score.log`` is the cell's printout (the loop writes
-    ``problem.pddl`` and ``plan.pddl`` there). Exit code 0 when the trial ended, 1 otherwise.
+    ``problem.pddl`` and ``plan.pddl`` there). Exit code 0 when the trial ended, 1 otherwise. When
+    the planning loop gives up (its ``~cycle`` says ``gave_up``), the competition is ended at once
+    and kpi.json's ``planning_gave_up`` holds the loop's message. With ``~end_launch`` the node then
+    stops the roslaunch that started it (SIGINT, as Ctrl-C would), so a finished demo ends without
+    roslaunch's "REQUIRED process has died" banner, which stays for real crashes.
 
     ROS Parameters: **~output_dir**, **~trial**, **~real_time_factor** (reported),
     **~duration_model_path** (reported factors), **~setup_timeout_s** (240), **~max_wall_time_s**
     (1800), **~score_log_wait_s** (10), **~population_node**, **~interface_node**,
-    **~planning_loop**, **~plan_dispatcher** (node names).
+    **~planning_loop**, **~plan_dispatcher** (node names), **~end_launch** (false).
 
     ROS Subscribers: /ariac/competition_state, /ariac/orders, /ariac/current_score,
     <planning_loop>/cycle, <plan_dispatcher>/action_dispatch, <plan_dispatcher>/action_feedback.
@@ -117,6 +125,7 @@ class DemoSupervisor:
         self._go_wall_s: Optional[float] = None
         self._orders: List[Any] = []
         self._running: Dict[Tuple[int, int], _Running] = {}
+        self._gave_up = threading.Event()
         self._start_srv = rospy.ServiceProxy("/ariac/start_competition", Trigger)
         self._end_srv = rospy.ServiceProxy("/ariac/end_competition", Trigger)
         self._subs = [
@@ -177,9 +186,13 @@ class DemoSupervisor:
         elif msg.phase == "failed":
             if not msg.plan_found and msg.planning_time_s > 0:
                 self.report.cycles.append(CycleRecord(msg.cycle, False, 0.0, msg.planning_time_s))
-            if msg.message.endswith("replanning"):
+            if msg.replanning:
                 self.report.replans += 1
             self.say(f"cycle {msg.cycle} ended: {msg.message}")
+            if msg.gave_up:
+                with self._lock:
+                    self.report.planning_gave_up = msg.message
+                self._gave_up.set()
         elif msg.phase == "done":
             self.say(f"cycle {msg.cycle} done: {msg.message}")
 
@@ -260,6 +273,16 @@ class DemoSupervisor:
             if self._state in ENDED_STATES:
                 ended = True
                 break
+            if self._gave_up.is_set():
+                self.say(f"the planning loop gave up ({self.report.planning_gave_up}): ending the competition")
+                try:
+                    self._end_srv()
+                except (rospy.ServiceException, rospy.ROSException) as error:
+                    rospy.logerr("%s: /ariac/end_competition failed: %s", rospy.get_name(), error)
+                deadline = time.monotonic() + 10.0
+                while self._state not in ENDED_STATES and time.monotonic() < deadline and not rospy.is_shutdown():
+                    time.sleep(POLL_S)
+                break
             if time.monotonic() - trial_wall_start > self.config.max_wall_time_s:
                 self.say(f"no end after {self.config.max_wall_time_s:.0f} wall s: ending the competition")
                 try:
@@ -276,7 +299,7 @@ class DemoSupervisor:
         with self._lock:
             self.report.max_score = max_score_of_orders(self._orders) if self._orders else math.nan
         self._finish()
-        return 0 if ended else 1
+        return 0 if ended and not self._gave_up.is_set() else 1
 
     def _finish(self) -> None:
         text = self._score_text()
@@ -330,5 +353,26 @@ def main() -> None:
         rospy.logfatal("%s: setup failed", rospy.get_name())
         sys.exit(1)
     code = supervisor.run()
+    if config.end_launch and end_parent_launch():
+        # roslaunch now shuts every node down, this one too; exiting first would be a "crash"
+        deadline = time.monotonic() + END_LAUNCH_WAIT_S
+        while not rospy.is_shutdown() and time.monotonic() < deadline:
+            time.sleep(POLL_S)
     rospy.signal_shutdown("trial over")
     sys.exit(code)
+
+
+def end_parent_launch() -> bool:
+    """SIGINT to the roslaunch process that started this node (False if the parent is not one)."""
+    parent = os.getppid()
+    try:
+        with open(f"/proc/{parent}/cmdline", "rb") as stream:
+            command = stream.read().split(b"\0")
+    except OSError:
+        return False
+    if not any(os.path.basename(part) == b"roslaunch" for part in command[:2]):
+        rospy.logwarn("%s: ~end_launch: the parent process %d is not roslaunch; not stopping it",
+                      rospy.get_name(), parent)
+        return False
+    os.kill(parent, signal.SIGINT)
+    return True

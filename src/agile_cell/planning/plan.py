@@ -172,12 +172,16 @@ def parse_plan_text(text: str, source: str = "") -> Plan:
     return blocks[0] if blocks else make_plan((), source=source)
 
 
+TIME_DECIMALS_MAX = 9  # the problem writer's precision (pddl.writer.format_number): durations read back exactly
+
+
 def _format_time(value: float) -> str:
-    """3 decimals like ROSPlan, more (up to 6) only when needed to keep the value."""
-    for decimals in range(3, 7):
-        if abs(round(value, decimals) - value) < 1e-9:
+    """3 decimals like ROSPlan, more (up to 9) when needed, so that re-reading the text gives the
+    value the model computed (a strict validator compares durations exactly)."""
+    for decimals in range(3, TIME_DECIMALS_MAX):
+        if abs(round(value, decimals) - value) < 1e-12:
             return f"{value:.{decimals}f}"
-    return f"{value:.6f}"
+    return f"{value:.{TIME_DECIMALS_MAX}f}"
 
 
 def format_plan_text(plan: Plan) -> str:

@@ -4,7 +4,10 @@ A run repeats cycles until the goal holds: check the goal, generate the problem 
 plan, parse, dispatch. A cycle that ends without the goal (no plan, a parse or dispatch failure,
 a plan executed without reaching the goal) is followed by a replan, at most ``max_replans``
 times. A cycle interrupted because the goals changed (``goals_changed()``) is followed by a new
-cycle that does not count as a replan. ``report(CycleReport)`` is called at every phase change.
+cycle that does not count as a replan. A cycle that found no plan is followed by ``resense()``
+(if given) before the replan: an incomplete sensed state is the usual cause, and planning the same
+problem again would fail the same way. A run that uses up its replans reports ``gave_up``.
+``report(CycleReport)`` is called at every phase change.
 The ROS node (``ros/planning_loop_node.py``) provides the steps as service calls.
 """
 from __future__ import annotations
@@ -58,6 +61,8 @@ class CycleReport:
     dispatch_success: bool = False
     goal_achieved: bool = False
     message: str = ""
+    replanning: bool = False
+    gave_up: bool = False
 
 
 @dataclass(frozen=True)
@@ -101,7 +106,8 @@ class PlanningLoop:
                  report: Optional[Callable[[CycleReport], None]] = None,
                  goals_changed: Callable[[], bool] = lambda: False,
                  should_stop: Callable[[], bool] = lambda: False,
-                 clock: Callable[[], float] = time.monotonic):
+                 clock: Callable[[], float] = time.monotonic,
+                 resense: Optional[Callable[[], None]] = None):
         if max_replans < 0:
             raise ValueError("max_replans must be >= 0")
         self.steps = steps
@@ -110,6 +116,7 @@ class PlanningLoop:
         self.goals_changed = goals_changed
         self.should_stop = should_stop
         self.clock = clock
+        self.resense = resense
 
     def run(self) -> RunOutcome:
         """Cycles until done; never raises for step failures (they end or repeat a cycle)."""
@@ -133,9 +140,15 @@ class PlanningLoop:
                 continue
             if replans >= self.max_replans:
                 message = f"{outcome.message}; giving up after {replans} replan(s)"
-                self.report(replace(outcome, phase=PHASE_FAILED, message=message))
+                self.report(replace(outcome, phase=PHASE_FAILED, message=message, gave_up=True))
                 return RunOutcome(False, cycle + 1, replans, message)
-            self.report(replace(outcome, phase=PHASE_FAILED, message=outcome.message + "; replanning"))
+            if not outcome.plan_found and self.resense is not None:
+                try:
+                    self.resense()
+                except LoopStepError as error:
+                    _log.warning("cycle %d: re-sensing failed: %s", cycle, error)
+            self.report(replace(outcome, phase=PHASE_FAILED, message=outcome.message + "; replanning",
+                                replanning=True))
             replans += 1
             cycle += 1
 

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Dict, List, Optional, Sequence, TextIO
 
+from agile_cell.package_paths import PackageNotFound, package_file
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.pddl.parser import load_domain, load_problem
 from agile_cell.planning.plan import Plan
@@ -44,7 +45,6 @@ from agile_cell.viz.progress import ProgressTicker
 CSV_COLUMNS = ("run", "seed", "solution_index", "time_s", "wall_s", "makespan", "metric", "valid", "source")
 PORTFOLIO_RUN = "portfolio"
 WITHIN_FRACTION = 0.01
-_PAPER_DIR = Path(__file__).resolve().parents[3] / "pddl" / "paper"
 
 
 def lpg_command(solutions: int) -> str:
@@ -407,16 +407,12 @@ def plot_convergence(result: StudyResult, out_png: str, reference_makespan: Opti
     return os.path.abspath(out_png)
 
 
-def _default_path(name: str) -> str:
-    return str(_PAPER_DIR / name)
-
-
 def parser() -> argparse.ArgumentParser:
     cores = os.cpu_count() or 1
     p = argparse.ArgumentParser(prog="planner_convergence", description="LPG-td convergence study "
                                 "(seed paper, figure 5.1) and the anytime portfolio with the same budget.")
-    p.add_argument("--domain", default=_default_path("domain.pddl"), help="default: pddl/paper/domain.pddl")
-    p.add_argument("--problem", default=_default_path("problem.pddl"), help="default: pddl/paper/problem.pddl")
+    p.add_argument("--domain", default=None, help="default: the package's pddl/paper/domain.pddl")
+    p.add_argument("--problem", default=None, help="default: the package's pddl/paper/problem.pddl")
     p.add_argument("--runs", type=int, default=10, help="LPG-td runs, seeds first-seed.. (default 10)")
     p.add_argument("--solutions", type=int, default=10, help="solutions per run, LPG -n (default 10)")
     p.add_argument("--time-limit-s", type=float, default=10.0, help="CPU seconds per run (default 10; paper 600)")
@@ -439,6 +435,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     from agile_cell.viz.cli import ros_free_argv
 
     args = parser().parse_args(ros_free_argv(sys.argv[1:] if argv is None else argv))
+    try:
+        args.domain = args.domain or package_file("pddl", "paper", "domain.pddl")
+        args.problem = args.problem or package_file("pddl", "paper", "problem.pddl")
+    except PackageNotFound as error:
+        print(f"planner_convergence: {error}", file=sys.stderr)
+        return 2
     settings = StudySettings(domain_path=args.domain, problem_path=args.problem, runs=args.runs,
                              solutions=args.solutions, time_limit_s=args.time_limit_s, workers=args.workers,
                              first_seed=args.first_seed, validate=not args.no_validate,

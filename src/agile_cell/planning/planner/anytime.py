@@ -23,7 +23,7 @@ from agile_cell.planning.pddl.model import Domain, Problem
 from agile_cell.planning.plan import Plan, PlannedAction
 from agile_cell.planning.planner.lpg import ANYTIME_LPG_COMMAND, PlannerRun, run_planner
 from agile_cell.planning.planner.command import template_placeholders
-from agile_cell.planning.planner.repair import make_repairer, make_validator
+from agile_cell.planning.planner.repair import make_duration_evaluator, make_repairer, make_validator
 
 _NO_MORE_SEEDS = object()
 ImprovementCallback = Callable[[float, Plan, float], None]
@@ -83,6 +83,8 @@ class AnytimePlanner:
     ``.metric_value``); None accepts every plan (not recommended for LPG). ``repair(plan)`` returns
     candidate repaired plans. ``seeds``: the seeds to use in order (default 1, 2, 3...).
     ``stop_at_metric``: stop early once a valid plan this good (e.g. a known lower bound) is found.
+    ``exact_durations(plan)``: the plan with each duration as the model evaluates it (LPG prints 4
+    decimals); used instead of the plan when it validates, so a published plan reads back exactly.
     """
 
     def __init__(self, command_template: str = ANYTIME_LPG_COMMAND, validate: Optional[Validator] = None,
@@ -90,7 +92,8 @@ class AnytimePlanner:
                  seeds: Optional[Iterable[int]] = None, repair: Optional[Repairer] = None,
                  on_improvement: Optional[ImprovementCallback] = None, work_dir: Optional[str] = None,
                  minimize: bool = True, stop_at_metric: Optional[float] = None, min_run_budget_s: float = 0.2,
-                 clock: Callable[[], float] = time.monotonic):
+                 clock: Callable[[], float] = time.monotonic,
+                 exact_durations: Optional[Callable[[Plan], Plan]] = None):
         if max_planning_time_s <= 0:
             raise ValueError("max_planning_time_s must be > 0")
         self.command_template = command_template
@@ -106,6 +109,7 @@ class AnytimePlanner:
         self.stop_at_metric = stop_at_metric
         self.min_run_budget_s = min_run_budget_s
         self.clock = clock
+        self.exact_durations = exact_durations
 
     def _better(self, metric: float, best: Optional[float]) -> bool:
         if best is None:
@@ -224,6 +228,11 @@ class AnytimePlanner:
         if state.first_plan_at_s is None:
             state.first_plan_at_s = found_at_s
         ok, reason, metric = self._check(plan, cache)
+        if ok and self.exact_durations is not None:
+            exact = self.exact_durations(plan)
+            exact_ok, _, exact_metric = self._check(exact, cache) if exact is not None else (False, "", None)
+            if exact_ok:
+                plan, metric = exact, exact_metric
         valid_found: List[Tuple[Plan, float]] = []
         repaired = False
         if ok:
@@ -286,7 +295,8 @@ def make_checked_planner(domain: Domain, problem: Problem, command_template: str
     """
     return AnytimePlanner(command_template, validate=make_validator(domain, problem, epsilon_s),
                           max_planning_time_s=max_planning_time_s,
-                          repair=make_repairer(domain, problem) if repair_plans else None, **options)
+                          repair=make_repairer(domain, problem) if repair_plans else None,
+                          exact_durations=make_duration_evaluator(domain, problem), **options)
 
 
 @dataclass

@@ -13,15 +13,13 @@ import argparse
 import os
 import resource
 import sys
-from pathlib import Path
 
+from agile_cell.package_paths import PackageNotFound, package_file
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.pddl.parser import load_domain, load_problem
 from agile_cell.planning.planner.anytime import make_checked_planner
 from agile_cell.planning.planner.lpg import ANYTIME_LPG_COMMAND, run_lpg_once
 from agile_cell.planning.planner.repair import make_validator
-
-ROOT = Path(__file__).resolve().parents[4]
 
 
 def _fmt(value, unit="") -> str:
@@ -65,14 +63,20 @@ def bench(domain_path: str, problem_path: str, budget_s: float, workers: int, se
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--domain", default=str(ROOT / "pddl" / "paper" / "domain.pddl"))
-    parser.add_argument("--problem", default=str(ROOT / "pddl" / "paper" / "problem.pddl"))
+    parser.add_argument("--domain", default=None, help="default: pddl/paper/domain.pddl of the package")
+    parser.add_argument("--problem", default=None, help="default: pddl/paper/problem.pddl of the package")
     parser.add_argument("--budgets", type=float, nargs="+", default=[10.0, 60.0], help="CPU budgets (s)")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--seed", type=int, default=1, help="seed of the plain run and first portfolio seed")
     parser.add_argument("--same-wall", action="store_true", help="give the portfolio the budget as wall time")
     parser.add_argument("--quick", action="store_true", help="one short budget (2 s)")
     args = parser.parse_args()
+    try:
+        args.domain = args.domain or package_file("pddl", "paper", "domain.pddl")
+        args.problem = args.problem or package_file("pddl", "paper", "problem.pddl")
+    except PackageNotFound as error:
+        print(f"bench_planner: {error}", file=sys.stderr)
+        return 2
     budgets = [2.0] if args.quick else args.budgets
     print(f"domain {args.domain}\nproblem {args.problem}\nworkers {args.workers}, seed {args.seed}; "
           f"times are wall seconds since the start (plain LPG also: its own CPU stamp, 'c'); "

@@ -17,7 +17,7 @@ Timed initial literals are ignored here (the validator still checks them).
 """
 from __future__ import annotations
 
-from typing import Callable, List, Tuple
+from typing import Callable, List, Optional, Tuple
 
 from agile_cell.planning.action_literals import (ActionLiterals, PlanActionError, action_literals, apply_effects,
                                                  evaluate_duration)
@@ -113,7 +113,9 @@ class _Happening:
                     or other.fluent_writes & self.fluent_reads)
 
 
-def _keep_order_timing(plan: Plan, domain: Domain, problem: Problem, separation_s: float) -> List[Tuple[float, float]]:
+def _happenings_in_order(plan: Plan, domain: Domain, problem: Problem):
+    """The plan's happenings, their order in time and each action's duration as the domain gives it
+    when the happenings occur in that order."""
     literals = [action_literals(domain, a.name, a.args) for a in plan.actions]
     durative = [bool(domain.action(a.name) and domain.action(a.name).durative) for a in plan.actions]
     happenings: List[_Happening] = []
@@ -122,7 +124,6 @@ def _keep_order_timing(plan: Plan, domain: Domain, problem: Problem, separation_
         if durative[index]:
             happenings.append(_Happening(index, "end", action.end_s, lits))
     order = sorted(range(len(happenings)), key=lambda h: (happenings[h].time_s, h))
-    # durations as the domain gives them when the happenings occur in LPG's order
     durations = [a.duration_s for a in plan.actions]
     state = initial_state(problem, domain)
     for h in order:
@@ -131,6 +132,29 @@ def _keep_order_timing(plan: Plan, domain: Domain, problem: Problem, separation_
         if happening.point == "start" and durative[happening.index]:
             durations[happening.index] = evaluate_duration(lits, state, durations[happening.index])
         apply_effects(state, lits, happening.point, durations[happening.index])
+    return happenings, order, durations
+
+
+def with_model_durations(plan: Plan, domain: Domain, problem: Problem) -> Plan:
+    """``plan`` with its start times kept and every duration as the domain evaluates it (LPG-td
+    prints durations with 4 decimals; a strict validator compares them exactly). Raises
+    PlanActionError if an action does not fit the domain."""
+    _, _, durations = _happenings_in_order(plan, domain, problem)
+    return retimed_plan(plan, [(a.start_s, d) for a, d in zip(plan.actions, durations)])
+
+
+def make_duration_evaluator(domain: Domain, problem: Problem) -> Callable[[Plan], Optional[Plan]]:
+    """``exact(plan)``: :func:`with_model_durations`, or None when the plan does not fit the domain."""
+    def exact(plan: Plan) -> Optional[Plan]:
+        try:
+            return with_model_durations(plan, domain, problem)
+        except PlanActionError:
+            return None
+    return exact
+
+
+def _keep_order_timing(plan: Plan, domain: Domain, problem: Problem, separation_s: float) -> List[Tuple[float, float]]:
+    happenings, order, durations = _happenings_in_order(plan, domain, problem)
     predecessors: List[List[int]] = [[] for _ in happenings]
     for position, q in enumerate(order):
         for p in order[:position]:

@@ -15,7 +15,9 @@ from std_srvs.srv import Empty, Trigger, TriggerResponse
 
 from agile_cell.msg import ActionFeedback, PlanningCycle, StatusUpdate
 from agile_cell.planning.errors import PlanningError
+from agile_cell.planning.pddl.parser import load_domain, load_problem
 from agile_cell.planning.plan import parse_plan_text
+from agile_cell.planning.reachability import diagnose_unreachable
 from agile_cell.planning.planning_loop import (CycleReport, DispatchOutcome, LoopStepError, PlanningLoop,
                                                PlanOutcome, RunOutcome)
 from agile_cell.planning.ros.kb_client import DEFAULT_KNOWLEDGE_BASE, KbClient, KnowledgeBaseCallError
@@ -45,6 +47,8 @@ class PlanningLoopConfig:
     setup_timeout_s: float = 60.0
     goal_poll_s: float = 1.0
     plan_topic_wait_s: float = 2.0
+    resense_service: str = ""
+    domain_path: str = ""
 
     @classmethod
     def from_params(cls, get_param: GetParam = rospy.get_param) -> "PlanningLoopConfig":
@@ -71,6 +75,8 @@ class PlanningLoopConfig:
                 setup_timeout_s=float(get_param("~setup_timeout_s", 60.0)),
                 goal_poll_s=float(get_param("~goal_poll_s", 1.0)),
                 plan_topic_wait_s=float(get_param("~plan_topic_wait_s", 2.0)),
+                resense_service=str(get_param("~resense_service", "") or "").strip(),
+                domain_path=str(get_param("~domain_path", "") or "").strip(),
             )
         except (TypeError, ValueError) as error:
             raise PlanningLoopConfigError(f"bad planning-loop parameter: {error}") from None
@@ -104,6 +110,7 @@ class _ServiceSteps:
         self.cancel_srv = rospy.ServiceProxy(_service(config.plan_dispatcher, "cancel_dispatch"), Empty)
         self.services = [self.generate_srv, self.plan_params_srv, self.plan_srv, self.parse_file_srv,
                          self.parse_srv, self.dispatch_srv, self.cancel_srv]
+        self.resense_srv = rospy.ServiceProxy(config.resense_service, Trigger) if config.resense_service else None
 
     @staticmethod
     def _call(proxy: rospy.ServiceProxy, **kwargs: Any) -> Any:
@@ -141,13 +148,39 @@ class _ServiceSteps:
             found = text is not None
         elapsed = time.monotonic() - started
         if not found:
-            return PlanOutcome(False, planning_time_s=elapsed, message="the planner found no valid plan")
+            return PlanOutcome(False, planning_time_s=elapsed,
+                               message="the planner found no valid plan" + self._diagnosis())
         self.node.save_output("plan.pddl", text or "")
         try:
             makespan = parse_plan_text(text or "").makespan
         except PlanningError:
             makespan = 0.0
         return PlanOutcome(True, makespan, elapsed)
+
+    def _diagnosis(self) -> str:
+        """Which goals the problem cannot reach and the facts behind them ("" without ~domain_path)."""
+        if not self.node.config.domain_path or not self.problem_path.is_file():
+            return ""
+        try:
+            domain = load_domain(self.node.config.domain_path)
+            diagnosis = diagnose_unreachable(domain, load_problem(self.problem_path, domain))
+        except (PlanningError, OSError) as error:
+            return f" (no diagnosis: {error})"
+        return f" ({diagnosis.message})"
+
+    def resense(self) -> None:
+        """Ask ~resense_service to make the KB say what the sensors say (before a replan)."""
+        if self.resense_srv is None:
+            return
+        rospy.loginfo("%s: no plan: re-sensing through %s before the replan", rospy.get_name(),
+                      self.resense_srv.resolved_name)
+        try:
+            self.resense_srv.wait_for_service(10.0)
+        except rospy.ROSException as error:
+            raise LoopStepError(f"{self.resense_srv.resolved_name}: {error}") from error
+        response = self._call(self.resense_srv)
+        if not response.success:
+            raise LoopStepError(f"{self.resense_srv.resolved_name}: {response.message}")
 
     def parse(self) -> None:
         if self.node.config.use_planning_params:
@@ -195,10 +228,15 @@ class PlanningLoopNode:
           plan.pddl).
         * **~data_path** (str, "": a fresh temporary folder): where problem and plan files are exchanged.
         * **~use_planning_params** (bool, true); **~setup_timeout_s** (float, 60); **~goal_poll_s** (1).
+        * **~resense_service** (str, ""): a std_srvs/Trigger called before the replan that follows a
+          cycle without a plan (the demo: ``/knowledge_population/resense``).
+        * **~domain_path** (str, ""): the domain, to diagnose a problem without a plan (which goal,
+          which missing fact) in the cycle's message.
 
     ROS Publishers:
         * **~cycle** (agile_cell/PlanningCycle, latched): at every phase of every cycle (generating,
-          planning, parsing, dispatching, then done or failed), also logged.
+          planning, parsing, dispatching, then done or failed; a failed one says ``replanning`` or
+          ``gave_up``), also logged.
 
     ROS Subscribers:
         * **/<knowledge_base>/status/update** (agile_cell/StatusUpdate): goal changes.
@@ -359,7 +397,8 @@ class PlanningLoopNode:
         self._cycle_pub.publish(PlanningCycle(
             cycle=report.cycle, phase=report.phase, plan_found=report.plan_found,
             plan_makespan_s=report.plan_makespan_s, planning_time_s=report.planning_time_s,
-            dispatch_success=report.dispatch_success, goal_achieved=report.goal_achieved, message=report.message))
+            dispatch_success=report.dispatch_success, goal_achieved=report.goal_achieved, message=report.message,
+            replanning=report.replanning, gave_up=report.gave_up))
         log = rospy.logwarn if report.phase == "failed" else rospy.loginfo
         details = ""
         if report.plan_found:
@@ -408,7 +447,8 @@ class PlanningLoopNode:
         """One run of the loop (blocking)."""
         loop = PlanningLoop(self._steps, self.config.max_replans, report=self._report,
                             goals_changed=lambda: self._goals_changed,
-                            should_stop=lambda: self._stop.is_set() or rospy.is_shutdown())
+                            should_stop=lambda: self._stop.is_set() or rospy.is_shutdown(),
+                            resense=self._steps.resense if self._steps.resense_srv is not None else None)
         return loop.run()
 
 
