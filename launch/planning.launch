@@ -4,6 +4,10 @@
      /rosplan_parsing_interface, /rosplan_plan_dispatcher, simulated action interfaces
      (/rosplan_interface_simulated_actions) and the planning loop /rosplan_planning_loop.
      roslaunch agile_cell planning.launch domain_path:=$(pwd)/pddl/paper/domain.pddl problem_path:=$(pwd)/pddl/paper/problem.pddl -->
+<!-- Faults: the knowledge base (it holds the state), the dispatcher (actions may be running) and
+     the planning loop are required: if one dies, the launch ends, naming it. The problem, planner
+     and parsing interfaces hold no state between calls and are respawned after 1 s; the loop
+     waits for them (~peer_wait_s) without using up a replan. -->
 <launch>
   <arg name="domain_path" doc="PDDL domain file (absolute path)"/>
   <arg name="problem_path" default="" doc="optional PDDL problem loaded into the KB at start"/>

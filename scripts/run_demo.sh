@@ -15,7 +15,7 @@ mkdir -p "$OUT"
 rm -f "$OUT/kpi.json" "$OUT/score.log" "$OUT/problem.pddl" "$OUT/plan.pddl"
 export ROS_LOG_DIR="$OUT/ros_log"
 start=$(date +%s)
-roslaunch --required agile_cell demo.launch trial:="$TRIAL" output_dir:="$OUT" gui:="$gui" viz:="$VIZ" \
+roslaunch agile_cell demo.launch trial:="$TRIAL" output_dir:="$OUT" gui:="$gui" viz:="$VIZ" \
     real_time_factor:="$RTF"
 status=$?
 wall=$(( $(date +%s) - start ))

@@ -8,7 +8,8 @@
   <arg name="plan_type" default="esterel" doc="esterel (EsterelPlan) or simple (CompletePlan)"/>
   <arg name="epsilon_time" default="0.01"/>
 
-  <node name="$(arg node_name)" pkg="agile_cell" type="parsing_interface" output="screen">
+  <node name="$(arg node_name)" pkg="agile_cell" type="parsing_interface" output="screen"
+        respawn="true" respawn_delay="1">
     <param name="knowledge_base" value="$(arg knowledge_base)"/>
     <param name="domain_path" value="$(arg domain_path)"/>
     <param name="planner_topic" value="$(arg planner_topic)"/>

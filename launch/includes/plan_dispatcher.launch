@@ -12,7 +12,7 @@
   <arg name="wait_for_planned_start" default="true"/>
   <arg name="time_scale" default="1.0" doc="plan seconds per ROS second (give simulated actions the same)"/>
 
-  <node name="$(arg node_name)" pkg="agile_cell" type="plan_dispatcher" output="screen">
+  <node name="$(arg node_name)" pkg="agile_cell" type="plan_dispatcher" output="screen" required="true">
     <param name="knowledge_base" value="$(arg knowledge_base)"/>
     <param name="plan_topic" value="$(arg plan_topic)"/>
     <param name="plan_type" value="$(arg plan_type)"/>

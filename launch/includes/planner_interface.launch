@@ -12,7 +12,8 @@
   <arg name="max_planning_time_s" default="10" doc="wall-clock budget of one planning call"/>
   <arg name="workers" default="0" doc="parallel planner runs (0 = number of cores)"/>
 
-  <node name="$(arg node_name)" pkg="agile_cell" type="planner_interface" output="screen">
+  <node name="$(arg node_name)" pkg="agile_cell" type="planner_interface" output="screen"
+        respawn="true" respawn_delay="1">
     <param name="domain_path" value="$(arg domain_path)"/>
     <param name="problem_path" value="$(arg problem_path)"/>
     <param name="data_path" value="$(arg data_path)"/>

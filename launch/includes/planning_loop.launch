@@ -12,7 +12,7 @@
   <arg name="domain_path" default="" doc="the domain, to diagnose a problem without a plan"/>
   <arg name="resense_service" default="" doc="std_srvs/Trigger called before a replan after 'no plan'"/>
 
-  <node name="$(arg node_name)" pkg="agile_cell" type="planning_loop" output="screen">
+  <node name="$(arg node_name)" pkg="agile_cell" type="planning_loop" output="screen" required="true">
     <param name="knowledge_base" value="$(arg knowledge_base)"/>
     <param name="autostart" value="$(arg autostart)"/>
     <param name="max_replans" value="$(arg max_replans)"/>

@@ -7,7 +7,8 @@
   <arg name="problem_path" default="/tmp/agile_cell/problem.pddl" doc="problem file written on generation"/>
   <arg name="problem_topic" default="problem_instance" doc="topic of the problem text (~problem_topic)"/>
 
-  <node name="$(arg node_name)" pkg="agile_cell" type="problem_interface" output="screen">
+  <node name="$(arg node_name)" pkg="agile_cell" type="problem_interface" output="screen"
+        respawn="true" respawn_delay="1">
     <param name="knowledge_base" value="$(arg knowledge_base)"/>
     <param name="domain_path" value="$(arg domain_path)"/>
     <param name="problem_path" value="$(arg problem_path)"/>

@@ -12,13 +12,14 @@ Standard library only: it runs before anything else of the project is known to w
 """
 from __future__ import annotations
 
+import contextlib
 import importlib
 import os
 import shutil
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, List, Optional, Sequence
+from typing import Iterable, Iterator, List, Optional, Sequence
 
 KINDS = ("python", "command", "rosnode", "build")
 
@@ -63,6 +64,21 @@ def read_manifest(path: Path) -> List[Dependency]:
     return deps
 
 
+@contextlib.contextmanager
+def _quiet_stdout() -> Iterator[None]:
+    """Silence file descriptor 1 (pybullet prints its build time from C on import)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w", encoding="utf-8") as devnull:
+            os.dup2(devnull.fileno(), 1)
+            yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
 def _prefixes() -> List[Path]:
     prefixes = [Path(p) for p in os.environ.get("CMAKE_PREFIX_PATH", "").split(os.pathsep) if p]
     prefixes += [Path("/usr")] + sorted(Path("/opt/ros").glob("*"))
@@ -82,7 +98,8 @@ def gap_of(dep: Dependency) -> Optional[str]:
     """One line saying what is missing and which package provides it, or None when present."""
     if dep.kind == "python":
         try:
-            importlib.import_module(dep.name)
+            with _quiet_stdout():
+                importlib.import_module(dep.name)
         except Exception as error:  # an import may fail with any error, not only ImportError
             return (f"missing python module {dep.name} ({type(error).__name__}: {error}); "
                     f"install the {dep.describe_provider()}")

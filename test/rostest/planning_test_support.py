@@ -62,7 +62,7 @@ def feedback_recorder() -> Recorder:
 def run_finished(cycles: Recorder) -> Optional[PlanningCycle]:
     """The loop's final message of a run (phase done, or failed while giving up), else None."""
     for msg in reversed(cycles.messages):
-        if msg.phase == "done" or (msg.phase == "failed" and "giving up" in msg.message):
+        if msg.phase == "done" or (msg.phase == "failed" and msg.gave_up):
             return msg
     return None
 

@@ -5,7 +5,8 @@ from typing import List
 
 import pytest
 
-from agile_cell.planning.planning_loop import (DispatchOutcome, LoopStepError, PlanningLoop, PlanOutcome,
+from agile_cell.planning.planning_loop import (DispatchOutcome, LoopStepError, PeerLostError, PlanningLoop, PlanOutcome,
+                                               node_of_service,
                                                PHASE_DISPATCHING, PHASE_DONE, PHASE_FAILED, PHASE_GENERATING)
 
 
@@ -142,3 +143,51 @@ def test_stop_ends_the_run():
 def test_negative_max_replans_is_rejected():
     with pytest.raises(ValueError):
         PlanningLoop(ScriptedSteps(), max_replans=-1)
+
+
+# ---- a peer that dies (a node behind a step's service) ----------------------------------------
+
+class PeerDiesOnce(ScriptedSteps):
+    def __init__(self, lost_at: str, **kwargs):
+        super().__init__(**kwargs)
+        self.lost_at = lost_at
+
+    def plan(self):
+        if self.lost_at == "plan":
+            self.lost_at = ""
+            self.calls.append("plan")
+            raise PeerLostError("/rosplan_planner_interface/planning_server_params", "connection refused")
+        return super().plan()
+
+
+def test_a_lost_peer_that_comes_back_costs_no_replan():
+    steps = PeerDiesOnce("plan")
+    waited, resensed = [], []
+    outcome, reports = run(steps, max_replans=0, wait_for_peer=lambda s: waited.append(s) or True,
+                           resense=lambda: resensed.append(1))
+    assert outcome.goal_achieved and outcome.replans == 0 and outcome.cycles == 2
+    assert waited == ["/rosplan_planner_interface/planning_server_params"] and resensed == [1]
+    failed = [r for r in reports if r.phase == PHASE_FAILED]
+    assert len(failed) == 1 and not failed[0].replanning and not failed[0].gave_up
+    assert "/rosplan_planner_interface is back" in failed[0].message
+
+
+def test_a_lost_peer_that_does_not_come_back_ends_the_run_naming_the_node():
+    steps = PeerDiesOnce("plan")
+    outcome, reports = run(steps, max_replans=10, wait_for_peer=lambda s: False)
+    assert not outcome.goal_achieved and outcome.replans == 0
+    assert reports[-1].gave_up and "/rosplan_planner_interface did not come back" in reports[-1].message
+
+
+def test_a_peer_lost_again_and_again_ends_the_run():
+    class AlwaysLost(ScriptedSteps):
+        def dispatch(self):
+            raise PeerLostError("/rosplan_plan_dispatcher/dispatch_plan", "gone")
+    outcome, reports = run(AlwaysLost(), max_replans=10, wait_for_peer=lambda s: True, max_peer_losses=3)
+    assert not outcome.goal_achieved and outcome.cycles == 4
+    assert reports[-1].gave_up and "lost too often" in reports[-1].message
+
+
+def test_the_node_of_a_service_follows_rosplans_naming():
+    assert node_of_service("/rosplan_planner_interface/planning_server") == "/rosplan_planner_interface"
+    assert node_of_service("/a/b/c") == "/a/b"

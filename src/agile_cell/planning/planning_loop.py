@@ -7,6 +7,10 @@ times. A cycle interrupted because the goals changed (``goals_changed()``) is fo
 cycle that does not count as a replan. A cycle that found no plan is followed by ``resense()``
 (if given) before the replan: an incomplete sensed state is the usual cause, and planning the same
 problem again would fail the same way. A run that uses up its replans reports ``gave_up``.
+A cycle that fails because a peer's service is gone (``PeerLostError``: the node died) is not the
+plan's fault and uses up no replan: the loop waits for the peer to come back (``wait_for_peer``,
+e.g. a respawned planner), re-senses and starts a new cycle; a peer that does not come back, or is
+lost more than ``max_peer_losses`` times, ends the run (``gave_up``, naming the node).
 ``report(CycleReport)`` is called at every phase change.
 The ROS node (``ros/planning_loop_node.py``) provides the steps as service calls.
 """
@@ -30,7 +34,21 @@ PHASE_FAILED = "failed"
 
 
 class LoopStepError(PlanningError):
-    """A step of the loop could not be carried out (e.g. a service is gone); the cycle fails."""
+    """A step of the loop could not be carried out; the cycle fails."""
+
+
+class PeerLostError(LoopStepError):
+    """A step failed because the service it calls is gone (its node died); ``service`` names it."""
+
+    def __init__(self, service: str, message: str) -> None:
+        super().__init__(message)
+        self.service = service
+
+
+def node_of_service(service: str) -> str:
+    """The node that provides ``service`` by the ROSPlan naming rule (``/node/service``)."""
+    head, _, _ = service.rstrip("/").rpartition("/")
+    return head or service
 
 
 @dataclass(frozen=True)
@@ -63,6 +81,7 @@ class CycleReport:
     message: str = ""
     replanning: bool = False
     gave_up: bool = False
+    lost_service: str = ""
 
 
 @dataclass(frozen=True)
@@ -107,7 +126,8 @@ class PlanningLoop:
                  goals_changed: Callable[[], bool] = lambda: False,
                  should_stop: Callable[[], bool] = lambda: False,
                  clock: Callable[[], float] = time.monotonic,
-                 resense: Optional[Callable[[], None]] = None):
+                 resense: Optional[Callable[[], None]] = None,
+                 wait_for_peer: Optional[Callable[[str], bool]] = None, max_peer_losses: int = 5):
         if max_replans < 0:
             raise ValueError("max_replans must be >= 0")
         self.steps = steps
@@ -117,11 +137,22 @@ class PlanningLoop:
         self.should_stop = should_stop
         self.clock = clock
         self.resense = resense
+        self.wait_for_peer = wait_for_peer
+        self.max_peer_losses = max_peer_losses
+
+    def _resense(self, cycle: int) -> None:
+        if self.resense is None:
+            return
+        try:
+            self.resense()
+        except LoopStepError as error:
+            _log.warning("cycle %d: re-sensing failed: %s", cycle, error)
 
     def run(self) -> RunOutcome:
         """Cycles until done; never raises for step failures (they end or repeat a cycle)."""
         cycle = 0
         replans = 0
+        peer_losses = 0
         while True:
             if self.should_stop():
                 return RunOutcome(False, cycle, replans, "stopped", stopped=True)
@@ -138,15 +169,27 @@ class PlanningLoop:
                                     message=outcome.message + "; goals changed: new cycle"))
                 cycle += 1
                 continue
+            if outcome.lost_service:
+                peer_losses += 1
+                node = node_of_service(outcome.lost_service)
+                back = (self.wait_for_peer is not None and peer_losses <= self.max_peer_losses
+                        and self.wait_for_peer(outcome.lost_service))
+                if not back:
+                    why = "lost too often" if peer_losses > self.max_peer_losses else "did not come back"
+                    message = f"{outcome.message}; {node} {why}: giving up"
+                    self.report(replace(outcome, phase=PHASE_FAILED, message=message, gave_up=True))
+                    return RunOutcome(False, cycle + 1, replans, message)
+                self._resense(cycle)
+                self.report(replace(outcome, phase=PHASE_FAILED,
+                                    message=f"{outcome.message}; {node} is back: new cycle (not a replan)"))
+                cycle += 1
+                continue
             if replans >= self.max_replans:
                 message = f"{outcome.message}; giving up after {replans} replan(s)"
                 self.report(replace(outcome, phase=PHASE_FAILED, message=message, gave_up=True))
                 return RunOutcome(False, cycle + 1, replans, message)
-            if not outcome.plan_found and self.resense is not None:
-                try:
-                    self.resense()
-                except LoopStepError as error:
-                    _log.warning("cycle %d: re-sensing failed: %s", cycle, error)
+            if not outcome.plan_found:
+                self._resense(cycle)
             self.report(replace(outcome, phase=PHASE_FAILED, message=outcome.message + "; replanning",
                                 replanning=True))
             replans += 1
@@ -175,6 +218,9 @@ class PlanningLoop:
             report = replace(report, phase=PHASE_DISPATCHING)
             self.report(report)
             dispatched = self.steps.dispatch()
+        except PeerLostError as error:
+            _log.warning("cycle %d: %s", report.cycle, error)
+            return replace(report, message=str(error), lost_service=error.service)
         except LoopStepError as error:
             _log.warning("cycle %d: %s", report.cycle, error)
             return replace(report, message=str(error))

@@ -1,6 +1,7 @@
 """The ``/rosplan_planning_loop`` node: generate, plan, parse, dispatch, and replan until the goal holds."""
 from __future__ import annotations
 
+import math
 import sys
 import tempfile
 import threading
@@ -18,12 +19,13 @@ from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.pddl.parser import load_domain, load_problem
 from agile_cell.planning.plan import parse_plan_text
 from agile_cell.planning.reachability import diagnose_unreachable
-from agile_cell.planning.planning_loop import (CycleReport, DispatchOutcome, LoopStepError, PlanningLoop,
-                                               PlanOutcome, RunOutcome)
+from agile_cell.planning.planning_loop import (CycleReport, DispatchOutcome, LoopStepError, PeerLostError,
+                                               PlanningLoop, PlanOutcome, RunOutcome, node_of_service)
 from agile_cell.planning.ros.kb_client import DEFAULT_KNOWLEDGE_BASE, KbClient, KnowledgeBaseCallError
 from agile_cell.srv import DispatchService, ParsingService, PlanningService, ProblemService
 
 GetParam = Callable[[str, Any], Any]
+SERVICE_PROBE_S = 0.5  # wall s: a failed call's service that does not answer within this is gone
 
 
 class PlanningLoopConfigError(PlanningError):
@@ -49,6 +51,8 @@ class PlanningLoopConfig:
     plan_topic_wait_s: float = 2.0
     resense_service: str = ""
     domain_path: str = ""
+    peer_wait_s: float = 20.0
+    max_peer_losses: int = 5
 
     @classmethod
     def from_params(cls, get_param: GetParam = rospy.get_param) -> "PlanningLoopConfig":
@@ -77,11 +81,15 @@ class PlanningLoopConfig:
                 plan_topic_wait_s=float(get_param("~plan_topic_wait_s", 2.0)),
                 resense_service=str(get_param("~resense_service", "") or "").strip(),
                 domain_path=str(get_param("~domain_path", "") or "").strip(),
+                peer_wait_s=float(get_param("~peer_wait_s", cls.peer_wait_s)),
+                max_peer_losses=int(get_param("~max_peer_losses", cls.max_peer_losses)),
             )
         except (TypeError, ValueError) as error:
             raise PlanningLoopConfigError(f"bad planning-loop parameter: {error}") from None
-        if config.max_replans < 0 or config.setup_timeout_s <= 0 or config.goal_poll_s <= 0:
-            raise PlanningLoopConfigError("~max_replans must be >= 0, ~setup_timeout_s and ~goal_poll_s > 0")
+        times = (config.setup_timeout_s, config.goal_poll_s, config.plan_topic_wait_s, config.peer_wait_s)
+        if config.max_replans < 0 or config.max_peer_losses < 0 or not all(math.isfinite(t) and t > 0 for t in times):
+            raise PlanningLoopConfigError("~max_replans and ~max_peer_losses must be >= 0; ~setup_timeout_s, "
+                                          "~goal_poll_s, ~plan_topic_wait_s and ~peer_wait_s finite and > 0")
         return config
 
 
@@ -114,10 +122,32 @@ class _ServiceSteps:
 
     @staticmethod
     def _call(proxy: rospy.ServiceProxy, **kwargs: Any) -> Any:
+        """Call a peer's service; PeerLostError when the service is gone (its node died), LoopStepError
+        for any other failure. Which one is decided by probing the service, never by the text."""
         try:
             return proxy(**kwargs)
         except (rospy.ServiceException, rospy.ROSException) as error:
+            try:
+                proxy.wait_for_service(SERVICE_PROBE_S)
+            except rospy.ROSException:
+                raise PeerLostError(proxy.resolved_name, f"{proxy.resolved_name} is gone: {error}") from error
             raise LoopStepError(f"{proxy.resolved_name}: {error}") from error
+
+    def wait_for_peer(self, service: str) -> bool:
+        """After a peer was lost: True once every step's service answers again (within ~peer_wait_s)."""
+        node = node_of_service(service)
+        rospy.logwarn("%s: %s is gone; waiting up to %.0f s for it to come back", rospy.get_name(), node,
+                      self.node.config.peer_wait_s)
+        deadline = time.monotonic() + self.node.config.peer_wait_s
+        for proxy in self.services:
+            try:
+                proxy.wait_for_service(max(0.1, deadline - time.monotonic()))
+            except rospy.ROSException:
+                rospy.logerr("%s: %s did not come back within %.0f s", rospy.get_name(),
+                             node_of_service(proxy.resolved_name), self.node.config.peer_wait_s)
+                return False
+        rospy.loginfo("%s: %s is back", rospy.get_name(), node)
+        return True
 
     def goal_holds(self) -> bool:
         self.node.begin_cycle()
@@ -232,6 +262,9 @@ class PlanningLoopNode:
           cycle without a plan (the demo: ``/knowledge_population/resense``).
         * **~domain_path** (str, ""): the domain, to diagnose a problem without a plan (which goal,
           which missing fact) in the cycle's message.
+        * **~peer_wait_s** (float, 20): when a peer's service is gone (its node died), wall s to wait
+          for it to come back (respawned) before the run gives up naming the node; a lost peer
+          costs no replan. **~max_peer_losses** (int, 5): losses per run before giving up.
 
     ROS Publishers:
         * **~cycle** (agile_cell/PlanningCycle, latched): at every phase of every cycle (generating,
@@ -448,7 +481,8 @@ class PlanningLoopNode:
         loop = PlanningLoop(self._steps, self.config.max_replans, report=self._report,
                             goals_changed=lambda: self._goals_changed,
                             should_stop=lambda: self._stop.is_set() or rospy.is_shutdown(),
-                            resense=self._steps.resense if self._steps.resense_srv is not None else None)
+                            resense=self._steps.resense if self._steps.resense_srv is not None else None,
+                            wait_for_peer=self._steps.wait_for_peer, max_peer_losses=self.config.max_peer_losses)
         return loop.run()
 
 
