@@ -11,12 +11,17 @@ what the callbacks are given. Differences from ROSPlan, all deliberate:
 * Per-action timeouts are on by default: an action running longer than
   ``planned duration x per_action_timeout_factor + per_action_timeout_margin_s`` fails the dispatch.
 * SUCCEEDED is accepted even if ENABLED was never received.
+* With ``deadline_s`` (see ``dispatch_deadline_s``) the whole dispatch fails once it has run that long,
+  whatever the actions report (issue 12: a dispatch must never block its service call unboundedly).
+  Malformed plans (cycles, NaN or negative durations: ``esterel.graph_defect``, ``plan.plan_defect``)
+  are refused by the node before a dispatcher is made.
 """
 from __future__ import annotations
 
+import math
 import threading
 from dataclasses import dataclass
-from typing import Callable, Dict, List, NamedTuple, Optional, Set, Tuple, Union
+from typing import Callable, Dict, List, NamedTuple, Optional, Sequence, Set, Tuple, Union
 
 from agile_cell.planning.esterel import (ACTION_END, ACTION_START, NODE_ACTIVE, NODE_CANCELLED, NODE_COMPLETED,
                                          NODE_FAILED, NODE_PENDING, PLAN_START, START_END_ACTION_EDGE,
@@ -78,6 +83,19 @@ def _condition_outcome(result: ConditionResult) -> Tuple[bool, str]:
     return bool(result), ""
 
 
+def dispatch_deadline_s(actions: Sequence[PlannedAction], per_action_timeout_factor: float,
+                        per_action_timeout_margin_s: float, precondition_wait_s: float,
+                        lower_bounds_s: Sequence[float] = ()) -> float:
+    """A bound on how long a dispatch of ``actions`` can legitimately take (seconds): the latest
+    planned start, plus every action's timeout and precondition wait, plus every finite edge lower
+    bound, as if nothing overlapped. Generous, but finite for any well-formed plan."""
+    total = max((a.start_s for a in actions), default=0.0)
+    total += sum(a.duration_s * per_action_timeout_factor + per_action_timeout_margin_s + precondition_wait_s
+                 for a in actions)
+    total += sum(b for b in lower_bounds_s if math.isfinite(b))
+    return max(total, 1.0)
+
+
 class _DispatcherBase:
     """Feedback, timeouts, cancel and results shared by both dispatchers."""
 
@@ -85,9 +103,12 @@ class _DispatcherBase:
                  dispatch_fn: Callable[[PlannedAction], None], check_conditions_fn: ConditionsFn,
                  per_action_timeout_factor: float = 2.0, timeouts_enabled: bool = True,
                  per_action_timeout_margin_s: float = 5.0, precondition_wait_s: float = 0.0,
-                 cancel_fn: Optional[Callable[[PlannedAction], None]] = None):
-        if per_action_timeout_factor <= 0 or per_action_timeout_margin_s < 0 or precondition_wait_s < 0:
+                 cancel_fn: Optional[Callable[[PlannedAction], None]] = None,
+                 deadline_s: Optional[float] = None):
+        if not (per_action_timeout_factor > 0 and per_action_timeout_margin_s >= 0 and precondition_wait_s >= 0):
             raise ValueError("timeout factor must be > 0, margin and precondition wait >= 0")
+        if deadline_s is not None and not deadline_s > 0:
+            raise ValueError("deadline_s must be > 0 (or None)")
         self.actions = {a.action_id: a for a in actions}
         self.clock = clock
         self.dispatch_fn = dispatch_fn
@@ -97,6 +118,7 @@ class _DispatcherBase:
         self.per_action_timeout_margin_s = per_action_timeout_margin_s
         self.timeouts_enabled = timeouts_enabled
         self.precondition_wait_s = precondition_wait_s
+        self.deadline_s = deadline_s
         self.runs: Dict[int, _ActionRun] = {a: _ActionRun() for a in self.actions}
         self.dispatch_order: List[int] = []
         self.started_at: Optional[float] = None
@@ -150,6 +172,9 @@ class _DispatcherBase:
             self._advance(now)
             if self.result is None:
                 self._check_timeouts(now)
+            if self.result is None and self.deadline_s is not None and now - self.started_at > self.deadline_s:
+                self._finish(False, f"dispatch deadline: not finished after {now - self.started_at:.2f} s "
+                                    f"(deadline {self.deadline_s:.2f} s)", None, now)
             if self.result is None and self._all_finished():
                 self._finish(True, "plan executed", None, now)
             return self.result
@@ -247,9 +272,10 @@ class EsterelDispatcher(_DispatcherBase):
                  dispatch_fn: Callable[[PlannedAction], None], check_conditions_fn: ConditionsFn,
                  per_action_timeout_factor: float = 2.0, timeouts_enabled: bool = True,
                  per_action_timeout_margin_s: float = 5.0, wait_for_planned_start: bool = True,
-                 precondition_wait_s: float = 0.0, cancel_fn: Optional[Callable[[PlannedAction], None]] = None):
+                 precondition_wait_s: float = 0.0, cancel_fn: Optional[Callable[[PlannedAction], None]] = None,
+                 deadline_s: Optional[float] = None):
         super().__init__(graph.plan.actions, clock, dispatch_fn, check_conditions_fn, per_action_timeout_factor,
-                         timeouts_enabled, per_action_timeout_margin_s, precondition_wait_s, cancel_fn)
+                         timeouts_enabled, per_action_timeout_margin_s, precondition_wait_s, cancel_fn, deadline_s)
         self.graph = graph
         self.wait_for_planned_start = wait_for_planned_start
         self.edge_active_since: Dict[int, float] = {}
@@ -339,9 +365,10 @@ class SimpleDispatcher(_DispatcherBase):
     def __init__(self, plan: Plan, clock: Callable[[], float], dispatch_fn: Callable[[PlannedAction], None],
                  check_conditions_fn: ConditionsFn, per_action_timeout_factor: float = 2.0,
                  timeouts_enabled: bool = True, per_action_timeout_margin_s: float = 5.0,
-                 precondition_wait_s: float = 0.0, cancel_fn: Optional[Callable[[PlannedAction], None]] = None):
+                 precondition_wait_s: float = 0.0, cancel_fn: Optional[Callable[[PlannedAction], None]] = None,
+                 deadline_s: Optional[float] = None):
         super().__init__(plan.actions, clock, dispatch_fn, check_conditions_fn, per_action_timeout_factor,
-                         timeouts_enabled, per_action_timeout_margin_s, precondition_wait_s, cancel_fn)
+                         timeouts_enabled, per_action_timeout_margin_s, precondition_wait_s, cancel_fn, deadline_s)
         self.sequence = [a.action_id for a in plan.actions]
         self.current_index = 0
 

@@ -22,9 +22,12 @@ nodes is merged into the first by tightening its bounds. ``math.inf`` stands for
 """
 from __future__ import annotations
 
+import bisect
+import contextlib
+import gc
 import math
 from dataclasses import dataclass, field
-from typing import Dict, FrozenSet, List, Mapping, Optional, Sequence, Set, Tuple
+from typing import Dict, FrozenSet, Iterator, List, Mapping, Optional, Sequence, Set, Tuple
 
 from agile_cell.planning.action_literals import ActionLiterals, action_literals
 from agile_cell.planning.pddl.model import Atom, Domain, Not, TimedLiteral
@@ -103,116 +106,140 @@ def _conditions_of(action: ActionLiterals, node_type: int) -> List[Tuple[Atom, b
 
 
 class _Builder:
+    """Builds the graph in O(n log n + E): per-atom and per-fluent indexes of the nodes seen so far
+    replace ROSPlan's scans of every earlier node (issue 12: 200 actions took 1.2 s, 1000 took 13 s).
+
+    E is the number of (node, earlier node) pairs that share an atom or fluent in a conflicting role,
+    so a plan whose actions all touch one atom still has a quadratic graph: that is its size, not
+    the builder's cost. The result is the same graph, edge for edge, as the scanning builder.
+    """
+
     def __init__(self, plan: Plan, domain: Domain, timed_literals: Sequence[TimedLiteral], epsilon_s: float,
                  numeric_interference: bool):
         self.plan = plan
         self.epsilon_s = epsilon_s
         self.numeric_interference = numeric_interference
         self.literals: Dict[int, ActionLiterals] = {a.action_id: action_literals(domain, a.name, a.args)
-                                                for a in plan.actions}
+                                                    for a in plan.actions}
         self.nodes: List[EsterelNode] = [EsterelNode(0, PLAN_START, "plan_start", None, 0.0)]
         for action in plan.actions:
             self.nodes.append(EsterelNode(len(self.nodes), ACTION_START, f"{action.name}_start", action,
                                           action.start_s))
             self.nodes.append(EsterelNode(len(self.nodes), ACTION_END, f"{action.name}_end", action, action.end_s))
         self.edges: List[EsterelEdge] = []
-        self.tils: List[Tuple[float, Atom, bool]] = []  # (time, atom, is_delete)
-        for til in timed_literals:
+        self.edge_index: Dict[Tuple[int, int], EsterelEdge] = {}
+        # timed literals: (atom, is_delete) -> their times, ascending
+        self.til_times: Dict[Tuple[Atom, bool], List[float]] = {}
+        for til in sorted(timed_literals, key=lambda t: t.time):
             literal = til.literal
             if isinstance(literal, Atom):
-                self.tils.append((til.time, literal, False))
+                self.til_times.setdefault((literal, False), []).append(til.time)
             elif isinstance(literal, Not) and isinstance(literal.operand, Atom):
-                self.tils.append((til.time, literal.operand, True))
-        self.tils.sort(key=lambda item: item[0])
+                self.til_times.setdefault((literal.operand, True), []).append(til.time)
+        # indexes of the nodes already visited (action nodes only), in visiting order
+        self.position: Dict[int, int] = {}
+        self.latest_support: Dict[Tuple[Atom, bool], EsterelNode] = {}
+        self.by_role: Dict[str, Dict[object, List[int]]] = {
+            role: {} for role in ("pos", "neg", "add", "del", "read", "write")}
 
     def make_edge(self, source: int, sink: int, edge_type: int, lower: float = 0.0, upper: float = math.inf) -> None:
         lower = MIN_BOUND_S if lower == 0 else lower
         upper = MIN_BOUND_S if upper == 0 else upper
-        for edge_id in self.nodes[source].edges_out:
-            edge = self.edges[edge_id]
-            if sink in edge.sink_ids:
-                edge.lower_s = max(edge.lower_s, lower)
-                edge.upper_s = min(edge.upper_s, upper)
-                return
+        edge = self.edge_index.get((source, sink))
+        if edge is not None:
+            edge.lower_s = max(edge.lower_s, lower)
+            edge.upper_s = min(edge.upper_s, upper)
+            return
         edge = EsterelEdge(len(self.edges), edge_type, f"edge_{len(self.edges)}", [source], [sink], lower, upper)
         self.edges.append(edge)
+        self.edge_index[(source, sink)] = edge
         self.nodes[source].edges_out.append(edge.edge_id)
         self.nodes[sink].edges_in.append(edge.edge_id)
-
-    def supports(self, node: EsterelNode, atom: Atom, negative: bool) -> bool:
-        if node.node_type == PLAN_START:
-            return False
-        adds, dels = _node_effects(self.literals[node.action.action_id], node.node_type)
-        return atom in (dels if negative else adds)
 
     def build(self) -> EsterelGraph:
         order = sorted(self.nodes, key=lambda n: (n.time_s, n.node_id))
         for index, node in enumerate(order):
+            self.position[node.node_id] = index
             if node.node_type == PLAN_START:
                 continue
-            earlier = order[:index]
             if node.node_type == ACTION_END:
                 duration = node.action.duration_s
                 self.make_edge(node.node_id - 1, node.node_id, START_END_ACTION_EDGE, duration, duration)
             created = False
             for atom, negative, over_all in _conditions_of(self.literals[node.action.action_id], node.node_type):
-                created = self.condition_edge(earlier, node, atom, negative, over_all) or created
-            created = self.interference_edges(earlier, node) or created
+                created = self.condition_edge(node, atom, negative, over_all) or created
+            created = self.interference_edges(node) or created
             if not created:
                 self.make_edge(0, node.node_id, CONDITION_EDGE)
+            self.register(node)
         return EsterelGraph(self.nodes, self.edges, self.plan)
 
-    def condition_edge(self, earlier: List[EsterelNode], node: EsterelNode, atom: Atom, negative: bool,
-                       over_all: bool) -> bool:
-        # timed literals after this node that negate the condition give a deadline
-        for til_time, til_atom, til_delete in self.tils:
-            if til_time > node.time_s and til_atom == atom and til_delete != negative:
-                sink = node.node_id + 1 if over_all else node.node_id
-                self.make_edge(0, sink, CONDITION_EDGE, 0.0, til_time - self.epsilon_s)
-        # latest earlier supporter: an action node, or a timed literal between it and this node
-        later_bound = node.time_s
-        for previous in reversed(earlier):
-            for til_time, til_atom, til_delete in reversed(self.tils):
-                if previous.time_s < til_time <= later_bound and til_atom == atom and til_delete == negative:
-                    self.make_edge(0, node.node_id, CONDITION_EDGE, til_time, math.inf)
-                    return True
-            later_bound = previous.time_s
-            if self.supports(previous, atom, negative):
-                self.make_edge(previous.node_id, node.node_id, CONDITION_EDGE)
-                return True
+    def _roles(self, node: EsterelNode) -> Dict[str, FrozenSet[object]]:
+        """What an already-visited node offers to later nodes' interference checks."""
+        action = self.literals[node.action.action_id]
+        adds, dels = _node_effects(action, node.node_type)
+        if node.node_type == ACTION_START:
+            pos, neg, time = action.pos["start"], action.neg["start"], "start"
+            reads = action.fluents_read("start")
+        else:
+            pos, neg, time = action.pos["end"] | action.pos["all"], action.neg["end"] | action.neg["all"], "end"
+            reads = action.fluents_read("end") | action.fluents_read("all")
+        roles = {"pos": pos, "neg": neg, "add": adds, "del": dels}
+        if self.numeric_interference:
+            roles.update(read=frozenset(reads), write=action.fluents_written(time))
+        return roles
+
+    def register(self, node: EsterelNode) -> None:
+        for role, keys in self._roles(node).items():
+            index = self.by_role[role]
+            for key in keys:
+                index.setdefault(key, []).append(node.node_id)
+        adds, dels = _node_effects(self.literals[node.action.action_id], node.node_type)
+        for atom in adds:
+            self.latest_support[(atom, False)] = node
+        for atom in dels:
+            self.latest_support[(atom, True)] = node
+
+    def condition_edge(self, node: EsterelNode, atom: Atom, negative: bool, over_all: bool) -> bool:
+        # the first timed literal after this node that negates the condition gives a deadline
+        threats = self.til_times.get((atom, not negative), [])
+        first = bisect.bisect_right(threats, node.time_s)
+        if first < len(threats):
+            sink = node.node_id + 1 if over_all else node.node_id
+            self.make_edge(0, sink, CONDITION_EDGE, 0.0, threats[first] - self.epsilon_s)
+        # latest supporter: a timed literal after the latest supporting node (and not after this
+        # node), else that node
+        supporter = self.latest_support.get((atom, negative))
+        after_s = supporter.time_s if supporter is not None else 0.0
+        supports = self.til_times.get((atom, negative), [])
+        latest = bisect.bisect_right(supports, node.time_s) - 1
+        if latest >= 0 and supports[latest] > after_s:
+            self.make_edge(0, node.node_id, CONDITION_EDGE, supports[latest], math.inf)
+            return True
+        if supporter is not None:
+            self.make_edge(supporter.node_id, node.node_id, CONDITION_EDGE)
+            return True
         return False
 
-    def interference_edges(self, earlier: List[EsterelNode], node: EsterelNode) -> bool:
-        added = False
-        adds, dels = _node_effects(self.literals[node.action.action_id], node.node_type)
-        for previous in reversed(earlier):
-            if previous.node_type == PLAN_START:
-                continue
-            if self.interferes(previous, node, adds, dels):
-                self.make_edge(previous.node_id, node.node_id, INTERFERENCE_EDGE)
-                added = True
-        return added
-
-    def interferes(self, previous: EsterelNode, node: EsterelNode, adds: FrozenSet[Atom],
-                   dels: FrozenSet[Atom]) -> bool:
-        action = self.literals[previous.action.action_id]
-        if previous.node_type == ACTION_START:
-            pos, neg = action.pos["start"], action.neg["start"]
-        else:
-            pos, neg = action.pos["end"] | action.pos["all"], action.neg["end"] | action.neg["all"]
-        prev_adds, prev_dels = _node_effects(action, previous.node_type)
-        if pos & dels or neg & adds or prev_adds & dels or prev_dels & adds:
-            return True
-        if not self.numeric_interference:
-            return False
-        time = "start" if node.node_type == ACTION_START else "end"
-        prev_time = "start" if previous.node_type == ACTION_START else "end"
-        current = self.literals[node.action.action_id]
-        writes = current.fluents_written(time)
-        prev_writes = action.fluents_written(prev_time)
-        prev_reads = action.fluents_read(prev_time) | (action.fluents_read("all") if prev_time == "end" else set())
-        reads = current.fluents_read(time) | (current.fluents_read("all") if time == "start" else set())
-        return bool(writes & (prev_reads | prev_writes) or prev_writes & reads)
+    def interference_edges(self, node: EsterelNode) -> bool:
+        """Edges from every earlier node that conflicts (see module doc), latest first."""
+        action = self.literals[node.action.action_id]
+        adds, dels = _node_effects(action, node.node_type)
+        lookups: List[Tuple[str, FrozenSet[object]]] = [("pos", dels), ("add", dels), ("neg", adds),
+                                                        ("del", adds)]
+        if self.numeric_interference:
+            time = "start" if node.node_type == ACTION_START else "end"
+            writes = action.fluents_written(time)
+            reads = action.fluents_read(time) | (action.fluents_read("all") if time == "start" else frozenset())
+            lookups += [("read", writes), ("write", writes), ("write", frozenset(reads))]
+        conflicting: Set[int] = set()
+        for role, keys in lookups:
+            index = self.by_role[role]
+            for key in keys:
+                conflicting.update(index.get(key, ()))
+        for previous_id in sorted(conflicting, key=self.position.__getitem__, reverse=True):
+            self.make_edge(previous_id, node.node_id, INTERFERENCE_EDGE)
+        return bool(conflicting)
 
 
 def build_esterel_graph(plan: Plan, domain: Domain, timed_literals: Sequence[TimedLiteral] = (),
@@ -221,7 +248,70 @@ def build_esterel_graph(plan: Plan, domain: Domain, timed_literals: Sequence[Tim
 
     Raises PlanActionError (a PlanningError) if an action does not fit the domain.
     """
-    return _Builder(plan, domain, timed_literals, epsilon_s, numeric_interference).build()
+    with _collector_paused():
+        return _Builder(plan, domain, timed_literals, epsilon_s, numeric_interference).build()
+
+
+@contextlib.contextmanager
+def _collector_paused() -> Iterator[None]:
+    """Pause Python's cyclic garbage collector: building allocates millions of small acyclic
+    objects, and the collector's repeated passes over them doubled the time at 10^5 actions."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
+# ---- validation ---------------------------------------------------------------------------
+
+
+def graph_defect(graph: EsterelGraph) -> Optional[str]:
+    """Why ``graph`` cannot be dispatched, or None if it can (O(nodes + edges)).
+
+    Refused: a node id that is not its index, an edge naming a missing node, an action node without
+    its action, a start or duration that is not finite and >= 0, a NaN or negative lower bound, a
+    NaN upper bound, and a cycle (a dispatcher would wait forever for its nodes; issue 12).
+    """
+    count = len(graph.nodes)
+    for index, node in enumerate(graph.nodes):
+        if node.node_id != index:
+            return f"node {index} has id {node.node_id}"
+        if node.node_type == PLAN_START:
+            continue
+        if node.action is None:
+            return f"node {index} ({node.name}) has no action"
+        start, duration = node.action.start_s, node.action.duration_s
+        if not (math.isfinite(start) and math.isfinite(duration)) or start < 0 or duration < 0:
+            return (f"action {node.action.action_id} {node.action.signature()}: start {start} / duration "
+                    f"{duration} must be finite and >= 0")
+    successors: List[List[int]] = [[] for _ in range(count)]
+    indegree = [0] * count
+    for edge in graph.edges:
+        if math.isnan(edge.lower_s) or edge.lower_s < 0 or math.isnan(edge.upper_s):
+            return f"edge {edge.edge_id}: bounds [{edge.lower_s}, {edge.upper_s}] (NaN or a negative lower bound)"
+        for node_id in list(edge.source_ids) + list(edge.sink_ids):
+            if not 0 <= node_id < count:
+                return f"edge {edge.edge_id} names node {node_id}, the plan has {count} nodes"
+        for source in edge.source_ids:
+            for sink in edge.sink_ids:
+                successors[source].append(sink)
+                indegree[sink] += 1
+    ready = [n for n in range(count) if indegree[n] == 0]
+    visited = 0
+    while ready:
+        node_id = ready.pop()
+        visited += 1
+        for sink in successors[node_id]:
+            indegree[sink] -= 1
+            if indegree[sink] == 0:
+                ready.append(sink)
+    if visited < count:
+        cyclic = [graph.nodes[n].name for n in range(count) if indegree[n] > 0][:5]
+        return f"the graph has a cycle (through {', '.join(cyclic)})"
+    return None
 
 
 # ---- DOT ----------------------------------------------------------------------------------

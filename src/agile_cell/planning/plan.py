@@ -93,6 +93,21 @@ def make_plan(actions: Iterable[Tuple[str, Sequence[str], float, float]], **info
     return Plan(actions=planned, makespan=makespan, **info)
 
 
+def plan_defect(actions: Sequence[PlannedAction]) -> Optional[str]:
+    """Why these actions cannot be dispatched (a start or duration not finite and >= 0, or two
+    actions with one id), or None."""
+    seen: set = set()
+    for action in actions:
+        start, duration = action.start_s, action.duration_s
+        if not (math.isfinite(start) and math.isfinite(duration)) or start < 0 or duration < 0:
+            return f"action {action.action_id} {action.signature()}: start {start} / duration {duration} must be " \
+                   f"finite and >= 0"
+        if action.action_id in seen:
+            return f"two actions with id {action.action_id}"
+        seen.add(action.action_id)
+    return None
+
+
 def retimed_plan(plan: Plan, timing: Sequence[Tuple[float, float]], **info) -> Plan:
     """A copy of ``plan`` whose i-th action gets ``timing[i] = (start_s, duration_s)``, re-sorted."""
     if len(timing) != len(plan.actions):

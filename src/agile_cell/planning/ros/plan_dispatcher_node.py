@@ -14,10 +14,10 @@ from std_srvs.srv import Empty, EmptyResponse
 
 from agile_cell.msg import ActionDispatch, ActionFeedback, CompletePlan, EsterelPlan
 from agile_cell.planning.dispatch import (ACTION_FAILED, ACTION_PRECONDITION_FALSE, ACTION_SUCCEEDED_TO_GOAL_STATE,
-                                          DispatchResult, EsterelDispatcher, SimpleDispatcher)
+                                          DispatchResult, EsterelDispatcher, SimpleDispatcher, dispatch_deadline_s)
 from agile_cell.planning.errors import PlanningError
-from agile_cell.planning.esterel import EsterelGraph, to_dot
-from agile_cell.planning.plan import Plan, PlannedAction
+from agile_cell.planning.esterel import EsterelGraph, graph_defect, to_dot
+from agile_cell.planning.plan import Plan, PlannedAction, plan_defect
 from agile_cell.planning.ros.kb_client import (DEFAULT_KNOWLEDGE_BASE, KbClient, KnowledgeBaseCallError,
                                                describe_items)
 from agile_cell.planning.ros.operator_grounding import (GroundingError, bind_arguments, describe_knowledge,
@@ -163,7 +163,9 @@ class PlanDispatcherNode:
 
     ROS Services:
         * **~dispatch_plan** (agile_cell/DispatchService): blocking; ``success``, ``goal_achieved``. Busy
-          (a dispatch is running) or no plan: ``success=false``, not a service error.
+          (a dispatch is running), no plan or a malformed plan (a cycle, a NaN or negative duration or
+          bound): ``success=false``, not a service error. With ``~timeout_actions`` the call has a deadline
+          (``dispatch.dispatch_deadline_s``: latest start + every action's timeout and precondition wait).
         * **~cancel_dispatch** (std_srvs/Empty): stop the running dispatch (running actions are cancelled).
     """
 
@@ -268,7 +270,11 @@ class PlanDispatcherNode:
             return self._latest_plan
 
     def dispatch_latest(self) -> Optional[DispatchResult]:
-        """Dispatch the latest plan; None (logged) if there is none or it is malformed."""
+        """Dispatch the latest plan; None (logged) if there is none or it is malformed.
+
+        A malformed plan (unreadable message, a cycle, a NaN or negative duration or bound) is refused,
+        and stays the latest plan: it is never replaced by an older one (issue 12).
+        """
         msg = self._take_plan()
         if msg is None:
             rospy.logerr("%s: dispatch_plan: no plan received on %s [hint: call "
@@ -278,11 +284,15 @@ class PlanDispatcherNode:
             if isinstance(msg, EsterelPlan):
                 graph, dispatches = graph_from_esterel_msg(msg)
                 actions = graph.plan.actions
+                defect = graph_defect(graph)
             else:
                 plan, dispatches = plan_from_complete_plan(msg)
                 graph, actions = None, plan.actions
+                defect = plan_defect(actions)
         except PlanningError as error:
-            rospy.logerr("%s: dispatch_plan: malformed plan: %s", rospy.get_name(), error)
+            defect = str(error)
+        if defect is not None:
+            rospy.logerr("%s: dispatch_plan: malformed plan refused: %s", rospy.get_name(), defect)
             return None
         plan_id = next(iter(dispatches.values())).plan_id if dispatches else 0
         active = _ActiveDispatch(self._make_dispatcher(graph, actions), plan_id, dispatches, graph)
@@ -310,6 +320,11 @@ class PlanDispatcherNode:
                       timeouts_enabled=config.timeout_actions,
                       per_action_timeout_margin_s=config.action_timeout_margin_s * scale,
                       precondition_wait_s=config.precondition_wait_s * scale, cancel_fn=self._cancel_action)
+        if config.timeout_actions:
+            bounds = [e.lower_s for e in graph.edges] if graph is not None else []
+            common["deadline_s"] = dispatch_deadline_s(actions, config.action_timeout_factor,
+                                                       config.action_timeout_margin_s * scale,
+                                                       config.precondition_wait_s * scale, bounds)
         if graph is not None:
             return EsterelDispatcher(graph, wait_for_planned_start=config.wait_for_planned_start, **common)
         plan = Plan(actions=actions, makespan=max((a.end_s for a in actions), default=0.0))
