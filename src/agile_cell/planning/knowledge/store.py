@@ -32,6 +32,28 @@ Semantics (ROSPlan's KnowledgeBase.cpp, with its bugs fixed; the fixes are marke
 * Every call that changes something bumps ``revision`` once and calls the listeners
   ``listener(revision, client)`` (FIX: ROSPlan notifies only after update_array).
 
+Refusals added for issue 12 (what LPG-td 1.4 cannot take; each is a KnowledgeError naming the
+item, so ``success: false`` in the node, and the state is unchanged):
+
+* An instance named by a PDDL keyword (``and``, ``not``, ``either``, ``at``, ``over``, ``forall``...,
+  see ``PDDL_KEYWORDS``) or longer than ``MAX_NAME_LENGTH`` (100) characters: LPG-td's parser
+  reads such a name as syntax, or aborts on it, and every later plan fails.
+* A number (fluent value, update operand, number in a goal or metric) whose magnitude exceeds
+  ``MAX_MAGNITUDE`` (1e15), and a fluent an update would take beyond it. Why 1e15: the problem writer
+  writes numbers in plain decimals (LPG-td rejects exponents) and exactly as integers only below
+  1e15, and LPG-td holds numbers as C ``float`` (FLT_MAX 3.4e38, 1e300 becomes inf and LPG-td exits
+  1) and multiplies them (durations x rates): 1e15 keeps products of two values finite as well.
+* A goal or metric that divides by a constant zero (``(> (/ 1 0) 0)``): LPG-td aborts (SIGABRT).
+* A formula goal (FormulaGoal) that is not a PDDL condition over the domain's predicates and
+  functions and the known instances/constants (``(flying pigs)``), or nested deeper than
+  ``MAX_FORMULA_DEPTH`` (64): it is parsed with the domain like a problem's goal.
+
+Costs (issue 12; measured by ``agile_cell.planning.knowledge.bench``): adding or removing n
+instances, facts or goals in one ``update_array`` is O(n log n) overall, not O(n) per item: goals
+and timed literals are kept in dicts, ground REMOVEs of facts and fluents are dict lookups, and the
+cascade of consecutive instance removals runs once for the whole run of removals (before the next
+update of another kind, so the semantics are those of one removal at a time).
+
 The store is not thread-safe: the ROS node serialises calls with a lock.
 """
 from __future__ import annotations
@@ -47,10 +69,12 @@ from agile_cell.planning.errors import KnowledgeError
 from agile_cell.planning.knowledge.items import (
     ASSIGN_OPS, Fact, FormulaGoal, FunctionValue, Goal, Inequality, Instance, Knowledge, Metric,
     TimedKnowledge, Update, UpdateType)
+from agile_cell.planning.errors import PddlError
 from agile_cell.planning.knowledge.problem_writer import formula_to_pddl
 from agile_cell.planning.pddl.model import (
-    And, Assign, Atom, BinOp, Comparison, Domain, Expr, FluentRef, Formula, Neg, Not, Num, Problem,
-    Special, TypedList)
+    And, Assign, Atom, BinOp, Comparison, Domain, Expr, FluentRef, Formula, Imply, Neg, Not, Num, Or,
+    Problem, Quantified, Special, TypedList)
+from agile_cell.planning.pddl.parser import parse_formula_text
 
 _log = logging.getLogger(__name__)
 
@@ -62,6 +86,20 @@ _COMPARISON_OPS = ("<", "<=", "=", ">=", ">")
 _FLIPPED = {"<": ">=", "<=": ">", ">": "<=", ">=": "<"}
 _REL_TOL = 1e-9
 
+#: Words LPG-td's parser reads as syntax: refused as instance names.
+PDDL_KEYWORDS = frozenset((
+    "and", "or", "not", "imply", "either", "forall", "exists", "when", "at", "over", "start", "end",
+    "all", "define", "domain", "problem", "object", "number", "assign", "increase", "decrease",
+    "scale-up", "scale-down", "minimize", "maximize", "total-time", "preference", "always",
+    "sometime", "within", "at-most-once", "sometime-after", "sometime-before", "always-within",
+    "hold-during", "hold-after", "is-violated"))
+#: Longest accepted instance name (characters); LPG-td aborts on very long names.
+MAX_NAME_LENGTH = 100
+#: Largest accepted magnitude of a number (see the module doc for why).
+MAX_MAGNITUDE = 1e15
+#: Deepest accepted parenthesis nesting of a formula goal.
+MAX_FORMULA_DEPTH = 64
+
 
 @dataclass
 class _State:
@@ -69,13 +107,13 @@ class _State:
     instances: Dict[str, str] = field(default_factory=dict)  # name -> type, insertion order
     facts: Dict[_Key, bool] = field(default_factory=dict)  # (predicate, args) -> is_negative
     functions: Dict[_Key, float] = field(default_factory=dict)
-    timed: List[TimedKnowledge] = field(default_factory=list)
-    goals: List[Goal] = field(default_factory=list)
+    timed: Dict[TimedKnowledge, None] = field(default_factory=dict)  # insertion-ordered set
+    goals: Dict[Goal, None] = field(default_factory=dict)  # insertion-ordered set
     metric: Optional[Metric] = None
 
     def copy(self) -> "_State":
         return _State(dict(self.instances), dict(self.facts), dict(self.functions),
-                      list(self.timed), list(self.goals), self.metric)
+                      dict(self.timed), dict(self.goals), self.metric)
 
     def is_empty(self) -> bool:
         return not (self.instances or self.facts or self.functions or self.timed or self.goals
@@ -158,6 +196,40 @@ def _goal_mentions(goal: Goal, names: Set[str]) -> bool:
     return bool(tokens & names)
 
 
+def _is_instance_removal(update: Update) -> bool:
+    return update.update_type == UpdateType.REMOVE_KNOWLEDGE and isinstance(update.item, Instance)
+
+
+def _constant_value(expr: Expr) -> Optional[float]:
+    """The value of an expression without fluents (None if it has one, or divides by zero)."""
+    if isinstance(expr, Num):
+        return expr.value
+    if isinstance(expr, Neg):
+        value = _constant_value(expr.operand)
+        return None if value is None else -value
+    if isinstance(expr, BinOp):
+        lhs, rhs = _constant_value(expr.lhs), _constant_value(expr.rhs)
+        if lhs is None or rhs is None or (expr.op == "/" and rhs == 0):
+            return None
+        return {"+": lhs + rhs, "-": lhs - rhs, "*": lhs * rhs, "/": lhs / rhs if rhs else 0.0}.get(expr.op)
+    return None
+
+
+def _check_numbers(expr: Expr, where: str) -> None:
+    """Raise KnowledgeError for a number beyond MAX_MAGNITUDE or a division by a constant zero."""
+    if isinstance(expr, Num):
+        if not (math.isfinite(expr.value) and abs(expr.value) <= MAX_MAGNITUDE):
+            raise KnowledgeError(f"{where}: {expr.value:g} is beyond the accepted magnitude "
+                                 f"{MAX_MAGNITUDE:g}")
+    elif isinstance(expr, Neg):
+        _check_numbers(expr.operand, where)
+    elif isinstance(expr, BinOp):
+        _check_numbers(expr.lhs, where)
+        _check_numbers(expr.rhs, where)
+        if expr.op == "/" and _constant_value(expr.rhs) == 0:
+            raise KnowledgeError(f"{where}: division by a constant zero")
+
+
 def _close(a: float, b: float) -> bool:
     return math.isclose(a, b, rel_tol=_REL_TOL, abs_tol=_REL_TOL)
 
@@ -203,6 +275,7 @@ class KnowledgeStore:
         self._revision = 0
         self._listeners: List[Listener] = []
         self._sensed: Set[str] = set()
+        self._doomed: Set[str] = set()  # removed instances whose cascade is pending
 
     # ---- properties and listeners ----------------------------------------------------------
 
@@ -250,12 +323,16 @@ class KnowledgeStore:
         try:
             for index, update in enumerate(updates):
                 try:
+                    if not _is_instance_removal(update):
+                        self._cascade()
                     changed = self._apply(update, now) or changed
                 except KnowledgeError as error:
                     if len(updates) > 1:
                         raise KnowledgeError(f"update {index + 1} of {len(updates)}: {error}") from None
                     raise
+            self._cascade()
         except Exception:
+            self._doomed = set()
             self._state = saved
             raise
         if changed:
@@ -312,7 +389,7 @@ class KnowledgeStore:
         due = sorted((t for t in self._state.timed if t.time_s <= now), key=lambda t: t.time_s)
         if not due:
             return 0
-        self._state.timed = [t for t in self._state.timed if t.time_s > now]
+        self._state.timed = {t: None for t in self._state.timed if t.time_s > now}
         for timed in due:
             saved = self._state.copy()
             try:
@@ -370,7 +447,7 @@ class KnowledgeStore:
             timed = TimedKnowledge(float(initial_time_s), item)
             if timed in self._state.timed:
                 return False
-            self._state.timed.append(timed)
+            self._state.timed[timed] = None
             return True
         if isinstance(item, Fact):
             return self._add_fact(item)
@@ -439,11 +516,17 @@ class KnowledgeStore:
         self._check_args(what, value.args, function.params, wildcards)
         if not math.isfinite(value.value):
             raise KnowledgeError(f"{what}: value {value.value} is not finite")
+        if abs(value.value) > MAX_MAGNITUDE:
+            raise KnowledgeError(f"{what}: value {value.value:g} is beyond the accepted magnitude "
+                                 f"{MAX_MAGNITUDE:g} [hint: the planner holds numbers as C floats]")
 
     def _check_expr(self, expr: Expr, where: str, allow_total_time: bool = False) -> None:
         if isinstance(expr, Num):
             if not math.isfinite(expr.value):
                 raise KnowledgeError(f"{where}: {expr.value} is not finite")
+            if abs(expr.value) > MAX_MAGNITUDE:
+                raise KnowledgeError(f"{where}: {expr.value:g} is beyond the accepted magnitude "
+                                     f"{MAX_MAGNITUDE:g}")
         elif isinstance(expr, FluentRef):
             if any(a.startswith("?") for a in expr.args):
                 raise KnowledgeError(f"{where}: ({expr.name} {' '.join(expr.args)}) is not ground")
@@ -451,6 +534,8 @@ class KnowledgeStore:
         elif isinstance(expr, BinOp):
             if expr.op not in ("+", "-", "*", "/"):
                 raise KnowledgeError(f"{where}: unknown operator '{expr.op}'")
+            if expr.op == "/" and _constant_value(expr.rhs) == 0:
+                raise KnowledgeError(f"{where}: division by a constant zero")
             self._check_expr(expr.lhs, where, allow_total_time)
             self._check_expr(expr.rhs, where, allow_total_time)
         elif isinstance(expr, Neg):
@@ -480,9 +565,15 @@ class KnowledgeStore:
 
     def _add_instance(self, instance: Instance) -> bool:
         type_name = instance.type or "object"
+        if len(instance.name) > MAX_NAME_LENGTH:
+            raise KnowledgeError(f"instance name '{instance.name[:40]}...' has {len(instance.name)} "
+                                 f"characters; at most {MAX_NAME_LENGTH} are accepted")
         if not _PDDL_NAME.match(instance.name):
             raise KnowledgeError(f"'{instance.name}' is not a PDDL name (a letter, then letters, "
                                  f"digits, '_' or '-')")
+        if instance.name in PDDL_KEYWORDS:
+            raise KnowledgeError(f"instance name '{instance.name}' is a PDDL keyword; the planner "
+                                 f"would read it as syntax")
         if type_name not in self._types:
             raise KnowledgeError(f"unknown type '{type_name}' for instance '{instance.name}' "
                                  f"[hint: the domain declares {sorted(self._types)}]")
@@ -494,6 +585,8 @@ class KnowledgeStore:
             return False
         if existing is not None:
             raise KnowledgeError(f"instance '{instance.name}' already exists with type {existing}")
+        if instance.name in self._doomed:
+            self._cascade()
         self._state.instances[instance.name] = type_name
         return True
 
@@ -516,13 +609,22 @@ class KnowledgeStore:
             names = {n for n, t in self._state.instances.items() if t == instance.type}
             if not names:
                 return False
-        state = self._state
-        state.instances = {n: t for n, t in state.instances.items() if n not in names}
-        state.facts = {k: v for k, v in state.facts.items() if not set(k[1]) & names}
-        state.functions = {k: v for k, v in state.functions.items() if not set(k[1]) & names}
-        state.timed = [t for t in state.timed if not set(t.item.args) & names]
-        state.goals = [g for g in state.goals if not _goal_mentions(g, names)]
+        for name in names:
+            del self._state.instances[name]
+        self._doomed |= names
         return True
+
+    def _cascade(self) -> None:
+        """Remove the facts, fluents, timed literals and goals that mention a removed instance
+        (one pass for a whole run of removals)."""
+        if not self._doomed:
+            return
+        names, self._doomed = self._doomed, set()
+        state = self._state
+        state.facts = {k: v for k, v in state.facts.items() if names.isdisjoint(k[1])}
+        state.functions = {k: v for k, v in state.functions.items() if names.isdisjoint(k[1])}
+        state.timed = {t: None for t in state.timed if names.isdisjoint(t.item.args)}
+        state.goals = {g: None for g in state.goals if not _goal_mentions(g, names)}
 
     # ---- facts and functions ---------------------------------------------------------------
 
@@ -536,6 +638,12 @@ class KnowledgeStore:
 
     def _remove_fact(self, pattern: Fact) -> bool:
         self._check_fact(pattern, wildcards=True)
+        if self._is_ground(pattern.predicate, pattern.args, self._domain.predicate(pattern.predicate)):
+            key = (pattern.predicate, pattern.args)
+            if self._state.facts.get(key) != pattern.is_negative:
+                return False
+            del self._state.facts[key]
+            return True
         doomed = [k for k, negative in self._state.facts.items()
                   if negative == pattern.is_negative
                   and _key_matches(pattern.predicate, pattern.args, k)]
@@ -565,25 +673,32 @@ class KnowledgeStore:
             if value.value == 0:
                 raise KnowledgeError(f"scale-down of ({' '.join(key[:1] + key[1])}) by zero")
             new = old / value.value
-        if not math.isfinite(new):
-            raise KnowledgeError(f"({' '.join(key[:1] + key[1])}) would become {new}")
+        if not (math.isfinite(new) and abs(new) <= MAX_MAGNITUDE):
+            raise KnowledgeError(f"({' '.join(key[:1] + key[1])}) would become {new}, beyond the "
+                                 f"accepted magnitude {MAX_MAGNITUDE:g}")
         self._state.functions[key] = new
         return old != new
 
     def _remove_function(self, pattern: FunctionValue) -> bool:
         self._check_function(replace(pattern, value=0.0), wildcards=True)
+        if self._is_ground(pattern.function, pattern.args, self._domain.function(pattern.function)):
+            return self._state.functions.pop((pattern.function, pattern.args), None) is not None
         doomed = [k for k in self._state.functions
                   if _key_matches(pattern.function, pattern.args, k)]
         for key in doomed:
             del self._state.functions[key]
         return bool(doomed)
 
+    @staticmethod
+    def _is_ground(name: str, args: Sequence[str], schema: object) -> bool:
+        """True if a REMOVE pattern names exactly one key (no wildcard)."""
+        if not name or schema is None or "" in args:
+            return False
+        return bool(args) or not schema.params
+
     def _remove_timed(self, pattern: Knowledge, time_s: float) -> bool:
-        kept: List[TimedKnowledge] = []
-        for timed in self._state.timed:
-            if _close(timed.time_s, time_s) and self._timed_matches(pattern, timed.item):
-                continue
-            kept.append(timed)
+        kept = {t: None for t in self._state.timed
+                if not (_close(t.time_s, time_s) and self._timed_matches(pattern, t.item))}
         changed = len(kept) != len(self._state.timed)
         self._state.timed = kept
         return changed
@@ -613,22 +728,54 @@ class KnowledgeStore:
                                  f"{type(goal).__name__}")
         if goal in self._state.goals:
             return False
-        self._state.goals.append(goal)
+        self._state.goals[goal] = None
         return True
 
-    @staticmethod
-    def _check_formula_text(text: str) -> None:
-        depth = 0
+    def _check_formula_text(self, text: str) -> None:
+        depth = deepest = 0
         for char in text:
             depth += {"(": 1, ")": -1}.get(char, 0)
+            deepest = max(deepest, depth)
             if depth < 0:
                 break
+        shown = text if len(text) <= 80 else text[:80] + "..."
         if not text.startswith("(") or depth != 0:
-            raise KnowledgeError(f"goal formula '{text}' is not a parenthesised PDDL formula")
+            raise KnowledgeError(f"goal formula '{shown}' is not a parenthesised PDDL formula")
+        if deepest > MAX_FORMULA_DEPTH:
+            raise KnowledgeError(f"goal formula '{shown}' is nested {deepest} deep; at most "
+                                 f"{MAX_FORMULA_DEPTH} levels are accepted")
+        objects = dict(self._constants)
+        objects.update(self._state.instances)
+        try:
+            formula = parse_formula_text(text, self._domain, objects)
+        except PddlError as error:
+            raise KnowledgeError(f"goal formula '{shown}': {error}") from None
+        self._check_formula_numbers(formula, f"goal formula '{shown}'")
+
+    def _check_formula_numbers(self, formula: Formula, where: str) -> None:
+        """Numbers in range and no constant division by zero in a formula's comparisons."""
+        if isinstance(formula, (And, Or)):
+            for operand in formula.operands:
+                self._check_formula_numbers(operand, where)
+        elif isinstance(formula, Not):
+            self._check_formula_numbers(formula.operand, where)
+        elif isinstance(formula, Imply):
+            self._check_formula_numbers(formula.antecedent, where)
+            self._check_formula_numbers(formula.consequent, where)
+        elif isinstance(formula, Quantified):
+            self._check_formula_numbers(formula.body, where)
+        elif isinstance(formula, Comparison):
+            for side in (formula.lhs, formula.rhs):
+                _check_numbers(side, where)
 
     def _remove_goal(self, pattern: Knowledge) -> bool:
         if isinstance(pattern, Fact):
             self._check_fact(pattern, wildcards=True)
+            if self._is_ground(pattern.predicate, pattern.args, self._domain.predicate(pattern.predicate)):
+                if pattern not in self._state.goals:
+                    return False
+                del self._state.goals[pattern]
+                return True
 
             def matches(goal: Goal) -> bool:
                 return isinstance(goal, Fact) and goal.is_negative == pattern.is_negative and \
@@ -642,7 +789,10 @@ class KnowledgeStore:
         else:
             raise KnowledgeError(f"REMOVE_GOAL takes a fact, an inequality or a formula, not "
                                  f"{type(pattern).__name__}")
-        kept = [g for g in self._state.goals if not matches(g)]
+        if isinstance(pattern, (Inequality, FormulaGoal)) and pattern in self._state.goals:
+            del self._state.goals[pattern]
+            return True
+        kept = {g: None for g in self._state.goals if not matches(g)}
         changed = len(kept) != len(self._state.goals)
         self._state.goals = kept
         return changed

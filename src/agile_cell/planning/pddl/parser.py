@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Dict, List, Optional, Sequence, Tuple, Union
+from typing import Dict, List, Optional, Sequence, Set, Tuple, Union
 
 from agile_cell.planning.errors import PddlError
 from agile_cell.planning.pddl.model import (
@@ -11,7 +11,7 @@ from agile_cell.planning.pddl.model import (
     Formula, Function, Imply, Metric, Neg, Not, Num, Or, Predicate, Problem, Quantified, Special,
     TimedCondition, TimedEffect, TimedLiteral, TypedList, either_members, either_type,
 )
-from agile_cell.planning.pddl.sexpr import SExpr, SList, Symbol, error, is_number, line_of, parse_single
+from agile_cell.planning.pddl.sexpr import SExpr, SList, Symbol, error, is_number, line_of, parse_sexprs, parse_single
 
 ASSIGN_OPS = ("assign", "increase", "decrease", "scale-up", "scale-down")
 COMPARISON_OPS = ("<", "<=", "=", ">=", ">")
@@ -555,21 +555,24 @@ def parse_problem(text: str, domain: Optional[Domain] = None) -> Problem:
     if domain is not None:
         _check_types_declared(domain, objects)
     known_objects: Dict[str, str] = dict(domain.constants) if domain is not None else {}
+    declared: Set[str] = set()  # a set, not a scan of problem.objects: O(n), not O(n^2) (issue 12)
     for obj, type_name in objects:
         if obj.startswith("?"):
             raise error(f"object name '{obj}' must not start with '?'", obj)
         previous = known_objects.get(obj)
         if previous is not None and previous != type_name:
             raise error(f"object '{obj}' declared with two types ({previous}, {type_name})", obj)
-        if any(n == obj for n, _ in problem.objects):
+        if str(obj) in declared:
             continue
+        declared.add(str(obj))
         known_objects[str(obj)] = type_name
         problem.objects.append((str(obj), type_name))
     scope = _Scope(domain, objects=known_objects if domain is not None else None, where="problem")
 
     if ":init" in sections:
+        seen_facts: Set[Atom] = set()
         for item in sections[":init"][1:]:
-            _parse_init_item(problem, _list(item, "an initial fact"), scope)
+            _parse_init_item(problem, _list(item, "an initial fact"), scope, seen_facts)
     if ":goal" in sections:
         if len(sections[":goal"]) != 2:
             raise error("(:goal ...) takes exactly one condition", sections[":goal"])
@@ -583,7 +586,23 @@ def parse_problem(text: str, domain: Optional[Domain] = None) -> Problem:
     return problem
 
 
-def _parse_init_item(problem: Problem, item: SList, scope: _Scope) -> None:
+def parse_formula_text(text: str, domain: Domain, objects: Dict[str, str]) -> Formula:
+    """One goal condition (``(and (p a) (> (f a) 1))``...) checked against ``domain`` and the
+    ``objects`` in scope (name -> type), as a problem's ``:goal``.
+
+    Raises:
+        PddlError: a syntax error, more than one expression, or an unknown predicate, function or object.
+    """
+    exprs = parse_sexprs(text)
+    if len(exprs) != 1 or not isinstance(exprs[0], SList):
+        raise PddlError(f"expected one parenthesised condition, found {len(exprs)} expression(s)")
+    try:
+        return _formula(exprs[0], _Scope(domain, objects=objects, where="goal"))
+    except RecursionError:
+        raise PddlError("the condition is nested too deeply") from None
+
+
+def _parse_init_item(problem: Problem, item: SList, scope: _Scope, seen_facts: Set[Atom]) -> None:
     if len(item) == 3 and item[0] == "at" and is_number(item[1]) and isinstance(item[2], SList):
         time = float(item[1])
         if time < 0:
@@ -613,7 +632,8 @@ def _parse_init_item(problem: Problem, item: SList, scope: _Scope) -> None:
         raise error(f"an initial fact must be an atom, (= (f ...) number) or (at <time> ...), found "
                     f"'{_show(item)[:50]}'", item)
     atom = _atom(item, scope, check_types=True)
-    if atom not in problem.init_facts:
+    if atom not in seen_facts:
+        seen_facts.add(atom)
         problem.init_facts.append(atom)
 
 
