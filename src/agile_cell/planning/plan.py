@@ -187,6 +187,28 @@ def parse_plan_text(text: str, source: str = "") -> Plan:
     return blocks[0] if blocks else make_plan((), source=source)
 
 
+def parse_plan_text_strict(text: str, source: str = "") -> Plan:
+    """``parse_plan_text`` for text that must be a plan (the parsing interface).
+
+    The text may be empty, or hold only blank and ``;`` comment lines: an empty plan (the goal
+    already holds; the planner interface then publishes ""). Text with other lines but no action
+    line is not a plan (issue 12: a garbage file gave ``plan_parsed: true`` with 0 actions).
+
+    Raises:
+        PlanParseError: no action line among other text, or a malformed action line.
+    """
+    plan = parse_plan_text(text, source)
+    if plan.actions:
+        return plan
+    for number, line in enumerate(text.splitlines(), start=1):
+        stripped = line.strip()
+        if stripped and not stripped.startswith(";"):
+            shown = stripped if len(stripped) <= 60 else stripped[:60] + "..."
+            raise PlanParseError(f"no plan: no action line ('<start>: (<action> <args>) [<duration>]'); "
+                                 f"line {number} is {shown!r}")
+    return plan
+
+
 def _format_time(value: float) -> str:
     """3 decimals like ROSPlan, more (up to 6) only when needed to keep the value."""
     for decimals in range(3, 7):

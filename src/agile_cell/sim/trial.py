@@ -326,6 +326,13 @@ def load_trial(path: str) -> Trial:
             text = stream.read()
     except OSError as error:
         raise TrialError(path, "<file>", f"cannot read the file: {error.strerror or error}") from error
+    except UnicodeDecodeError:
+        raise TrialError(path, "<file>", "not a text file (not UTF-8): a trial is a YAML file") from None
+    if "\x00" in text:
+        raise TrialError(path, "<file>", "not a text file (it holds NUL bytes): a trial is a YAML file") from None
+    if all(not line.strip() or line.lstrip().startswith("#") for line in text.splitlines()):
+        raise TrialError(path, "<file>", "the file is empty (no YAML document) [hint: start from "
+                                         "config/trials/default.yaml]")
     return load_trial_text(text, path)
 
 
@@ -341,7 +348,12 @@ def load_trial_text(text: str, path: str = "<string>") -> Trial:
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
         problem = getattr(error, "problem", None) or str(error)
         raise TrialError(path, "<file>", f"YAML syntax error{where}: {problem}") from None
-    return parse_trial(document, path)
+    except RecursionError:
+        raise TrialError(path, "<file>", "the YAML is nested too deeply") from None
+    try:
+        return parse_trial(document, path)
+    except RecursionError:
+        raise TrialError(path, "<file>", "an expression or value is nested too deeply") from None
 
 
 def parse_trial(document: Any, path: str = "<string>") -> Trial:

@@ -11,6 +11,7 @@ stopped at the deadline. Validation and callbacks run in the caller's thread.
 from __future__ import annotations
 
 import itertools
+import math
 import os
 import queue
 import threading
@@ -91,8 +92,8 @@ class AnytimePlanner:
                  on_improvement: Optional[ImprovementCallback] = None, work_dir: Optional[str] = None,
                  minimize: bool = True, stop_at_metric: Optional[float] = None, min_run_budget_s: float = 0.2,
                  clock: Callable[[], float] = time.monotonic):
-        if max_planning_time_s <= 0:
-            raise ValueError("max_planning_time_s must be > 0")
+        if not (math.isfinite(max_planning_time_s) and max_planning_time_s > 0):  # NaN too (issue 12)
+            raise ValueError("max_planning_time_s must be finite and > 0")
         self.command_template = command_template
         self.validate = validate
         self.max_planning_time_s = max_planning_time_s

@@ -17,7 +17,7 @@ from agile_cell.planning.esterel import build_esterel_graph
 from agile_cell.planning.knowledge import Fact
 from agile_cell.planning.pddl.model import Atom, Domain, Not, TimedLiteral
 from agile_cell.planning.pddl.parser import load_domain
-from agile_cell.planning.plan import Plan, parse_plan_text
+from agile_cell.planning.plan import Plan, parse_plan_text_strict
 from agile_cell.planning.ros import convert
 from agile_cell.planning.ros.kb_client import DEFAULT_KNOWLEDGE_BASE, KbClient, KnowledgeBaseCallError
 from agile_cell.planning.ros.plan_msgs import complete_plan_msg, esterel_plan_msg
@@ -129,7 +129,8 @@ class ParsingInterfaceNode:
     ROS Services:
         * **~parse_plan** (std_srvs/Empty): parse the latest planner output (a failure is logged).
         * **~parse_plan_from_file** (agile_cell/ParsingService): parse ``plan_path``; ``plan_parsed`` is
-          false for a missing, unreadable or unparsable file or a plan that does not fit the domain.
+          false for a missing, unreadable, binary or unparsable file, text without any plan line (an
+          empty or comment-only text is the empty plan) or a plan that does not fit the domain.
     """
 
     def __init__(self, config: ParsingInterfaceConfig) -> None:
@@ -206,9 +207,12 @@ class ParsingInterfaceNode:
     def _parse_file(self, req: Any) -> ParsingServiceResponse:
         path = req.plan_path.strip()
         try:
-            text = Path(path).read_text()
+            text = Path(path).read_bytes().decode("utf-8")
         except OSError as error:
             rospy.logerr("%s: parse_plan_from_file: cannot read '%s': %s", rospy.get_name(), path, error)
+            return ParsingServiceResponse(plan_parsed=False)
+        except UnicodeDecodeError:
+            rospy.logerr("%s: parse_plan_from_file: '%s' is not a text file (not UTF-8)", rospy.get_name(), path)
             return ParsingServiceResponse(plan_parsed=False)
         ok, message = self.parse_and_publish(text, path)
         if not ok:
@@ -223,7 +227,7 @@ class ParsingInterfaceNode:
             if self._domain is None:
                 return False, "no domain loaded"
             try:
-                plan = parse_plan_text(text, source=source)
+                plan = parse_plan_text_strict(text, source=source)
                 check_plan_fits(plan, self._domain)
                 self._plan_id += 1
                 msg = self._to_msg(plan, self._plan_id)

@@ -131,7 +131,8 @@ class PlannerInterfaceNode:
         * **~problem_topic** (str, "/rosplan_problem_interface/problem_instance")
         * **~planner_topic** (str, "planner_output"): name of the plan topic.
         * **~planner_command** (str, LPG anytime, see above).
-        * **~max_planning_time_s** (float, 10): wall-clock budget of one planning call.
+        * **~max_planning_time_s** (float, 10): wall-clock budget of one planning call, from the request
+          (reading and parsing the domain and problem included) to the answer.
         * **~workers** (int, number of cores): parallel planner runs.
         * **~epsilon_s** (float, 0.001): validator tolerance; **~repair_plans** (bool, true).
 
@@ -252,7 +253,11 @@ class PlannerInterfaceNode:
                           rospy.get_name(), elapsed_s, metric, plan.makespan, len(plan.actions), plan.planner_seed)
             self._status("planning", plan, elapsed_s, f"improved: metric {metric:g} at {elapsed_s:.2f} s")
 
-        planner = make_checked_planner(domain, problem, request.planner_command, self._config.max_planning_time_s,
+        remaining_s = self._config.max_planning_time_s - (time.monotonic() - started)
+        if remaining_s <= 0:  # the budget runs from the request, reading the problem included
+            return PlanningReport(None, f"the {self._config.max_planning_time_s:g} s budget was spent reading the "
+                                        f"domain and problem", 0.0)
+        planner = make_checked_planner(domain, problem, request.planner_command, remaining_s,
                                        epsilon_s=self._config.epsilon_s, repair_plans=self._config.repair_plans,
                                        workers=self._config.workers, work_dir=request.data_path,
                                        on_improvement=on_improvement)
