@@ -93,6 +93,21 @@ def make_plan(actions: Iterable[Tuple[str, Sequence[str], float, float]], **info
     return Plan(actions=planned, makespan=makespan, **info)
 
 
+def plan_defect(actions: Sequence[PlannedAction]) -> Optional[str]:
+    """Why these actions cannot be dispatched (a start or duration not finite and >= 0, or two
+    actions with one id), or None."""
+    seen: set = set()
+    for action in actions:
+        start, duration = action.start_s, action.duration_s
+        if not (math.isfinite(start) and math.isfinite(duration)) or start < 0 or duration < 0:
+            return f"action {action.action_id} {action.signature()}: start {start} / duration {duration} must be " \
+                   f"finite and >= 0"
+        if action.action_id in seen:
+            return f"two actions with id {action.action_id}"
+        seen.add(action.action_id)
+    return None
+
+
 def retimed_plan(plan: Plan, timing: Sequence[Tuple[float, float]], **info) -> Plan:
     """A copy of ``plan`` whose i-th action gets ``timing[i] = (start_s, duration_s)``, re-sorted."""
     if len(timing) != len(plan.actions):
@@ -170,6 +185,28 @@ def parse_plan_text(text: str, source: str = "") -> Plan:
     """
     blocks = parse_plan_blocks(text, source)
     return blocks[0] if blocks else make_plan((), source=source)
+
+
+def parse_plan_text_strict(text: str, source: str = "") -> Plan:
+    """``parse_plan_text`` for text that must be a plan (the parsing interface).
+
+    The text may be empty, or hold only blank and ``;`` comment lines: an empty plan (the goal
+    already holds; the planner interface then publishes ""). Text with other lines but no action
+    line is not a plan (issue 12: a garbage file gave ``plan_parsed: true`` with 0 actions).
+
+    Raises:
+        PlanParseError: no action line among other text, or a malformed action line.
+    """
+    plan = parse_plan_text(text, source)
+    if plan.actions:
+        return plan
+    for number, line in enumerate(text.splitlines(), start=1):
+        stripped = line.strip()
+        if stripped and not stripped.startswith(";"):
+            shown = stripped if len(stripped) <= 60 else stripped[:60] + "..."
+            raise PlanParseError(f"no plan: no action line ('<start>: (<action> <args>) [<duration>]'); "
+                                 f"line {number} is {shown!r}")
+    return plan
 
 
 TIME_DECIMALS_MAX = 9  # the problem writer's precision (pddl.writer.format_number): durations read back exactly
