@@ -26,7 +26,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from agile_cell.msg import (ConveyorBeltState, LogicalCameraImage, Order, Proximity,
                             VacuumGripperState)
-from agile_cell.sim import layout
+from agile_cell.cell import layout
 from agile_cell.srv import ConveyorBeltControl, DroneControl, VacuumGripperControl
 
 PKG = "agile_cell"

@@ -7,7 +7,7 @@ import pytest
 from agile_cell.kinematics import clearance, grasp as grasp_math, motion, ur10
 from agile_cell.kinematics.grasp import MotionError
 from agile_cell.kinematics.trajectory import MotionLimits, Piece, build_path
-from agile_cell.sim import layout
+from agile_cell.cell import layout
 
 HOME = np.array([0.0, 0.0, -2.2, 2.3, -math.pi / 2 - 0.1, -math.pi / 2, 0.0])
 STATION = "bin3"

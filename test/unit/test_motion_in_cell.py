@@ -15,9 +15,9 @@ import pytest
 
 from agile_cell.kinematics import clearance, grasp as grasp_math, motion, ur10
 from agile_cell.kinematics.trajectory import JointPath
-from agile_cell.sim import parts, world as sim_world
+from agile_cell.sim import world as sim_world
 from agile_cell.sim.cell import Cell
-from agile_cell.sim.poses import yaw_of_quat
+from agile_cell.cell.poses import yaw_of_quat
 from agile_cell.sim.scorer import BoxProduct, pose_matches
 from agile_cell.sim.trial import ProductSpec, load_trial
 
@@ -232,10 +232,7 @@ def test_a_gear_and_a_piston_rod_reach_their_order_poses(make_cell):
     assert_not_knocked(before, cell, ["gear_part_2", "piston_rod_part_1"])
 
 
-def test_part_sizes_and_cell_geometry_match_the_simulation():
-    for part_type, shape in parts.PART_SHAPES.items():
-        size = grasp_math.PART_SIZES[part_type]
-        assert (size.height_m, size.radius_m, size.size_xy_m) == (shape.height_m, shape.radius_m, shape.size_xy_m)
+def test_cell_geometry_matches_the_simulation():
     assert clearance.BIN_FLOOR_THICKNESS_M == sim_world.BIN_FLOOR_THICKNESS_M
     assert clearance.BIN_WALL_THICKNESS_M == sim_world.BIN_WALL_THICKNESS_M
     assert clearance.BOX_WALL_THICKNESS_M == sim_world.SHIPPING_BOX_WALL_THICKNESS_M

@@ -6,10 +6,10 @@ import subprocess
 
 import pytest
 
-from agile_cell.actions import naming
+from agile_cell.cell import naming
 from agile_cell.actions.cell_model import BeltModel, CellLayout, Durations
 from agile_cell.actions.errors import PopulationError
-from agile_cell.actions.geometry import compose, invert, relative
+from agile_cell.cell.poses import compose, invert, relative
 from agile_cell.actions.orders import OrderBook, OrderSpec, ProductSpec, ShipmentSpec
 from agile_cell.actions.parts import PartRegistry, PartSighting, nearest_sighting
 from agile_cell.actions.population import (
@@ -20,21 +20,21 @@ from agile_cell.planning.knowledge.items import Fact, Update, UpdateType
 from agile_cell.planning.knowledge.problem_writer import snapshot_from_store, write_problem_text
 from agile_cell.planning.knowledge.store import KnowledgeStore
 from agile_cell.planning.pddl.parser import load_domain
-from agile_cell.sim import layout as sim_layout
+from agile_cell.cell import layout as cell_layout
 
 DOMAIN_PATH = os.path.join(os.path.dirname(__file__), "..", "..", "pddl", "domain.pddl")
 IDENTITY_QUAT = (0.0, 0.0, 0.0, 1.0)
-BINS = sim_layout.BIN_NAMES
-POSITIONS = sim_layout.BELT_POSITIONS
+BINS = cell_layout.BIN_NAMES
+POSITIONS = cell_layout.BELT_POSITIONS
 
 
 def paper_layout():
     """Stations beside each bin; each reaches its bin and the box positions beside and next to it."""
-    stations = {naming.station_name(b): sim_layout.BIN_Y_M[b] - sim_layout.RAIL_Y_CENTER_M for b in BINS}
+    stations = {naming.station_name(b): cell_layout.BIN_Y_M[b] - cell_layout.RAIL_Y_CENTER_M for b in BINS}
     can_pick = frozenset((naming.station_name(b), b) for b in BINS)
     can_place = frozenset((naming.station_name(b), POSITIONS[j])
                           for i, b in enumerate(BINS, start=1) for j in (i - 1, i, i + 1))
-    return CellLayout(BINS, stations, POSITIONS, sim_layout.BELT_POSITION_Y_M, can_pick, can_place)
+    return CellLayout(BINS, stations, POSITIONS, cell_layout.BELT_POSITION_Y_M, can_pick, can_place)
 
 
 def durations(layout):
@@ -45,7 +45,7 @@ def durations(layout):
 
 
 def disk_sightings(bins=BINS):
-    return [PartSighting("disk_part", b, (-0.775, sim_layout.BIN_Y_M[b] + dy, 0.75), IDENTITY_QUAT)
+    return [PartSighting("disk_part", b, (-0.775, cell_layout.BIN_Y_M[b] + dy, 0.75), IDENTITY_QUAT)
             for b in bins for dy in (0.18, -0.18, 0.0)]
 
 
@@ -97,7 +97,7 @@ def test_offset_limit_rises_as_boxes_are_shipped():
 def test_sensed_offset_from_box_positions():
     layout = paper_layout()
     belt = BeltModel(layout, {"shipping_box_0": 1, "shipping_box_1": 2})
-    y = sim_layout.BELT_POSITION_Y_M
+    y = cell_layout.BELT_POSITION_Y_M
     assert belt.sensed_offset({"shipping_box_0": y["bin3"] - 0.01, "shipping_box_1": y["bin4"]}) == 2
     assert belt.sensed_offset({"shipping_box_0": y["bin5"] + 0.3}) == 4   # only one box left, between
     assert belt.sensed_offset({}) is None
@@ -151,7 +151,7 @@ def test_parts_are_named_per_bin_in_a_stable_order():
     names = registry.update(disk_sightings(["bin1", "bin2"]))
     assert names == ["disk_part_bin1_0", "disk_part_bin1_1", "disk_part_bin1_2",
                      "disk_part_bin2_0", "disk_part_bin2_1", "disk_part_bin2_2"]
-    y = sim_layout.BIN_Y_M["bin1"]
+    y = cell_layout.BIN_Y_M["bin1"]
     assert registry.get("disk_part_bin1_0").xyz[1] == pytest.approx(y - 0.18)   # -y first
     again = PartRegistry()
     again.update(list(reversed(disk_sightings(["bin1", "bin2"]))))
@@ -162,7 +162,7 @@ def test_a_part_that_fell_back_keeps_its_name_and_takes_the_sensed_pose():
     registry = PartRegistry()
     registry.update(disk_sightings(["bin2"]))
     registry.mark_removed("disk_part_bin2_1")
-    moved = [s if abs(s.xyz[1] - sim_layout.BIN_Y_M["bin2"]) > 0.01 else
+    moved = [s if abs(s.xyz[1] - cell_layout.BIN_Y_M["bin2"]) > 0.01 else
              PartSighting(s.type, s.bin, (s.xyz[0] + 0.03, s.xyz[1] - 0.04, s.xyz[2]), s.quat)
              for s in disk_sightings(["bin2"])]
     assert registry.update(moved) == []

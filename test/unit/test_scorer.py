@@ -7,7 +7,7 @@ from typing import Sequence, Tuple
 
 import pytest
 
-from agile_cell.sim.poses import quat_multiply, rpy_to_quat, yaw_of_quat
+from agile_cell.cell.poses import quat_multiply, rpy_to_quat, yaw_of_quat
 from agile_cell.sim.scorer import (
     BoxProduct, GameScore, OrderScore, Scorer, ShipmentScore, format_report, model_type,
     score_shipment, yaw_difference_ok)

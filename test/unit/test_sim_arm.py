@@ -5,7 +5,7 @@ import pybullet_data
 import pytest
 
 from agile_cell.kinematics import ur10
-from agile_cell.sim import layout
+from agile_cell.cell import layout
 from agile_cell.sim.arm import (HOME_POSITIONS, JOINT_NAMES, TrajectoryPoint, Ur10OnRail,
                                 smooth_move_points)
 from agile_cell.sim.errors import CommandError

@@ -8,7 +8,7 @@ from typing import List
 import pybullet as p
 import pytest
 
-from agile_cell.sim import layout
+from agile_cell.cell import layout
 from agile_cell.sim.arm import JOINT_NAMES, TrajectoryPoint
 from agile_cell.sim.cell import Cell, DropChallenge
 from agile_cell.sim.errors import SimError

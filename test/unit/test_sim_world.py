@@ -9,7 +9,7 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from agile_cell.sim import layout
+from agile_cell.cell import layout
 from agile_cell.sim.conveyor import Conveyor, speed_for_power, validate_power
 from agile_cell.sim.drone import COLLECTED_S, COLLECTING_S, RETURNING_S, Drone, DroneState
 from agile_cell.sim.sensors import (BreakBeams, LogicalCamera, SensorBlackoutTimer,

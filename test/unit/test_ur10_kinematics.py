@@ -6,7 +6,8 @@ import pybullet as p
 import pytest
 
 from agile_cell.kinematics import ur10
-from agile_cell.sim import layout, robot_urdf
+from agile_cell.cell import layout
+from agile_cell.sim import robot_urdf
 from agile_cell.sim.arm import HOME_POSITIONS
 
 

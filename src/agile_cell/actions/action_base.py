@@ -15,7 +15,7 @@ from typing import Callable, Dict, Optional
 
 import rospy
 
-from agile_cell.actions import naming
+from agile_cell.cell import naming
 from agile_cell.actions.cell_io import CellIO
 from agile_cell.actions.cell_model import CellLayout
 from agile_cell.actions.errors import ActionCancelled, ActionFailure

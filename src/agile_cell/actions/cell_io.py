@@ -25,8 +25,9 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from agile_cell.actions.geometry import Pose
+from agile_cell.actions.messages import view_of_msg
 from agile_cell.actions.sensing import CameraView
+from agile_cell.cell.poses import Pose
 from agile_cell.msg import ConveyorBeltState, LogicalCameraImage, Proximity, VacuumGripperState
 from agile_cell.srv import ConveyorBeltControl, DroneControl, VacuumGripperControl
 
@@ -36,17 +37,6 @@ JOINT_NAMES: Tuple[str, ...] = (
 WORLD_FRAME = "world"
 POLL_S = 0.005
 WALL_GUARD_FACTOR = 20.0          # a wait of t sim-s gives up after 20 t wall-s (+ 5 s)
-
-
-def pose_of_msg(pose) -> Pose:
-    """(xyz, quat) of a geometry_msgs/Pose."""
-    return ((pose.position.x, pose.position.y, pose.position.z),
-            (pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w))
-
-
-def view_of_msg(msg: LogicalCameraImage) -> CameraView:
-    """A CameraView of a LogicalCameraImage."""
-    return CameraView(pose_of_msg(msg.pose), tuple((m.type, pose_of_msg(m.pose)) for m in msg.models))
 
 
 def now_s() -> float:

@@ -11,17 +11,17 @@ from __future__ import annotations
 
 from typing import Dict, Tuple
 
-from agile_cell.actions import naming
+from agile_cell.cell import naming
 from agile_cell.actions.calibration import DurationModel
 from agile_cell.actions.cell_model import CellLayout, Durations
 from agile_cell.kinematics import motion
-from agile_cell.sim import layout as sim_layout
+from agile_cell.cell import layout as cell_layout
 
 # Fixed overheads of the action layer (s), on top of the arm's motion time.
 MOVE_OVERHEAD_S = 0.05
 PICK_OVERHEAD_S = 0.25       # fresh camera image, suction service, attach confirmation
 PLACE_OVERHEAD_S = 0.35      # release confirmation, dwell, result check with a camera
-BELT_SPEED_MPS = sim_layout.BELT_SPEED_MPS_AT_FULL_POWER
+BELT_SPEED_MPS = cell_layout.BELT_SPEED_MPS_AT_FULL_POWER
 BELT_OVERHEAD_S = 0.3        # ramp up / down, stop latency, one beam sample
 DRONE_CYCLE_S = 10.5         # ready -> collecting 5 s -> collected 0.5 s -> returning 5 s -> ready
 SHIP_OVERHEAD_S = 0.3
@@ -54,17 +54,17 @@ def build_cell_model(model: DurationModel) -> Tuple[CellLayout, Durations]:
                for (s, p), d in estimates.place_s.items() if (naming.station_name(s), p) in can_place}
     move_s = {(naming.station_name(a), naming.station_name(b)): model.factor("ur_move") * (d + MOVE_OVERHEAD_S)
               for (a, b), d in estimates.move_s.items()}
-    spacing = sim_layout.BIN_SPACING_M
+    spacing = cell_layout.BIN_SPACING_M
     belt_s = {n: model.factor("shippingbox_move") * (n * spacing / BELT_SPEED_MPS + BELT_OVERHEAD_S)
-              for n in range(1, len(sim_layout.BELT_POSITIONS))}
-    layout = CellLayout(tuple(sim_layout.BIN_NAMES), rails, tuple(sim_layout.BELT_POSITIONS),
-                        dict(sim_layout.BELT_POSITION_Y_M), frozenset(pick_s), frozenset(place_s),
-                        sim_layout.DRONE_POSITION)
+              for n in range(1, len(cell_layout.BELT_POSITIONS))}
+    layout = CellLayout(tuple(cell_layout.BIN_NAMES), rails, tuple(cell_layout.BELT_POSITIONS),
+                        dict(cell_layout.BELT_POSITION_Y_M), frozenset(pick_s), frozenset(place_s),
+                        cell_layout.DRONE_POSITION)
     durations = Durations(move_s, pick_s, place_s, belt_s, model.factor("ship_box") * (DRONE_CYCLE_S + SHIP_OVERHEAD_S))
     return layout, durations
 
 
 def layout_only() -> CellLayout:
     """The layout without reachability (for the action interfaces: stations and positions)."""
-    return CellLayout(tuple(sim_layout.BIN_NAMES), station_rails(), tuple(sim_layout.BELT_POSITIONS),
-                      dict(sim_layout.BELT_POSITION_Y_M), frozenset(), frozenset(), sim_layout.DRONE_POSITION)
+    return CellLayout(tuple(cell_layout.BIN_NAMES), station_rails(), tuple(cell_layout.BELT_POSITIONS),
+                      dict(cell_layout.BELT_POSITION_Y_M), frozenset(), frozenset(), cell_layout.DRONE_POSITION)

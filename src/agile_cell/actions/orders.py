@@ -11,11 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
-from agile_cell.actions.naming import slot_name
-from agile_cell.sim.poses import quat_to_rpy
-
-Vec3 = Tuple[float, float, float]
-Quat = Tuple[float, float, float, float]
+from agile_cell.cell.naming import slot_name
+from agile_cell.cell.poses import Quat, Vec3, quat_to_rpy
 
 
 @dataclass(frozen=True)

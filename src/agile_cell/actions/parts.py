@@ -12,10 +12,8 @@ import math
 from dataclasses import dataclass, replace
 from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Set, Tuple
 
-from agile_cell.actions.naming import part_name
-
-Vec3 = Tuple[float, float, float]
-Quat = Tuple[float, float, float, float]
+from agile_cell.cell.naming import part_name
+from agile_cell.cell.poses import Quat, Vec3
 
 
 @dataclass(frozen=True)

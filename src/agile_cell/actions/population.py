@@ -19,7 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Callable, Dict, FrozenSet, Iterable, List, Mapping, Optional, Sequence, Set, Tuple
 
-from agile_cell.actions import naming
+from agile_cell.cell import naming
 from agile_cell.actions.cell_model import BeltModel, CellLayout, Durations
 from agile_cell.actions.errors import PopulationError
 from agile_cell.actions.orders import Slot

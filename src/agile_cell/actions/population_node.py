@@ -10,13 +10,14 @@ from typing import Any, Callable, Dict, List, Optional, Sequence
 import rospy
 from std_srvs.srv import Trigger, TriggerResponse
 
-from agile_cell.actions import naming
+from agile_cell.cell import naming
 from agile_cell.actions.calibration import load_duration_model
-from agile_cell.actions.cell_io import CellIO, now_s, pose_of_msg
+from agile_cell.actions.cell_io import CellIO, now_s
 from agile_cell.actions.cell_model import BeltModel, CellLayout, Durations
 from agile_cell.actions.errors import ActionsError, ConfigError, PopulationError
+from agile_cell.actions.messages import order_spec_of
 from agile_cell.actions.model_source import build_cell_model
-from agile_cell.actions.orders import OrderBook, OrderSpec, ProductSpec, ShipmentSpec, Slot, box_params
+from agile_cell.actions.orders import OrderBook, OrderSpec, Slot, box_params
 from agile_cell.actions.parts import PartRegistry, PartSighting
 from agile_cell.actions.population import (
     DYNAMIC_PREDICATES, KnowledgeSet, WorldState, add_updates, order_knowledge, part_knowledge,
@@ -63,18 +64,6 @@ class PopulationConfig:
         if config.order_batch_s < 0 or config.setup_timeout_s <= 0:
             raise ConfigError("~order_batch_s must be >= 0 and ~setup_timeout_s > 0")
         return config
-
-
-def order_spec_of(msg: Order) -> OrderSpec:
-    """An OrderSpec of an ARIAC Order message."""
-    shipments = []
-    for shipment in msg.shipments:
-        products = []
-        for product in shipment.products:
-            xyz, quat = pose_of_msg(product.pose)
-            products.append(ProductSpec(product.type.strip().lower(), xyz, quat))
-        shipments.append(ShipmentSpec(shipment.shipment_type, tuple(products)))
-    return OrderSpec(msg.order_id, tuple(shipments))
 
 
 class PopulationNode:

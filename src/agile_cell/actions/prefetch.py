@@ -18,7 +18,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 import rospy
 
-from agile_cell.actions.geometry import Pose, distance, yaw_difference
+from agile_cell.cell.poses import Pose, distance, yaw_difference
 from agile_cell.msg import EsterelPlan
 
 ARM_OPERATORS = ("ur_move", "ur_pick", "ur_place")

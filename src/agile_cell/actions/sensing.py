@@ -11,13 +11,14 @@ import math
 from dataclasses import dataclass
 from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Set, Tuple
 
-from agile_cell.actions.geometry import (Pose, compose, distance, planar_distance, relative,
+from agile_cell.cell.poses import (Pose, compose, distance, planar_distance, relative,
                                          yaw_difference)
 from agile_cell.actions.orders import Slot
 from agile_cell.actions.parts import PartSighting
-from agile_cell.sim.poses import rotate_vector
+from agile_cell.cell import layout as cell_layout
+from agile_cell.cell.poses import rotate_vector
 
-SHIPPING_BOX_TYPE = "shipping_box"
+SHIPPING_BOX_TYPE = cell_layout.SHIPPING_BOX_TYPE
 BIN_HALF_X_M = 0.25
 BIN_HALF_Y_M = 0.31
 BOX_INNER_HALF_X_M = 0.24

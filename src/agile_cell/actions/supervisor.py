@@ -19,7 +19,7 @@ from agile_cell.actions.calibration import load_duration_model
 from agile_cell.actions.errors import ActionsError, ConfigError
 from agile_cell.actions.kpi import (ActionTiming, CycleRecord, KpiReport, max_score_of_orders,
                                     parse_score_report)
-from agile_cell.actions.population_node import order_spec_of
+from agile_cell.actions.messages import order_spec_of
 from agile_cell.msg import ActionDispatch, ActionFeedback, Order, PlanningCycle
 
 GetParam = Callable[[str, Any], Any]

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from agile_cell.actions import naming
+from agile_cell.cell import naming
 from agile_cell.actions.action_base import ActionHandler, HeldPart, SharedCell, StopFn, param
 from agile_cell.actions.cell_io import now_s, wait_until
 from agile_cell.actions.errors import ActionCancelled, ActionFailure

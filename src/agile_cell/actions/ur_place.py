@@ -13,16 +13,16 @@ from typing import List, Tuple
 
 import rospy
 
-from agile_cell.actions import naming
+from agile_cell.cell import naming
 from agile_cell.actions.action_base import ActionHandler, SharedCell, StopFn, param
 from agile_cell.actions.cell_io import now_s, wait_until
 from agile_cell.actions.errors import ActionFailure
-from agile_cell.actions.geometry import Pose, compose, planar_distance, relative
+from agile_cell.cell.poses import Pose, compose, planar_distance, relative
 from agile_cell.actions.sensing import SLOT_POSITION_TOLERANCE_M, world_products
 from agile_cell.kinematics.grasp import MotionError
 from agile_cell.kinematics.motion import RELEASE_DWELL_S, plan_place
 from agile_cell.planning.ros.action_interface import DispatchedAction
-from agile_cell.sim.poses import rpy_to_quat
+from agile_cell.cell.poses import rpy_to_quat
 
 RELEASE_TIMEOUT_S = 0.5
 BOX_FRAME_MAX_AGE_S = 0.3

@@ -28,14 +28,11 @@ from trajectory_msgs.msg import JointTrajectory
 from agile_cell.msg import (DetectedProduct, LogicalCameraImage, Model, Order, Product, Proximity,
                             Shipment, ShippingBoxContents, StorageUnit)
 from agile_cell.sim.arm import TrajectoryPoint
-from agile_cell.sim.layout import BREAK_BEAM_MAX_RANGE_M
+from agile_cell.cell.layout import BREAK_BEAM_MAX_RANGE_M
+from agile_cell.cell.poses import Pose as SimPose, Quat, Vec3
 from agile_cell.sim.sensors import CameraImage
 from agile_cell.sim.trial import OrderSpec
 from agile_cell.sim.world import ContentItem
-
-Vec3 = Tuple[float, float, float]
-Quat = Tuple[float, float, float, float]
-SimPose = Tuple[Vec3, Quat]
 
 WORLD_FRAME = "world"
 VACUUM_GRIPPER_JOINT = "vacuum_gripper_joint"     # ARIAC's dummy joint in /ariac/joint_states

@@ -23,7 +23,7 @@ import numpy as np
 
 from agile_cell.kinematics import ur10
 from agile_cell.kinematics.grasp import GraspOffset, PoseLike, as_matrix, part_collision_points
-from agile_cell.sim import layout
+from agile_cell.cell import layout
 
 ARM_MARGIN_M = 0.008
 TOOL_MARGIN_M = 0.002
@@ -31,10 +31,10 @@ PART_MARGIN_M = 0.003
 PART_TO_ARM_MARGIN_M = 0.008
 
 # Cell bodies (the same numbers as agile_cell.sim.world, which needs PyBullet).
-BIN_FLOOR_THICKNESS_M = 0.02
-BIN_WALL_THICKNESS_M = 0.02
-BOX_WALL_THICKNESS_M = 0.01
-BELT_SLAB_THICKNESS_M = 0.10
+BIN_FLOOR_THICKNESS_M = layout.BIN_FLOOR_THICKNESS_M
+BIN_WALL_THICKNESS_M = layout.BIN_WALL_THICKNESS_M
+BOX_WALL_THICKNESS_M = layout.SHIPPING_BOX_WALL_THICKNESS_M
+BELT_SLAB_THICKNESS_M = layout.BELT_SLAB_THICKNESS_M
 RAIL_BOX_HALF_M = (0.1, 2.0, 0.05)
 RAIL_BOX_CENTRE_Z_BELOW_BASE_M = 0.1
 

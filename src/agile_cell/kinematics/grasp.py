@@ -1,7 +1,7 @@
-"""Suction grasps in plain numpy: part sizes, pose conversions, where the cup goes on a part,
-and how a held part sits on the cup (:class:`GraspOffset`).
+"""Suction grasps in plain numpy: part sizes (``cell.parts``), pose conversions, where the cup
+goes on a part, and how a held part sits on the cup (:class:`GraspOffset`).
 
-Frames (as in :mod:`agile_cell.sim.parts` and :mod:`agile_cell.kinematics.ur10`):
+Frames (as in :mod:`agile_cell.cell.parts` and :mod:`agile_cell.kinematics.ur10`):
 
 * a part's frame is the centre of its bottom face, z along the part's axis (up when it lies
   as spawned); its top face is ``height_m`` along that z;
@@ -14,12 +14,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Dict, Optional, Sequence, Tuple, Union
+from typing import Sequence, Tuple, Union
 
 import numpy as np
 
-Vec3 = Tuple[float, float, float]
-Quat = Tuple[float, float, float, float]
+from agile_cell.cell.parts import PartShape, UnknownPartType, part_shape
+from agile_cell.cell.poses import Quat
+
 Pose = Tuple[Sequence[float], Sequence[float]]
 PoseLike = Union[np.ndarray, Pose]
 
@@ -27,33 +28,6 @@ PoseLike = Union[np.ndarray, Pose]
 class MotionError(Exception):
     """Base class of every error raised by the motion generation (no IK, no clear path, bad input)."""
 
-
-@dataclass(frozen=True)
-class PartSize:
-    """Collision size of one product type: a cylinder (``radius_m``) or a box (``size_xy_m``)."""
-
-    type: str
-    height_m: float
-    radius_m: Optional[float] = None
-    size_xy_m: Optional[Tuple[float, float]] = None
-
-    @property
-    def footprint_radius_m(self) -> float:
-        """Radius of the circle around the part's footprint."""
-        if self.radius_m is not None:
-            return self.radius_m
-        return math.hypot(self.size_xy_m[0], self.size_xy_m[1]) / 2.0
-
-
-# The same numbers as agile_cell.sim.parts.PART_SHAPES (a unit test keeps them equal); repeated
-# here because that module needs PyBullet.
-PART_SIZES: Dict[str, PartSize] = {
-    "disk_part": PartSize("disk_part", 0.023, radius_m=0.063),
-    "gear_part": PartSize("gear_part", 0.012, radius_m=0.039),
-    "pulley_part": PartSize("pulley_part", 0.07, radius_m=0.1125),
-    "piston_rod_part": PartSize("piston_rod_part", 0.0075, size_xy_m=(0.11, 0.03)),
-    "gasket_part": PartSize("gasket_part", 0.02, size_xy_m=(0.1, 0.07)),
-}
 
 # How far the cup face is pushed below the part's top face at the end of a descend: the
 # gripper attaches at first contact, so this only covers sensing noise (camera sigma 1 mm).
@@ -64,12 +38,12 @@ PRE_GRASP_HEIGHT_M = 0.08
 RELEASE_HEIGHT_M = 0.005
 
 
-def part_size(part_type: str) -> PartSize:
-    """The size of ``part_type``; raises MotionError for an unknown type."""
+def part_size(part_type: str) -> PartShape:
+    """The shape of ``part_type`` (``cell.parts``); raises MotionError for an unknown type."""
     try:
-        return PART_SIZES[part_type]
-    except KeyError:
-        raise MotionError(f"unknown part type '{part_type}' (known: {', '.join(PART_SIZES)})") from None
+        return part_shape(part_type)
+    except UnknownPartType as error:
+        raise MotionError(str(error)) from None
 
 
 # ---- pose conversions ---------------------------------------------------------------------
@@ -119,12 +93,6 @@ def as_matrix(pose: PoseLike) -> np.ndarray:
     except (TypeError, ValueError) as error:
         raise MotionError(f"a pose is a 4x4 array or (xyz, quat_xyzw), got {pose!r}") from error
     return transform
-
-
-def as_xyz_quat(transform: np.ndarray) -> Tuple[Vec3, Quat]:
-    """``(xyz, quat_xyzw)`` of a 4x4 transform."""
-    transform = np.asarray(transform, dtype=float)
-    return tuple(float(v) for v in transform[:3, 3]), matrix_to_quat(transform[:3, :3])  # type: ignore
 
 
 def invert(transform: np.ndarray) -> np.ndarray:

@@ -41,7 +41,7 @@ from agile_cell.kinematics.grasp import (PRE_GRASP_HEIGHT_M, PRESS_DEPTH_M, RELE
                                          MotionError, PoseLike, as_matrix, grasp_face_pose, grasp_from_poses,
                                          nominal_grasp, part_size, translation)
 from agile_cell.kinematics.trajectory import JointPath, MotionLimits, PathPoint, Piece, build_path
-from agile_cell.sim import layout
+from agile_cell.cell import layout
 
 __all__ = [
     "ARM_STATIONS", "DurationEstimates", "FACING_BELT", "FACING_BINS", "GraspOffset", "JointPath", "MotionError",

@@ -1,6 +1,7 @@
 """UR10 kinematics on the cell's linear rail, in plain numpy (no ROS, no PyBullet).
 
-Frames follow the URDF written by :mod:`agile_cell.sim.robot_urdf`:
+The arm's numbers (DH, joint names and limits, the cup) are :mod:`agile_cell.cell.ur10`'s,
+re-exported here. Frames follow the URDF written from the same numbers:
 
 * ``base_link`` is the standard UR Denavit-Hartenberg base frame (z up, the arm
   stretches along base -x at q = 0);
@@ -21,44 +22,19 @@ from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from agile_cell.sim import layout
+from agile_cell.cell import layout
+from agile_cell.cell.ur10 import (A2, A3, ARM_JOINT_NAMES, BASE_YAW_RAD, D1, D4, D5, D6, DH_A, DH_ALPHA, DH_D,
+                                  JOINT_NAMES, RAIL_JOINT_NAME, RAIL_ORIGIN_XYZ, SUCTION_CUP_LENGTH_M,
+                                  SUCTION_CUP_RADIUS_M, TOOL0_TO_SUCTION_FACE_M, TWO_PI)  # re-exported
+from agile_cell.cell import ur10 as _arm
 
-# Standard UR10 DH parameters (m, rad): T_i = Rz(q_i) Tz(d_i) Tx(a_i) Rx(alpha_i).
-D1 = 0.1273
-A2 = -0.612
-A3 = -0.5723
-D4 = 0.163941
-D5 = 0.1157
-D6 = 0.0922
-DH_D: Tuple[float, ...] = (D1, 0.0, 0.0, D4, D5, D6)
-DH_A: Tuple[float, ...] = (0.0, A2, A3, 0.0, 0.0, 0.0)
-DH_ALPHA: Tuple[float, ...] = (math.pi / 2, 0.0, 0.0, math.pi / 2, -math.pi / 2, 0.0)
-
-ARM_JOINT_NAMES: Tuple[str, ...] = (
-    "shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
-    "wrist_1_joint", "wrist_2_joint", "wrist_3_joint")
-RAIL_JOINT_NAME = "linear_arm_actuator_joint"
-JOINT_NAMES: Tuple[str, ...] = (RAIL_JOINT_NAME,) + ARM_JOINT_NAMES
-
-TWO_PI = 2.0 * math.pi
-# Position limits (rail in m, arm in rad) and velocity limits (m/s, rad/s), rail first.
-LOWER_LIMITS = np.array([-layout.RAIL_LIMIT_M, -TWO_PI, -TWO_PI, -math.pi, -TWO_PI, -TWO_PI, -TWO_PI])
-UPPER_LIMITS = np.array([layout.RAIL_LIMIT_M, TWO_PI, TWO_PI, math.pi, TWO_PI, TWO_PI, TWO_PI])
-VELOCITY_LIMITS = np.array([layout.RAIL_VELOCITY_LIMIT_MPS,
-                            math.radians(120.0), math.radians(120.0), math.radians(120.0),
-                            math.radians(180.0), math.radians(180.0), math.radians(180.0)])
+# The limits of ``cell.ur10`` as numpy arrays (rail first), and the six arm joints' alone.
+LOWER_LIMITS = np.array(_arm.LOWER_LIMITS)
+UPPER_LIMITS = np.array(_arm.UPPER_LIMITS)
+VELOCITY_LIMITS = np.array(_arm.VELOCITY_LIMITS)
 ARM_LOWER_LIMITS = LOWER_LIMITS[1:]
 ARM_UPPER_LIMITS = UPPER_LIMITS[1:]
 ARM_VELOCITY_LIMITS = VELOCITY_LIMITS[1:]
-
-# Suction cup (fixed on tool0): its face lies this far along tool0 +z.
-SUCTION_CUP_RADIUS_M = 0.02
-SUCTION_CUP_LENGTH_M = 0.03
-TOOL0_TO_SUCTION_FACE_M = SUCTION_CUP_LENGTH_M
-
-BASE_YAW_RAD = 0.0
-# World position of base_link with the rail at 0 (the cell's rail centre).
-RAIL_ORIGIN_XYZ: Tuple[float, float, float] = (layout.RAIL_X_M, layout.RAIL_Y_CENTER_M, layout.RAIL_Z_M)
 
 _SINGULAR_EPS = 1e-9
 

@@ -23,7 +23,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 import numpy as np
 import pybullet as p
 
-from agile_cell.kinematics import ur10
+from agile_cell.cell import ur10
 from agile_cell.sim.errors import CommandError, SimError
 from agile_cell.sim.robot_urdf import EFFORT_LIMITS, SUCTION_LINK, TOOL0_LINK, URDF_PATH
 
@@ -145,7 +145,7 @@ def smooth_move_points(start: Sequence[float], goal: Sequence[float],
         raise CommandError(f"speed_fraction must be in (0, 1], got {speed_fraction}")
     delta = np.abs(np.asarray(goal, dtype=float) - np.asarray(start, dtype=float))
     # A rest-to-rest cubic peaks at 1.5 times its mean speed.
-    duration_s = max(1.5 * float(np.max(delta / (ur10.VELOCITY_LIMITS * REFERENCE_SPEED_FRACTION)))
+    duration_s = max(1.5 * float(np.max(delta / (np.asarray(ur10.VELOCITY_LIMITS) * REFERENCE_SPEED_FRACTION)))
                      / speed_fraction, _MIN_SEGMENT_S)
     return [TrajectoryPoint(duration_s, tuple(float(v) for v in goal), (0.0,) * len(JOINT_NAMES))]
 
@@ -181,9 +181,9 @@ class Ur10OnRail:
                          contactStiffness=SUCTION_CUP_STIFFNESS_N_PER_M, contactDamping=SUCTION_CUP_DAMPING_N_S_PER_M,
                          lateralFriction=SUCTION_CUP_FRICTION, physicsClientId=client)
         self._name_to_slot = {name: slot for slot, name in enumerate(JOINT_NAMES)}
-        self._lower, self._upper = ur10.LOWER_LIMITS.copy(), ur10.UPPER_LIMITS.copy()
-        self._speed_limits = ur10.VELOCITY_LIMITS * REFERENCE_SPEED_FRACTION
-        self._motor_speed_limits = ur10.VELOCITY_LIMITS * MOTOR_SPEED_FRACTION
+        self._lower, self._upper = np.array(ur10.LOWER_LIMITS), np.array(ur10.UPPER_LIMITS)
+        self._speed_limits = np.asarray(ur10.VELOCITY_LIMITS) * REFERENCE_SPEED_FRACTION
+        self._motor_speed_limits = np.asarray(ur10.VELOCITY_LIMITS) * MOTOR_SPEED_FRACTION
         self._plans: List[_Plan] = []
         self._hold_q = np.zeros(len(JOINT_NAMES))
         self._last_update_s: Optional[float] = None

@@ -26,7 +26,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 import pybullet as p
 
-from agile_cell.sim import layout
+from agile_cell.cell import layout
 from agile_cell.sim.arm import TrajectoryPoint, Ur10OnRail
 from agile_cell.sim.conveyor import Conveyor
 from agile_cell.sim.drone import Drone

@@ -27,7 +27,7 @@ from typing import Callable, Dict, List, Set, Tuple
 
 import pybullet as p
 
-from agile_cell.sim import layout
+from agile_cell.cell import layout
 
 MIN_NONZERO_POWER = 50.0
 MAX_POWER = 100.0

@@ -13,7 +13,7 @@ from __future__ import annotations
 from enum import Enum
 from typing import Callable, List, Optional, Tuple
 
-from agile_cell.sim import layout
+from agile_cell.cell import layout
 from agile_cell.sim.conveyor import Conveyor
 from agile_cell.sim.world import ContentItem, World
 

@@ -1,4 +1,4 @@
-"""The five ARIAC product shapes as PyBullet bodies.
+"""The five ARIAC product shapes (the table in ``agile_cell.cell.parts``) as PyBullet bodies.
 
 Frame convention: a part's *frame* is the centre of its bottom face, z along the part's axis
 (up when it lies as spawned). A part resting on a surface therefore has frame z = surface z,
@@ -11,64 +11,27 @@ flipped part (roll pi, mark underneath) can be told from an upright one.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Dict, Optional, Sequence, Tuple
+from typing import Sequence, Tuple
 
 import pybullet as p
 
+from agile_cell.cell.parts import PartShape, UnknownPartType
+from agile_cell.cell.parts import part_shape as _cell_part_shape
+from agile_cell.cell.poses import Quat, Vec3
 from agile_cell.sim.errors import SimError
-
-Vec3 = Tuple[float, float, float]
-Quat = Tuple[float, float, float, float]
-Rgba = Tuple[float, float, float, float]
 
 PART_MASS_KG = 0.5
 PART_LATERAL_FRICTION = 1.0
-MARK_RGBA: Rgba = (0.1, 0.1, 0.1, 1.0)
+MARK_RGBA = (0.1, 0.1, 0.1, 1.0)
 MARK_SIZE_M = 0.008
 
 
-@dataclass(frozen=True)
-class PartShape:
-    """Collision shape of one product type: a cylinder (radius) or a box (size_xy)."""
-
-    type: str
-    height_m: float
-    radius_m: Optional[float] = None
-    size_xy_m: Optional[Tuple[float, float]] = None
-    rgba: Rgba = (0.6, 0.6, 0.6, 1.0)
-
-    @property
-    def half_height_m(self) -> float:
-        """Distance from the part frame (bottom centre) to the centre of mass."""
-        return self.height_m / 2.0
-
-    @property
-    def mark_offset_x_m(self) -> float:
-        """Where the orientation mark sits on the top face, along the part's +x."""
-        reach = self.radius_m if self.radius_m is not None else self.size_xy_m[0] / 2.0
-        return 0.6 * reach
-
-
-PART_SHAPES: Dict[str, PartShape] = {
-    "disk_part": PartShape("disk_part", 0.023, radius_m=0.063, rgba=(0.35, 0.45, 0.75, 1.0)),
-    "gear_part": PartShape("gear_part", 0.012, radius_m=0.039, rgba=(0.3, 0.7, 0.3, 1.0)),
-    "pulley_part": PartShape("pulley_part", 0.07, radius_m=0.1125, rgba=(0.75, 0.45, 0.3, 1.0)),
-    "piston_rod_part": PartShape("piston_rod_part", 0.0075, size_xy_m=(0.11, 0.03),
-                                 rgba=(0.7, 0.7, 0.75, 1.0)),
-    "gasket_part": PartShape("gasket_part", 0.02, size_xy_m=(0.1, 0.07),
-                             rgba=(0.8, 0.3, 0.6, 1.0)),
-}
-
-PART_TYPES: Tuple[str, ...] = tuple(PART_SHAPES)
-
-
 def part_shape(part_type: str) -> PartShape:
-    """The shape of ``part_type``; raises SimError for an unknown type."""
+    """The shape of ``part_type`` (``cell.parts``); raises SimError for an unknown type."""
     try:
-        return PART_SHAPES[part_type]
-    except KeyError:
-        raise SimError(f"unknown part type '{part_type}' (known: {', '.join(PART_TYPES)})") from None
+        return _cell_part_shape(part_type)
+    except UnknownPartType as error:
+        raise SimError(str(error)) from None
 
 
 def part_frame_pose(com_xyz: Sequence[float], quat: Sequence[float],

@@ -15,8 +15,8 @@ import xml.etree.ElementTree as ElementTree
 from dataclasses import dataclass
 from typing import Dict, List, Optional, Sequence, Tuple
 
-from agile_cell.kinematics import ur10
-from agile_cell.sim import layout
+from agile_cell.cell import layout, ur10
+from agile_cell.cell.poses import Vec3
 
 URDF_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "urdf", "ur10_rail.urdf")
 ROBOT_NAME = "ur10_rail"
@@ -32,7 +32,6 @@ RAIL_LENGTH_M = 4.0
 # real UR10 (330/150/56 N m) so the position controller tracks stiffly under load.
 EFFORT_LIMITS: Tuple[float, ...] = (3000.0, 2000.0, 2000.0, 1000.0, 300.0, 300.0, 300.0)
 
-Vec3 = Tuple[float, float, float]
 HALF_PI = math.pi / 2
 
 

@@ -30,7 +30,7 @@ from collections import Counter
 from dataclasses import dataclass, replace
 from typing import Dict, List, Optional, Sequence, Tuple
 
-from agile_cell.sim.poses import Quat, Vec3, quat_dot, quat_normalize, yaw_of_quat
+from agile_cell.cell.poses import Quat, Vec3, quat_dot, quat_normalize, yaw_of_quat
 from agile_cell.sim.trial import OrderSpec, ProductSpec
 
 DISTANCE_THRESHOLD_M = 0.03

@@ -39,11 +39,10 @@ from typing import Dict, Iterable, List, NamedTuple, Optional, Sequence, Tuple
 import numpy as np
 import pybullet as p
 
-from agile_cell.sim import layout
+from agile_cell.cell import layout
+from agile_cell.cell.poses import Quat, Vec3
 from agile_cell.sim.world import SHIPPING_BOX_TYPE, SceneObject, bin_pose, to_frame
 
-Vec3 = Tuple[float, float, float]
-Quat = Tuple[float, float, float, float]
 
 BREAK_BEAM_RATE_HZ = 20.0
 CENTRE_TOLERANCE_M = 0.02

@@ -46,25 +46,22 @@ from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
 import yaml
 
+from agile_cell.cell.layout import (
+    BELT_POSITIONS, BIN_DEPTH_M, BIN_NAMES, BIN_WIDTH_M, SHIPPING_BOX_OUTER_M)
+from agile_cell.cell.parts import PART_SHAPES, PART_TYPES
+from agile_cell.cell.poses import Quat, Vec3, rpy_to_quat
 from agile_cell.sim.errors import TrialError
 from agile_cell.sim.expression import evaluate_expression
-from agile_cell.sim.layout import (
-    BELT_POSITIONS, BIN_DEPTH_M, BIN_NAMES, BIN_WIDTH_M, SHIPPING_BOX_OUTER_M)
-from agile_cell.sim.poses import Quat, Vec3, rpy_to_quat
 
-PRODUCT_TYPES: Tuple[str, ...] = (
-    "gear_part", "disk_part", "pulley_part", "piston_rod_part", "gasket_part")
+PRODUCT_TYPES: Tuple[str, ...] = PART_TYPES
 ANNOUNCEMENT_CONDITIONS: Tuple[str, ...] = ("time", "wanted_products", "unwanted_products")
 DEFAULT_TIME_LIMIT_S = 500.0
 UPDATE_MARKER = "_update"
 
-# Validation-only footprints: radius of the circle (m) around a part's origin that its
-# outline stays inside, seen from above. Cylinders are exact (ARIAC collision shapes); the
-# piston rod (off-centre origin in ARIAC) and the gasket (a mesh) are generous estimates that
-# also cover this cell's boxes for them (0.11 x 0.03 and 0.1 x 0.07 m).
+# Validation-only footprints (``PartShape.check_radius_m``): radius of the circle (m) around
+# a part's origin that its outline stays inside, seen from above.
 PRODUCT_FOOTPRINT_RADIUS_M: Dict[str, float] = {
-    "gear_part": 0.039, "disk_part": 0.063, "pulley_part": 0.1125,
-    "piston_rod_part": 0.08, "gasket_part": 0.065}
+    name: shape.check_radius_m for name, shape in PART_SHAPES.items()}
 BIN_WALL_MARGIN_M = 0.02                  # the bins' wall thickness
 BOX_WALL_MARGIN_M = 0.03
 BOX_INNER_HALF_X_M = SHIPPING_BOX_OUTER_M[0] / 2.0 - BOX_WALL_MARGIN_M   # 0.22

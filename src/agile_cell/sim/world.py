@@ -19,30 +19,29 @@ from typing import Dict, Iterable, List, Optional, Sequence, Set, Tuple
 
 import pybullet as p
 
-from agile_cell.sim import layout, parts
+from agile_cell.cell import layout
+from agile_cell.cell.poses import Pose, Quat, Vec3
+from agile_cell.sim import parts
 from agile_cell.sim.errors import SimError
 
-Vec3 = Tuple[float, float, float]
-Quat = Tuple[float, float, float, float]
-Pose = Tuple[Vec3, Quat]
 
 GRAVITY_MPS2 = 9.81
-BIN_FLOOR_THICKNESS_M = 0.02
-BIN_WALL_THICKNESS_M = 0.02
+BIN_FLOOR_THICKNESS_M = layout.BIN_FLOOR_THICKNESS_M
+BIN_WALL_THICKNESS_M = layout.BIN_WALL_THICKNESS_M
 BIN_LATERAL_FRICTION = 0.5
 BIN_RGBA = (0.95, 0.8, 0.1, 1.0)
 
-BELT_SLAB_THICKNESS_M = 0.10
+BELT_SLAB_THICKNESS_M = layout.BELT_SLAB_THICKNESS_M
 BELT_LATERAL_FRICTION = 0.0          # the belt drives its loads kinematically (conveyor.py)
 BELT_STOP_HEIGHT_M = 0.15
 BELT_STOP_THICKNESS_M = 0.05
 BELT_RGBA = (0.2, 0.2, 0.22, 1.0)
 
 SHIPPING_BOX_MASS_KG = 1.5
-SHIPPING_BOX_WALL_THICKNESS_M = 0.01
+SHIPPING_BOX_WALL_THICKNESS_M = layout.SHIPPING_BOX_WALL_THICKNESS_M
 SHIPPING_BOX_LATERAL_FRICTION = 1.0
 SHIPPING_BOX_RGBA = (0.75, 0.6, 0.4, 1.0)
-SHIPPING_BOX_TYPE = "shipping_box"
+SHIPPING_BOX_TYPE = layout.SHIPPING_BOX_TYPE
 
 # A part counts as box content when it touches the base's top surface (ARIAC: contact sensor
 # on the box base; parts stacked on parts do not count).

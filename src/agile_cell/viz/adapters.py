@@ -28,17 +28,18 @@ import re
 from dataclasses import dataclass
 from typing import Callable, Dict, Optional, Tuple, Union
 
+from agile_cell.cell import naming
+from agile_cell.cell.layout import BELT_POSITIONS
 from agile_cell.planning.plan import PlannedAction
 
 #: The logical positions of the belt and the bins, bottom to top of the picture (index = position).
-PLACE_NAMES: Tuple[str, ...] = ("left_nomansland", "bin1", "bin2", "bin3", "bin4", "bin5", "right_nomansland")
+PLACE_NAMES: Tuple[str, ...] = BELT_POSITIONS
 #: The same rows as the paper names them.
 PAPER_PLACE_NAMES: Tuple[str, ...] = ("left_nomansland", "yellowbox1", "yellowbox2", "yellowbox3", "yellowbox4",
                                       "yellowbox5", "right_nomansland")
-RIGHT_NOMANSLAND_INDEX = 6
+RIGHT_NOMANSLAND_INDEX = len(PLACE_NAMES) - 1
 
 _NUMBERED_PLACE = re.compile(r"(?:bin|yellowbox)(\d+)")
-_OFFSET = re.compile(r"belt_offset_(m?)(\d+)")
 _BOX_NAME = re.compile(r"shipping_?box")
 
 CELL_MODEL = "cell"
@@ -49,11 +50,11 @@ def place_index(name: str) -> Optional[int]:
     """The position index of a fixed place: ``left_nomansland`` 0, ``bin3``/``yellowbox3``/``station_bin3`` 3,
     ``right_nomansland`` 6; None for anything else (shipping boxes move, see the timeline)."""
     key = name.lower()
-    if key.startswith("station_"):
-        key = key[len("station_"):]
-    if key == "left_nomansland":
+    if key.startswith(naming.STATION_PREFIX):
+        key = key[len(naming.STATION_PREFIX):]
+    if key == PLACE_NAMES[0]:
         return 0
-    if key == "right_nomansland":
+    if key == PLACE_NAMES[-1]:
         return RIGHT_NOMANSLAND_INDEX
     match = _NUMBERED_PLACE.fullmatch(key)
     return int(match.group(1)) if match else None
@@ -61,11 +62,10 @@ def place_index(name: str) -> Optional[int]:
 
 def belt_offset(name: str) -> Optional[int]:
     """``belt_offset_m2`` -> -2, ``belt_offset_1`` -> 1; None if ``name`` is no belt offset."""
-    match = _OFFSET.fullmatch(name.lower())
-    if not match:
+    try:
+        return naming.offset_value(name)
+    except ValueError:
         return None
-    value = int(match.group(2))
-    return -value if match.group(1) else value
 
 
 def looks_like_box(name: str) -> bool:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import Dict, Tuple
 
-Vec3 = Tuple[float, float, float]
+from agile_cell.cell.poses import Vec3
 
 BIN_NAMES: Tuple[str, ...] = ("bin1", "bin2", "bin3", "bin4", "bin5")
 BIN_SPACING_M = 0.81
@@ -25,6 +25,8 @@ BIN_FRAME_RPY: Vec3 = (0.0, 0.19, 0.0)
 BIN_DEPTH_M = 0.5                    # along x
 BIN_WIDTH_M = 0.62                   # along y
 BIN_WALL_HEIGHT_M = 0.10
+BIN_FLOOR_THICKNESS_M = 0.02
+BIN_WALL_THICKNESS_M = 0.02
 
 # Logical belt positions, left to right (the paper's yellowbox-position 1..7).
 BELT_POSITIONS: Tuple[str, ...] = (
@@ -41,9 +43,12 @@ BELT_Y_MIN_M = -2.2
 BELT_Y_MAX_M = 4.4
 BELT_TOP_Z_M = 0.58
 BELT_SPEED_MPS_AT_FULL_POWER = 0.2   # ARIAC: 0.2 m/s x power/100
+BELT_SLAB_THICKNESS_M = 0.10
 
 SHIPPING_BOX_OUTER_M: Vec3 = (0.5, 0.7, 0.123)   # x across belt, y along belt, wall height
 SHIPPING_BOX_BASE_THICKNESS_M = 0.01
+SHIPPING_BOX_WALL_THICKNESS_M = 0.01
+SHIPPING_BOX_TYPE = "shipping_box"
 
 RAIL_X_M = 0.0                       # linear actuator along +y
 RAIL_Y_CENTER_M = 1.13

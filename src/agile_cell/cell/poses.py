@@ -1,4 +1,5 @@
-"""Tiny rotation helpers shared by the trial loader and the scorer (pure python, no numpy).
+"""The cell's one set of pose helpers: ``Vec3``, ``Quat``, ``Pose`` and rigid-transform maths
+on tuples (pure python, no numpy).
 
 Conventions are ROS / Gazebo ones: quaternions are tuples ``(x, y, z, w)``; roll-pitch-yaw
 are fixed-axis X-Y-Z angles, i.e. ``R = Rz(yaw) * Ry(pitch) * Rx(roll)`` (the SDF/URDF ``rpy``).
@@ -10,10 +11,12 @@ from __future__ import annotations
 import math
 from typing import Sequence, Tuple
 
-Quat = Tuple[float, float, float, float]
 Vec3 = Tuple[float, float, float]
+Quat = Tuple[float, float, float, float]
+Pose = Tuple[Vec3, Quat]
 
 IDENTITY_QUAT: Quat = (0.0, 0.0, 0.0, 1.0)
+IDENTITY: Pose = ((0.0, 0.0, 0.0), IDENTITY_QUAT)
 
 
 def rpy_to_quat(roll: float, pitch: float, yaw: float) -> Quat:
@@ -70,3 +73,43 @@ def rotate_vector(q: Sequence[float], v: Sequence[float]) -> Vec3:
     """``v`` rotated by the unit quaternion ``q``."""
     rotated = quat_multiply(quat_multiply(q, (v[0], v[1], v[2], 0.0)), (-q[0], -q[1], -q[2], q[3]))
     return (rotated[0], rotated[1], rotated[2])
+
+
+def conjugate(quat: Sequence[float]) -> Quat:
+    """Inverse rotation of a unit quaternion."""
+    return (-quat[0], -quat[1], -quat[2], quat[3])
+
+
+def compose(a: Pose, b: Pose) -> Pose:
+    """``a * b``: pose ``b`` given in frame ``a``, expressed where ``a`` is given."""
+    rotated = rotate_vector(a[1], b[0])
+    xyz = (a[0][0] + rotated[0], a[0][1] + rotated[1], a[0][2] + rotated[2])
+    return xyz, quat_normalize(quat_multiply(a[1], b[1]))
+
+
+def invert(pose: Pose) -> Pose:
+    """The inverse transform."""
+    inverse_quat = conjugate(pose[1])
+    moved = rotate_vector(inverse_quat, pose[0])
+    return (-moved[0], -moved[1], -moved[2]), inverse_quat
+
+
+def relative(frame: Pose, pose: Pose) -> Pose:
+    """``pose`` (in world) expressed in ``frame`` (in world)."""
+    return compose(invert(frame), pose)
+
+
+def distance(a: Sequence[float], b: Sequence[float]) -> float:
+    """Euclidean distance of two points."""
+    return math.sqrt(sum((x - y) ** 2 for x, y in zip(a, b)))
+
+
+def planar_distance(a: Sequence[float], b: Sequence[float]) -> float:
+    """Distance of two points in x and y only."""
+    return math.hypot(a[0] - b[0], a[1] - b[1])
+
+
+def yaw_difference(a: Sequence[float], b: Sequence[float]) -> float:
+    """|yaw(a) - yaw(b)| wrapped to [0, pi]."""
+    delta = (yaw_of_quat(a) - yaw_of_quat(b) + math.pi) % (2.0 * math.pi) - math.pi
+    return abs(delta)
