@@ -47,7 +47,7 @@
     <param name="duration_model_path" value="$(arg duration_model)"/>
   </node>
 
-  <node name="rosplan_interface_cell" pkg="agile_cell" type="cell_actions" output="log" required="true"/>
+  <node name="cell_actions" pkg="agile_cell" type="cell_actions" output="log" required="true"/>
 
   <node if="$(arg viz)" name="plan_viz" pkg="agile_cell" type="plan_viz_node" output="log">
     <param name="output_dir" value="$(arg output_dir)"/>

@@ -3,11 +3,11 @@ import json
 
 import pytest
 
-from agile_cell.actions.calibration import (DurationModel, factors_from_kpi, fit_duration_model,
-                                            load_duration_model, timings_from_kpi)
+from agile_cell.actions.demo.calibration import factors_from_kpi, fit_duration_model, timings_from_kpi
+from agile_cell.actions.duration_model import DurationModel, load_duration_model
 from agile_cell.actions.errors import ConfigError
-from agile_cell.actions.kpi import (ActionTiming, CycleRecord, KpiReport, ScoreSummary, duration_ratios,
-                                    full_score, max_score_of_orders, parse_score_report)
+from agile_cell.actions.demo.kpi import (ActionTiming, CycleRecord, KpiReport, ScoreSummary, duration_ratios,
+                                         full_score, max_score_of_orders, parse_score_report)
 from agile_cell.actions.orders import OrderSpec, ProductSpec, ShipmentSpec
 from agile_cell.sim.scorer import GameScore, format_report
 

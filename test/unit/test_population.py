@@ -12,7 +12,7 @@ from agile_cell.actions.errors import PopulationError
 from agile_cell.cell.poses import compose, invert, relative
 from agile_cell.actions.orders import OrderBook, OrderSpec, ProductSpec, ShipmentSpec
 from agile_cell.actions.parts import PartRegistry, PartSighting, nearest_sighting
-from agile_cell.actions.population import (
+from agile_cell.actions.population.knowledge import (
     WorldState, add_updates, fact_updates, order_knowledge, part_knowledge, sensed_knowledge,
     sensed_updates, static_knowledge, total_time_metric)
 from agile_cell.actions.sensing import CameraView, bin_sightings, box_products, filled_slots
@@ -388,7 +388,7 @@ def test_lpg_solves_the_populated_paper_problem(tmp_path):
 
 def test_a_failure_halts_the_others_and_the_last_to_stop_resenses_once():
     import threading
-    from agile_cell.actions.coordination import HaltCoordinator
+    from agile_cell.actions.interfaces.coordination import HaltCoordinator
     resensed = []
     coordinator = HaltCoordinator(lambda: resensed.append(len(resensed)) or True)
     coordinator.begin("pick", "(ur_pick ...)")
@@ -412,14 +412,14 @@ def test_a_failure_halts_the_others_and_the_last_to_stop_resenses_once():
 
 
 def test_a_success_without_a_halt_needs_no_resensing():
-    from agile_cell.actions.coordination import HaltCoordinator
+    from agile_cell.actions.interfaces.coordination import HaltCoordinator
     coordinator = HaltCoordinator(lambda: pytest.fail("no re-sense expected"))
     coordinator.begin(1, "(ur_move ...)")
     assert coordinator.end(1, True) is True
 
 
 def test_a_lone_failure_resenses_at_once():
-    from agile_cell.actions.coordination import HaltCoordinator
+    from agile_cell.actions.interfaces.coordination import HaltCoordinator
     resensed = []
     coordinator = HaltCoordinator(lambda: resensed.append(1) or True)
     coordinator.begin(1, "(ur_pick ...)")
@@ -428,7 +428,7 @@ def test_a_lone_failure_resenses_at_once():
 
 def test_a_prefetched_motion_is_used_only_where_the_arm_is_and_for_the_sensed_target():
     import numpy as np
-    from agile_cell.actions.prefetch import Prefetched
+    from agile_cell.actions.interfaces.prefetch import Prefetched
     q = np.zeros(7)
     target = ((0.5, 0.1, 0.7), IDENTITY_QUAT)
     ready = Prefetched(q, target, motion="motion")

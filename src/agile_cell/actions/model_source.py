@@ -12,7 +12,7 @@ from __future__ import annotations
 from typing import Dict, Tuple
 
 from agile_cell.cell import naming
-from agile_cell.actions.calibration import DurationModel
+from agile_cell.actions.duration_model import DurationModel
 from agile_cell.actions.cell_model import CellLayout, Durations
 from agile_cell.kinematics import motion
 from agile_cell.cell import layout as cell_layout

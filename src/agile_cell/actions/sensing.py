@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Set, Tuple
 
 from agile_cell.cell.poses import (Pose, compose, distance, planar_distance, relative,
-                                         yaw_difference)
+                                   yaw_difference)
 from agile_cell.actions.orders import Slot
 from agile_cell.actions.parts import PartSighting
 from agile_cell.cell import layout as cell_layout

@@ -1,10 +1,10 @@
-"""``/rosplan_interface_cell``: the five action interfaces of the cell in one process.
+"""``/cell_actions``: the five action interfaces of the cell in one process.
 
 One :class:`~agile_cell.planning.ros.action_interface.ActionInterface` serves ``ur_move``,
 ``ur_pick``, ``ur_place``, ``shippingbox_move`` and ``ship_box`` (the base applies the PDDL
 effects to the knowledge base and publishes the feedback); each dispatch runs the handler of its
 operator. One process, so that a failure can halt the other running actions at safe points and
-have the world re-sensed before anyone reports (see :mod:`agile_cell.actions.coordination`).
+have the world re-sensed before anyone reports (see :mod:`agile_cell.actions.interfaces.coordination`).
 """
 from __future__ import annotations
 
@@ -16,17 +16,17 @@ from typing import Any, Callable, Dict
 import rospy
 from std_srvs.srv import Trigger
 
-from agile_cell.actions import lookahead
-from agile_cell.actions.action_base import ActionHandler, SharedCell
+from agile_cell.actions.interfaces import lookahead
+from agile_cell.actions.interfaces.action_base import ActionHandler, SharedCell
 from agile_cell.actions.cell_io import CellIO
-from agile_cell.actions.coordination import HaltCoordinator
+from agile_cell.actions.interfaces.coordination import HaltCoordinator
 from agile_cell.actions.errors import ActionCancelled, ActionFailure, ActionsError, ConfigError
 from agile_cell.actions.model_source import layout_only
-from agile_cell.actions.ship_box import ShipBox
-from agile_cell.actions.shippingbox_move import ShippingboxMove
-from agile_cell.actions.ur_move import UrMove
-from agile_cell.actions.ur_pick import UrPick
-from agile_cell.actions.ur_place import UrPlace
+from agile_cell.actions.interfaces.ship_box import ShipBox
+from agile_cell.actions.interfaces.shippingbox_move import ShippingboxMove
+from agile_cell.actions.interfaces.ur_move import UrMove
+from agile_cell.actions.interfaces.ur_pick import UrPick
+from agile_cell.actions.interfaces.ur_place import UrPlace
 from agile_cell.kinematics.grasp import MotionError
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.ros.action_interface import (ActionInterface, ActionInterfaceConfig, ActionOutcome,
@@ -91,7 +91,7 @@ class CellActionsNode(ActionInterface):
                          + [f"logical_camera_belt_{p}" for p in layout.belt_positions],
                          beam_positions=layout.belt_positions)
         self.cell = SharedCell(self.io, layout)
-        lookahead.install(self.cell)
+        self.cell.set_lookahead(lookahead.next_arm_action_planner(self.cell))
         self.handlers: Dict[str, ActionHandler] = {h.OPERATOR: h(self.cell) for h in HANDLERS}
         self._resense_proxy = rospy.ServiceProxy(config.resense_service, Trigger)
         self.coordinator = HaltCoordinator(self._resense, log=lambda text: rospy.loginfo(
@@ -169,7 +169,7 @@ class CellActionsNode(ActionInterface):
 
 def main() -> None:
     """Entry point (scripts/cell_actions)."""
-    rospy.init_node("rosplan_interface_cell")
+    rospy.init_node("cell_actions")
     try:
         config = CellActionsConfig.from_params()
         node = CellActionsNode(config)

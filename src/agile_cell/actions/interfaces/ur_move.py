@@ -1,7 +1,7 @@
 """``ur_move ?a ?from ?to``: drive the rail to the station ``?to`` (the arm folds meanwhile)."""
 from __future__ import annotations
 
-from agile_cell.actions.action_base import ActionHandler, StopFn
+from agile_cell.actions.interfaces.action_base import ActionHandler, StopFn
 from agile_cell.actions.errors import ActionFailure
 from agile_cell.kinematics.grasp import MotionError
 from agile_cell.kinematics.motion import plan_move_rail

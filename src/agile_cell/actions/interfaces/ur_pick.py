@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from agile_cell.cell import naming
-from agile_cell.actions.action_base import ActionHandler, HeldPart, SharedCell, StopFn, param
+from agile_cell.actions.interfaces.action_base import ActionHandler, HeldPart, SharedCell, StopFn, param
 from agile_cell.actions.cell_io import now_s, wait_until
 from agile_cell.actions.errors import ActionCancelled, ActionFailure
 from agile_cell.actions.parts import PartRecord, nearest_sighting

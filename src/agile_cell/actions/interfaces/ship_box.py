@@ -10,7 +10,7 @@ from __future__ import annotations
 import rospy
 
 from agile_cell.cell import naming
-from agile_cell.actions.action_base import ActionHandler, StopFn
+from agile_cell.actions.interfaces.action_base import ActionHandler, StopFn
 from agile_cell.actions.cell_io import wait_until
 from agile_cell.actions.errors import ActionCancelled, ActionFailure
 from agile_cell.planning.ros.action_interface import DispatchedAction

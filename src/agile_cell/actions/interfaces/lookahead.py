@@ -1,22 +1,22 @@
-"""Background planning of the next arm action (see :mod:`agile_cell.actions.prefetch`)."""
+"""Background planning of the next arm action (see :mod:`agile_cell.actions.interfaces.prefetch`)."""
 from __future__ import annotations
 
 from typing import Optional
 
 import numpy as np
 
-from agile_cell.actions.action_base import SharedCell
 from agile_cell.actions.errors import ActionFailure
-from agile_cell.actions.prefetch import Prefetched
+from agile_cell.actions.interfaces import ur_pick, ur_place
+from agile_cell.actions.interfaces.action_base import Lookahead, SharedCell
+from agile_cell.actions.interfaces.prefetch import Prefetched
 from agile_cell.kinematics.motion import plan_pick, plan_place
 from agile_cell.planning.ros.action_interface import DispatchedAction
 
 IDLE_POWER = 0.0
 
 
-def install(cell: SharedCell) -> None:
-    """Make ``cell.prefetch_next`` plan the next pick or place after the current arm action."""
-    from agile_cell.actions import ur_pick, ur_place
+def next_arm_action_planner(cell: SharedCell) -> Lookahead:
+    """What ``cell.prefetch_next`` calls: plan the next pick or place after the current arm action."""
 
     def prefetch_next(action: DispatchedAction, q_end, grasp: Optional[object] = None) -> None:
         if cell.plan is None:
@@ -50,4 +50,4 @@ def install(cell: SharedCell) -> None:
 
             cell.prefetcher.submit(step.action_id, place_job)
 
-    cell.prefetch_next = prefetch_next
+    return prefetch_next

@@ -16,12 +16,12 @@ import subprocess
 import sys
 import tempfile
 
-from agile_cell.actions.calibration import (DurationModel, factors_from_kpi, fit_duration_model,
-                                            load_duration_model, timings_from_kpi)
+from agile_cell.actions.demo.calibration import factors_from_kpi, fit_duration_model, timings_from_kpi
+from agile_cell.actions.duration_model import DurationModel, load_duration_model
 from agile_cell.actions.errors import ConfigError
-from agile_cell.actions.kpi import duration_ratios
+from agile_cell.actions.demo.kpi import duration_ratios
 
-ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "..", ".."))
+ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "..", "..", ".."))
 DEFAULT_MODEL = os.path.join(ROOT, "config", "duration_model.yaml")
 
 

@@ -15,10 +15,10 @@ import rospy
 from std_msgs.msg import Float32, String
 from std_srvs.srv import Trigger
 
-from agile_cell.actions.calibration import load_duration_model
+from agile_cell.actions.duration_model import load_duration_model
 from agile_cell.actions.errors import ActionsError, ConfigError
-from agile_cell.actions.kpi import (ActionTiming, CycleRecord, KpiReport, max_score_of_orders,
-                                    parse_score_report)
+from agile_cell.actions.demo.kpi import (ActionTiming, CycleRecord, KpiReport, max_score_of_orders,
+                                         parse_score_report)
 from agile_cell.actions.messages import order_spec_of
 from agile_cell.msg import ActionDispatch, ActionFeedback, Order, PlanningCycle
 
@@ -28,8 +28,8 @@ POLL_S = 0.05
 
 
 @dataclass(frozen=True)
-class SupervisorConfig:
-    """The node's ``~`` parameters (see DemoSupervisor)."""
+class DemoSupervisorConfig:
+    """The node's ``~`` parameters (see DemoSupervisorNode)."""
 
     output_dir: str = ""
     trial: str = ""
@@ -39,12 +39,12 @@ class SupervisorConfig:
     max_wall_time_s: float = 1800.0
     score_log_wait_s: float = 10.0
     population_node: str = "/knowledge_population"
-    interface_node: str = "/rosplan_interface_cell"
+    interface_node: str = "/cell_actions"
     planning_loop: str = "/rosplan_planning_loop"
     plan_dispatcher: str = "/rosplan_plan_dispatcher"
 
     @classmethod
-    def from_params(cls, get_param: GetParam = rospy.get_param) -> "SupervisorConfig":
+    def from_params(cls, get_param: GetParam = rospy.get_param) -> "DemoSupervisorConfig":
         """Read and validate the parameters.
 
         Raises:
@@ -79,7 +79,7 @@ class _Running:
     dispatched_s: float
 
 
-class DemoSupervisor:
+class DemoSupervisorNode:
     """Runs one trial: setup with timeouts, start, progress on the console, outputs at the end.
 
     Setup waits (``~setup_timeout_s`` wall s in all) for ``/ariac/start_competition`` and the state
@@ -89,7 +89,7 @@ class DemoSupervisor:
     (executed vs planned) and failures. The trial ends when the cell reaches ``end_game``/``done``
     (all orders shipped, or ARIAC's time limit); ``~max_wall_time_s`` ends the competition if it
     never does. Then it prints ARIAC's score block and writes to ``~output_dir``: ``kpi.json`` (see
-    :mod:`agile_cell.actions.kpi`), and ``score.log`` is the cell's printout (the loop writes
+    :mod:`agile_cell.actions.demo.kpi`), and ``score.log`` is the cell's printout (the loop writes
     ``problem.pddl`` and ``plan.pddl`` there). Exit code 0 when the trial ended, 1 otherwise.
 
     ROS Parameters: **~output_dir**, **~trial**, **~real_time_factor** (reported),
@@ -103,7 +103,7 @@ class DemoSupervisor:
     Services used: /ariac/start_competition, /ariac/end_competition.
     """
 
-    def __init__(self, config: SupervisorConfig) -> None:
+    def __init__(self, config: DemoSupervisorConfig) -> None:
         self.config = config
         self.report = KpiReport(real_time_factor=config.real_time_factor, trial=config.trial)
         try:
@@ -321,11 +321,11 @@ def main() -> None:
     """Entry point (scripts/demo_supervisor)."""
     rospy.init_node("demo_supervisor")
     try:
-        config = SupervisorConfig.from_params()
+        config = DemoSupervisorConfig.from_params()
     except ActionsError as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
         sys.exit(1)
-    supervisor = DemoSupervisor(config)
+    supervisor = DemoSupervisorNode(config)
     if not supervisor.setup(config.setup_timeout_s):
         rospy.logfatal("%s: setup failed", rospy.get_name())
         sys.exit(1)

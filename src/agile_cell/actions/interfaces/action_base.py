@@ -19,11 +19,13 @@ from agile_cell.cell import naming
 from agile_cell.actions.cell_io import CellIO
 from agile_cell.actions.cell_model import CellLayout
 from agile_cell.actions.errors import ActionCancelled, ActionFailure
-from agile_cell.actions.motion_executor import MotionExecutor
-from agile_cell.actions.prefetch import PlanFollower, Prefetcher
+from agile_cell.actions.interfaces.motion_executor import MotionExecutor
+from agile_cell.actions.interfaces.prefetch import PlanFollower, Prefetcher
 from agile_cell.planning.ros.action_interface import DispatchedAction
 
 StopFn = Callable[[], bool]
+#: plans the next arm action after ``action``: (action, joints at its end, the grasp held or None)
+Lookahead = Callable[[DispatchedAction, object, Optional[object]], None]
 
 
 @dataclass(frozen=True)
@@ -44,11 +46,18 @@ class SharedCell:
         self.arm = MotionExecutor(io)
         self.plan = PlanFollower() if prefetch else None
         self.prefetcher = Prefetcher()
-        #: set by agile_cell.actions.lookahead: plans the next arm action's motion in the background
-        self.prefetch_next: Callable[[DispatchedAction, object, Optional[object]], None] = \
-            lambda action, q_end, grasp=None: None
+        self._lookahead: Optional[Lookahead] = None
         self._lock = threading.Lock()
         self._held: Optional[HeldPart] = None
+
+    def set_lookahead(self, lookahead: Optional["Lookahead"]) -> None:
+        """What plans the next arm action's motion in the background (see ``lookahead``); None: nothing."""
+        self._lookahead = lookahead
+
+    def prefetch_next(self, action: DispatchedAction, q_end: object, grasp: Optional[object] = None) -> None:
+        """Start planning the arm action after ``action`` (ending at joints ``q_end``, holding ``grasp``)."""
+        if self._lookahead is not None:
+            self._lookahead(action, q_end, grasp)
 
     @property
     def held(self) -> Optional[HeldPart]:

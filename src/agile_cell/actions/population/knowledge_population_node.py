@@ -11,7 +11,7 @@ import rospy
 from std_srvs.srv import Trigger, TriggerResponse
 
 from agile_cell.cell import naming
-from agile_cell.actions.calibration import load_duration_model
+from agile_cell.actions.duration_model import load_duration_model
 from agile_cell.actions.cell_io import CellIO, now_s
 from agile_cell.actions.cell_model import BeltModel, CellLayout, Durations
 from agile_cell.actions.errors import ActionsError, ConfigError, PopulationError
@@ -19,7 +19,7 @@ from agile_cell.actions.messages import order_spec_of
 from agile_cell.actions.model_source import build_cell_model
 from agile_cell.actions.orders import OrderBook, OrderSpec, Slot, box_params
 from agile_cell.actions.parts import PartRegistry, PartSighting
-from agile_cell.actions.population import (
+from agile_cell.actions.population.knowledge import (
     DYNAMIC_PREDICATES, KnowledgeSet, WorldState, add_updates, order_knowledge, part_knowledge,
     removal_updates, sensed_knowledge, sensed_updates, static_knowledge, total_time_metric)
 from agile_cell.actions.sensing import box_products, filled_slots, world_products, bin_sightings
@@ -36,8 +36,8 @@ BOX_FRAME_MAX_AGE_S = 0.5
 
 
 @dataclass(frozen=True)
-class PopulationConfig:
-    """The node's ``~`` parameters (see PopulationNode)."""
+class KnowledgePopulationConfig:
+    """The node's ``~`` parameters (see KnowledgePopulationNode)."""
 
     knowledge_base: str = DEFAULT_KNOWLEDGE_BASE
     duration_model_path: str = ""
@@ -45,7 +45,7 @@ class PopulationConfig:
     setup_timeout_s: float = 120.0
 
     @classmethod
-    def from_params(cls, get_param: GetParam = rospy.get_param) -> "PopulationConfig":
+    def from_params(cls, get_param: GetParam = rospy.get_param) -> "KnowledgePopulationConfig":
         """Read and validate the parameters.
 
         Raises:
@@ -66,7 +66,7 @@ class PopulationConfig:
         return config
 
 
-class PopulationNode:
+class KnowledgePopulationNode:
     """Fills the knowledge base: no hand-written problem, everything from the cell's interface.
 
     At setup (after the cell, the KB and the sensors are up): the objects, static facts and
@@ -107,7 +107,7 @@ class PopulationNode:
     unreachable for the planner. The arm is at the station nearest its rail position.
     """
 
-    def __init__(self, config: PopulationConfig, layout: CellLayout, durations: Durations) -> None:
+    def __init__(self, config: KnowledgePopulationConfig, layout: CellLayout, durations: Durations) -> None:
         self.config = config
         self.layout = layout
         self.durations = durations
@@ -366,11 +366,11 @@ def main() -> None:
     """Entry point (scripts/knowledge_population): exit 1 on a bad configuration or setup."""
     rospy.init_node("knowledge_population")
     try:
-        config = PopulationConfig.from_params()
+        config = KnowledgePopulationConfig.from_params()
         started = time.monotonic()
         layout, durations = build_cell_model(load_duration_model(config.duration_model_path))
         rospy.loginfo("%s: cell model from the kinematics in %.1f s", rospy.get_name(), time.monotonic() - started)
-        node = PopulationNode(config, layout, durations)
+        node = KnowledgePopulationNode(config, layout, durations)
     except (ActionsError, PlanningError, OSError) as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
         sys.exit(1)

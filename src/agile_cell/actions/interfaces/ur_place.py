@@ -14,7 +14,7 @@ from typing import List, Tuple
 import rospy
 
 from agile_cell.cell import naming
-from agile_cell.actions.action_base import ActionHandler, SharedCell, StopFn, param
+from agile_cell.actions.interfaces.action_base import ActionHandler, SharedCell, StopFn, param
 from agile_cell.actions.cell_io import now_s, wait_until
 from agile_cell.actions.errors import ActionFailure
 from agile_cell.cell.poses import Pose, compose, planar_distance, relative
