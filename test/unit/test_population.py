@@ -202,7 +202,7 @@ def test_the_first_shipment_goes_to_the_box_nearest_the_drone():
     assert book.box_of_shipment == {"order_0_shipment_0": "shipping_box_1",
                                     "order_1_shipment_0": "shipping_box_0"}
     assert book.slots()[0].name == "order_0_shipment_0_p0"
-    assert book.slots()[0].as_param()["box"] == "shipping_box_1"
+    assert book.slots()[0].box == "shipping_box_1"
 
 
 def test_an_update_replaces_the_products_of_an_unshipped_shipment():

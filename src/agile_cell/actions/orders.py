@@ -9,7 +9,7 @@ the products of every shipment whose box has not been shipped.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
+from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 
 from agile_cell.cell.naming import slot_name
 from agile_cell.cell.poses import Quat, Vec3, quat_to_rpy
@@ -55,11 +55,6 @@ class Slot:
     def rpy(self) -> Vec3:
         """Roll, pitch, yaw of the slot pose in the box frame."""
         return quat_to_rpy(self.quat)
-
-    def as_param(self) -> Dict[str, object]:
-        """The ``/agile_cell/slots/<name>`` parameter value."""
-        return {"box": self.box, "shipment_type": self.shipment_type, "type": self.type,
-                "xyz": [float(v) for v in self.xyz], "rpy": [float(v) for v in self.rpy]}
 
 
 class OrderBook:
@@ -134,8 +129,3 @@ class OrderBook:
             self._slots[shipment.shipment_type] = slots
             added += slots
         return added, removed
-
-
-def box_params(book: OrderBook) -> Mapping[str, Dict[str, str]]:
-    """``/agile_cell/boxes/<box>`` values: {shipment_type} per assigned box."""
-    return {box: {"shipment_type": shipment} for shipment, box in book.box_of_shipment.items()}

@@ -37,11 +37,6 @@ class PartRecord:
     quat: Quat
     in_bin: bool = True
 
-    def as_param(self) -> Dict[str, object]:
-        """The ``/agile_cell/parts/<name>`` parameter value."""
-        return {"bin": self.bin, "type": self.type, "xyz": [float(v) for v in self.xyz],
-                "quat": [float(v) for v in self.quat]}
-
 
 def _order_key(sighting: PartSighting) -> Tuple[float, float, str]:
     return (round(sighting.xyz[1], 2), round(sighting.xyz[0], 2), sighting.type)

@@ -1,4 +1,4 @@
-"""The fixed names of the cell's PDDL objects and parameter-server entries.
+"""The naming rules of the cell's PDDL objects.
 
 Objects: arm ``ur10``; stations ``station_bin1``..``station_bin5`` (rail stops beside each
 bin); bins ``bin1``..``bin5``; boxes ``shipping_box_<n>`` (ARIAC's names); belt offsets
@@ -7,11 +7,6 @@ logical belt positions every box has moved toward +y since the start); part type
 type names; sensed parts ``<type>_<bin>_<i>``; slots ``<shipment_type>_p<i>`` (the i-th
 product of a shipment, as the Order message lists them; the message carries no product
 names).
-
-Parameter server (like ROSPlan demos keep waypoints there): ``/agile_cell/parts/<part>``
-{bin, type, xyz, quat} (world pose as sensed), ``/agile_cell/slots/<slot>`` {box,
-shipment_type, type, xyz, rpy} (pose in the box frame), ``/agile_cell/boxes/<box>``
-{shipment_type}.
 """
 from __future__ import annotations
 
@@ -21,11 +16,6 @@ from typing import Optional
 ARM = "ur10"
 STATION_PREFIX = "station_"
 OFFSET_PREFIX = "belt_offset_"
-PARAM_ROOT = "/agile_cell"
-PARTS_PARAM = PARAM_ROOT + "/parts"
-SLOTS_PARAM = PARAM_ROOT + "/slots"
-BOXES_PARAM = PARAM_ROOT + "/boxes"
-HELD_PARAM = PARAM_ROOT + "/gripper/held_type"
 
 _OFFSET = re.compile(r"belt_offset_(m?)(\d+)")
 _PART = re.compile(r"(.+)_(bin\d+)_(\d+)")
@@ -80,8 +70,3 @@ def pddl_name(text: str) -> str:
     if not name or not name[0].isalpha():
         name = "x_" + name
     return name
-
-
-def param_key(name: str) -> str:
-    """A parameter-server key for an object name (they are already valid graph names)."""
-    return pddl_name(name)

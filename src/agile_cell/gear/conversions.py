@@ -16,7 +16,7 @@ Frames (TF, all children of ``world`` unless said):
 from __future__ import annotations
 
 import math
-from typing import Iterable, List, Sequence, Tuple
+from typing import Iterable, List, Sequence
 
 import genpy
 from geometry_msgs.msg import Point, Pose, Quaternion, Transform, TransformStamped, Vector3
@@ -29,7 +29,7 @@ from agile_cell.msg import (DetectedProduct, LogicalCameraImage, Model, Order, P
                             Shipment, ShippingBoxContents, StorageUnit)
 from agile_cell.sim.arm import TrajectoryPoint
 from agile_cell.cell.layout import BREAK_BEAM_MAX_RANGE_M
-from agile_cell.cell.poses import Pose as SimPose, Quat, Vec3
+from agile_cell.cell.poses import Pose as SimPose
 from agile_cell.sim.sensors import CameraImage
 from agile_cell.sim.trial import OrderSpec
 from agile_cell.sim.world import ContentItem

@@ -18,7 +18,7 @@ Joint vectors: ``q6`` is the six arm joints, ``q7`` is the rail followed by the 
 from __future__ import annotations
 
 import math
-from typing import List, Optional, Sequence, Tuple
+from typing import List, Optional, Sequence
 
 import numpy as np
 

@@ -14,13 +14,15 @@ from dataclasses import dataclass
 from typing import Callable, Dict, Optional
 
 import rospy
+from std_msgs.msg import String
 
-from agile_cell.cell import naming
 from agile_cell.actions.cell_io import CellIO
 from agile_cell.actions.cell_model import CellLayout
 from agile_cell.actions.errors import ActionCancelled, ActionFailure
 from agile_cell.actions.interfaces.motion_executor import MotionExecutor
 from agile_cell.actions.interfaces.prefetch import PlanFollower, Prefetcher
+from agile_cell.actions.interfaces.world_listener import WorldModelListener
+from agile_cell.actions.world_model import HELD_TYPE_TOPIC
 from agile_cell.planning.ros.action_interface import DispatchedAction
 
 StopFn = Callable[[], bool]
@@ -38,7 +40,7 @@ class HeldPart:
 
 
 class SharedCell:
-    """One per process: the I/O, the arm executor, the layout and the held part."""
+    """One per process: the I/O, the arm executor, the layout, the population's model and the held part."""
 
     def __init__(self, io: CellIO, layout: CellLayout, prefetch: bool = True) -> None:
         self.io = io
@@ -46,6 +48,8 @@ class SharedCell:
         self.arm = MotionExecutor(io)
         self.plan = PlanFollower() if prefetch else None
         self.prefetcher = Prefetcher()
+        self.world = WorldModelListener()
+        self._held_pub = rospy.Publisher(HELD_TYPE_TOPIC, String, queue_size=1, latch=True)
         self._lookahead: Optional[Lookahead] = None
         self._lock = threading.Lock()
         self._held: Optional[HeldPart] = None
@@ -65,26 +69,15 @@ class SharedCell:
             return self._held
 
     def set_held(self, held: Optional[HeldPart]) -> None:
-        """Remember the held part and publish its type (``/agile_cell/gripper/held_type``)."""
+        """Remember the held part and publish its type (latched ``/cell_actions/held_type``)."""
         with self._lock:
             self._held = held
-        rospy.set_param(naming.HELD_PARAM, held.type if held else "")
+        self._held_pub.publish(String(data=held.type if held else ""))
 
     def box_poses(self, exclude: str = "") -> Dict[str, tuple]:
         """World poses of the boxes still on the belt (from TF), optionally without one."""
         names = [n for n in self.io.known_box_names() if n != exclude]
         return self.io.box_frames(names)
-
-
-def param(path: str) -> Dict[str, object]:
-    """A parameter-server dict (parts, slots, boxes); ActionFailure if missing."""
-    try:
-        value = rospy.get_param(path)
-    except KeyError:
-        raise ActionFailure(f"parameter {path} is not set (the knowledge population writes it)") from None
-    if not isinstance(value, dict):
-        raise ActionFailure(f"parameter {path} is not a dictionary: {value!r}")
-    return value
 
 
 class ActionHandler:

@@ -76,8 +76,11 @@ class CellActionsNode(ActionInterface):
         * **~setup_timeout_s** (float, 120): wall s to wait for the KB, the cell and that service.
 
     Topics and services of the cell: see :class:`~agile_cell.actions.cell_io.CellIO`.
-    Parameters read: /agile_cell/parts/*, /agile_cell/slots/*, /agile_cell/boxes/*; written:
-    /agile_cell/gripper/held_type.
+    ROS Subscribers: /knowledge_population/cell_model (agile_cell/CellModel, latched): the
+    registered parts, the slots' poses in their boxes, the boxes' shipments.
+
+    ROS Publishers: **/cell_actions/held_type** (std_msgs/String, latched): the type the gripper
+    holds after a confirmed pick, '' for none (the population reads it when it re-senses).
     """
 
     PDDL_ACTION_NAMES = OPERATORS

@@ -29,7 +29,7 @@ def next_arm_action_planner(cell: SharedCell) -> Lookahead:
             _, _, part, part_type, bin_name = step.args
 
             def pick_job() -> Optional[Prefetched]:
-                record = ur_pick.part_record(part, part_type, bin_name)
+                record = ur_pick.part_record(cell, part, part_type, bin_name)
                 target = ur_pick.sense_part(cell, record, bin_name, wait=False)
                 motion = plan_pick(q_start, target, part_type, box_poses_world=list(cell.box_poses().values()))
                 return Prefetched(q_start, target, motion)

@@ -1,16 +1,13 @@
 """``ship_box ?x ?o``: the drone collects box ``?x`` waiting at its position as the box's shipment.
 
-The shipment type is the box's assignment (``/agile_cell/boxes/<box>``; an unassigned box is
+The shipment type is the box's assignment (the population's CellModel; an unassigned box is
 sent as ``<box>_unassigned``, which ARIAC removes unscored). Waits for the drone to be ready,
 calls ``/ariac/drone``, confirms the box left (its TF frame is no longer published) and waits
 for the drone to come back (``ready_to_collect``), which is the action's planned duration.
 """
 from __future__ import annotations
 
-import rospy
-
-from agile_cell.cell import naming
-from agile_cell.actions.interfaces.action_base import ActionHandler, StopFn
+from agile_cell.actions.interfaces.action_base import ActionHandler, SharedCell, StopFn
 from agile_cell.actions.cell_io import wait_until
 from agile_cell.actions.errors import ActionCancelled, ActionFailure
 from agile_cell.planning.ros.action_interface import DispatchedAction
@@ -22,12 +19,9 @@ RETURN_TIMEOUT_S = 20.0
 TRIAL_OVER = ("end_game", "done")   # the last shipment ends the trial: no need to wait for the drone
 
 
-def shipment_type_of(box: str) -> str:
-    """The shipment assigned to ``box`` (or ``<box>_unassigned``)."""
-    value = rospy.get_param(f"{naming.BOXES_PARAM}/{naming.param_key(box)}", {})
-    if isinstance(value, dict) and value.get("shipment_type"):
-        return str(value["shipment_type"])
-    return f"{box}_unassigned"
+def shipment_type_of(cell: SharedCell, box: str) -> str:
+    """The shipment assigned to ``box`` in the population's CellModel (or ``<box>_unassigned``)."""
+    return cell.world.model.shipment_of(box) or f"{box}_unassigned"
 
 
 class ShipBox(ActionHandler):
@@ -38,7 +32,7 @@ class ShipBox(ActionHandler):
     def run(self, action: DispatchedAction, should_stop: StopFn) -> str:
         box = action.args[0]
         io = self.cell.io
-        shipment = shipment_type_of(box)
+        shipment = shipment_type_of(self.cell, box)
         self.check_stop(should_stop, "before calling the drone")
         if not wait_until(lambda: io.drone_state() == READY, READY_TIMEOUT_S, should_stop):
             self.check_stop(should_stop, "waiting for the drone")

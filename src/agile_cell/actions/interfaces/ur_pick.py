@@ -10,8 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from agile_cell.cell import naming
-from agile_cell.actions.interfaces.action_base import ActionHandler, HeldPart, SharedCell, StopFn, param
+from agile_cell.actions.interfaces.action_base import ActionHandler, HeldPart, SharedCell, StopFn
 from agile_cell.actions.cell_io import now_s, wait_until
 from agile_cell.actions.errors import ActionCancelled, ActionFailure
 from agile_cell.actions.parts import PartRecord, nearest_sighting
@@ -27,13 +26,11 @@ CAMERA_TIMEOUT_S = 1.0
 IMAGE_MAX_AGE_S = 0.25               # parts lie still: a recent image is as good as a new one
 
 
-def part_record(part: str, part_type: str, bin_name: str) -> PartRecord:
-    """The registered part (``/agile_cell/parts/<part>``); ActionFailure if it does not fit."""
-    value = param(f"{naming.PARTS_PARAM}/{naming.param_key(part)}")
-    try:
-        record = PartRecord(part, str(value["type"]), str(value["bin"]), tuple(value["xyz"]), tuple(value["quat"]))
-    except (KeyError, TypeError) as error:
-        raise ActionFailure(f"parameter of part {part} is malformed: {error}") from None
+def part_record(cell: SharedCell, part: str, part_type: str, bin_name: str) -> PartRecord:
+    """The registered part (the population's CellModel); ActionFailure if it does not fit."""
+    record = cell.world.find(lambda model: model.part(part))
+    if record is None:
+        raise ActionFailure(f"part {part} is not in the knowledge population's cell model")
     if record.type != part_type:
         raise ActionFailure(f"{part} is registered as {record.type}, not {part_type}")
     if record.bin != bin_name:
@@ -75,7 +72,7 @@ class UrPick(ActionHandler):
         self.check_stop(should_stop, "before picking")
         if io.attached():
             raise ActionFailure("the gripper already holds something")
-        record = part_record(part, part_type, bin_name)
+        record = part_record(self.cell, part, part_type, bin_name)
         target = sense_part(self.cell, record, bin_name)
         q_now = self.cell.arm.current_q()
         ready = self.cell.prefetcher.take(action.action_id)

@@ -1,6 +1,6 @@
 """``ur_place ?a ?s ?k ?l ?x ?o``: put the held part (type ``?k``) at slot ``?l`` of box ``?x``.
 
-The target is the slot's pose in the box frame (``/agile_cell/slots/<slot>``) composed with
+The target is the slot's pose in the box frame (the population's CellModel) composed with
 the box frame as TF reports it now (``world -> shipping_box_<n>_frame``). Steps: approach above
 it (``attached`` watched: a drop in transit fails), descend to the release height, suction
 off, confirm ``attached`` false, retreat; then a belt camera must see a part of type ``?k``
@@ -13,8 +13,7 @@ from typing import List, Tuple
 
 import rospy
 
-from agile_cell.cell import naming
-from agile_cell.actions.interfaces.action_base import ActionHandler, SharedCell, StopFn, param
+from agile_cell.actions.interfaces.action_base import ActionHandler, SharedCell, StopFn
 from agile_cell.actions.cell_io import now_s, wait_until
 from agile_cell.actions.errors import ActionFailure
 from agile_cell.cell.poses import Pose, compose, planar_distance, relative
@@ -30,18 +29,14 @@ CHECK_TIMEOUT_S = 1.0
 SETTLE_S = 0.2                     # the released part has settled in the box after this
 
 
-def slot_pose(slot: str, box: str, part_type: str) -> Pose:
-    """The slot's pose in the box frame (``/agile_cell/slots/<slot>``), on the box floor."""
-    value = param(f"{naming.SLOTS_PARAM}/{naming.param_key(slot)}")
-    try:
-        xyz = tuple(float(v) for v in value["xyz"])
-        rpy = tuple(float(v) for v in value["rpy"])
-        slot_box, slot_type = str(value["box"]), str(value["type"])
-    except (KeyError, TypeError, ValueError) as error:
-        raise ActionFailure(f"parameter of slot {slot} is malformed: {error}") from None
-    if slot_box != box or slot_type != part_type:
-        raise ActionFailure(f"slot {slot} is a {slot_type} in {slot_box}, not a {part_type} in {box}")
-    return (xyz[0], xyz[1], 0.0), rpy_to_quat(*rpy)
+def slot_pose(cell: SharedCell, slot: str, box: str, part_type: str) -> Pose:
+    """The slot's pose in the box frame (the population's CellModel), on the box floor."""
+    found = cell.world.find(lambda model: model.slot(slot))
+    if found is None:
+        raise ActionFailure(f"slot {slot} is not in the knowledge population's cell model")
+    if found.box != box or found.type != part_type:
+        raise ActionFailure(f"slot {slot} is a {found.type} in {found.box}, not a {part_type} in {box}")
+    return (found.xyz[0], found.xyz[1], 0.0), rpy_to_quat(*found.rpy)
 
 
 def place_target(cell: SharedCell, slot: str, box: str, part_type: str) -> Tuple[Pose, List[Pose]]:
@@ -49,7 +44,7 @@ def place_target(cell: SharedCell, slot: str, box: str, part_type: str) -> Tuple
     box_pose = cell.io.frame_pose(f"{box}_frame", BOX_FRAME_MAX_AGE_S)
     if box_pose is None:
         raise ActionFailure(f"TF has no recent {box}_frame (shipped?)")
-    target = compose(box_pose, slot_pose(slot, box, part_type))
+    target = compose(box_pose, slot_pose(cell, slot, box, part_type))
     return target, [box_pose] + list(cell.box_poses(exclude=box).values())
 
 

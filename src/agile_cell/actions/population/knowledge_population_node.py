@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from typing import Any, Callable, Dict, List, Optional, Sequence
 
 import rospy
+from std_msgs.msg import String
 from std_srvs.srv import Trigger, TriggerResponse
 
 from agile_cell.cell import naming
@@ -15,15 +16,16 @@ from agile_cell.actions.duration_model import load_duration_model
 from agile_cell.actions.cell_io import CellIO, now_s
 from agile_cell.actions.cell_model import BeltModel, CellLayout, Durations
 from agile_cell.actions.errors import ActionsError, ConfigError, PopulationError
-from agile_cell.actions.messages import order_spec_of
+from agile_cell.actions.messages import cell_model_msg, order_spec_of
 from agile_cell.actions.model_source import build_cell_model
-from agile_cell.actions.orders import OrderBook, OrderSpec, Slot, box_params
+from agile_cell.actions.orders import OrderBook, OrderSpec, Slot
 from agile_cell.actions.parts import PartRegistry, PartSighting
 from agile_cell.actions.population.knowledge import (
     DYNAMIC_PREDICATES, KnowledgeSet, WorldState, add_updates, order_knowledge, part_knowledge,
     removal_updates, sensed_knowledge, sensed_updates, static_knowledge, total_time_metric)
 from agile_cell.actions.sensing import box_products, filled_slots, world_products, bin_sightings
-from agile_cell.msg import Order
+from agile_cell.actions.world_model import CELL_MODEL_TOPIC, HELD_TYPE_TOPIC, BoxInfo, WorldModel
+from agile_cell.msg import CellModel, Order
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.knowledge.items import Fact, FunctionValue, Instance, Update, UpdateType
 from agile_cell.planning.ros import convert
@@ -84,11 +86,12 @@ class KnowledgePopulationNode:
         * **~order_batch_s** (float, 0.5): sim s to collect orders announced together.
         * **~setup_timeout_s** (float, 120): wall s to wait for the KB and the cell's sensors.
 
-    Parameters written: **/agile_cell/parts/<part>** {bin, type, xyz, quat} (sensed world pose),
-    **/agile_cell/slots/<slot>** {box, shipment_type, type, xyz, rpy} (box frame),
-    **/agile_cell/boxes/<box>** {shipment_type}, **/agile_cell/belt** {start_positions, offsets}.
+    ROS Publishers: **~cell_model** (agile_cell/CellModel, latched, whole on every change): the
+    registered parts' sensed world poses, the slots' poses in their boxes, the boxes' shipments
+    and start positions, the belt offsets (see :mod:`agile_cell.actions.world_model`).
 
-    ROS Subscribers: **/ariac/orders** (agile_cell/Order), and the sensors of
+    ROS Subscribers: **/ariac/orders** (agile_cell/Order), **/cell_actions/held_type**
+    (std_msgs/String, latched: the type the gripper holds, '' for none), and the sensors of
     :class:`~agile_cell.actions.cell_io.CellIO` (bin and belt logical cameras, joint and gripper
     states, conveyor and drone states, TF).
 
@@ -126,6 +129,9 @@ class KnowledgePopulationNode:
         self._orders_sub: Optional[rospy.Subscriber] = None
         self._resense_srv: Optional[rospy.Service] = None
         self.orders_seen: List[OrderSpec] = []
+        self._model_pub = rospy.Publisher(CELL_MODEL_TOPIC, CellModel, queue_size=1, latch=True)
+        self._held_type = ""
+        self._held_sub = rospy.Subscriber(HELD_TYPE_TOPIC, String, self._on_held_type, queue_size=1)
 
     # ---- lifecycle -----------------------------------------------------------------------
 
@@ -183,14 +189,11 @@ class KnowledgePopulationNode:
         self.boxes = sorted(box_poses)
         self.belt = BeltModel.from_box_positions(self.layout, {b: p[0][1] for b, p in box_poses.items()})
         self.book = OrderBook(self.belt.boxes_right_to_left())
-        rospy.set_param(naming.PARAM_ROOT + "/belt", {
-            "start_positions": {b: self.layout.belt_positions[i] for b, i in self.belt.box_start_index.items()},
-            "offsets": [naming.offset_name(k) for k in self.belt.offsets]})
         sightings = self._bin_sightings(now_s())
         if sightings is None:
             raise PopulationError("the bin cameras report nothing")
         self.registry.update(sightings, bins_seen=self.layout.bins)
-        self._publish_parts()
+        self._publish_model()
         knowledge = (static_knowledge(self.layout, self.belt, self.durations, self.registry.types())
                      + part_knowledge(self.registry.records.values()))
         updates = add_updates(knowledge)
@@ -225,7 +228,7 @@ class KnowledgePopulationNode:
         station = self.layout.nearest_station(q[0]) if q is not None else None
         gripper = self.io.gripper_state()
         attached = gripper[1] if gripper is not None else None
-        held_type = str(rospy.get_param(naming.HELD_PARAM, "") or "") or None
+        held_type = self._held_type or None
         if attached and not held_type:
             rospy.logwarn("%s: the gripper holds something of unknown type; holding left as it is",
                           rospy.get_name())
@@ -238,7 +241,7 @@ class KnowledgePopulationNode:
             if new:
                 rospy.loginfo("%s: new parts sensed: %s", rospy.get_name(), ", ".join(new))
                 self.kb.update(add_updates(part_knowledge(self.registry.get(n) for n in new)))
-            self._publish_parts()
+            self._publish_model()
         box_poses = self.io.box_frames(self.boxes, BOX_FRAME_MAX_AGE_S)
         power = self.io.conveyor_power()
         offset = self.belt.sensed_offset({b: p[0][1] for b, p in box_poses.items()})
@@ -296,9 +299,18 @@ class KnowledgePopulationNode:
         return TriggerResponse(success=ok, message="knowledge base re-sensed" if ok else
                                "the knowledge base rejected the sensed facts (see its log)")
 
-    def _publish_parts(self) -> None:
-        rospy.set_param(naming.PARTS_PARAM, {naming.param_key(n): r.as_param()
-                                             for n, r in self.registry.records.items()})
+    def _on_held_type(self, msg: String) -> None:
+        self._held_type = msg.data.strip()
+
+    def _publish_model(self) -> None:
+        """Publish the parts, slots and boxes as they are now (lock held)."""
+        shipments = {box: shipment for shipment, box in self.book.box_of_shipment.items()} if self.book else {}
+        boxes = {box: BoxInfo(box, shipments.get(box, ""), self.layout.belt_positions[index])
+                 for box, index in self.belt.box_start_index.items()} if self.belt else {}
+        model = WorldModel(parts=self.registry.records, slots={s.name: s for s in self.book.slots()} if self.book
+                           else {}, boxes=boxes,
+                           belt_offsets=tuple(naming.offset_name(k) for k in self.belt.offsets) if self.belt else ())
+        self._model_pub.publish(cell_model_msg(model))
 
     # ---- orders ------------------------------------------------------------------------------
 
@@ -337,13 +349,7 @@ class KnowledgePopulationNode:
             removed += old
         if self.book.unassigned:
             rospy.logwarn("%s: no free box for %s", rospy.get_name(), ", ".join(self.book.unassigned))
-        for slot in removed:
-            if rospy.has_param(f"{naming.SLOTS_PARAM}/{slot.name}"):
-                rospy.delete_param(f"{naming.SLOTS_PARAM}/{slot.name}")
-        for slot in added:
-            rospy.set_param(f"{naming.SLOTS_PARAM}/{slot.name}", slot.as_param())
-        for box, value in box_params(self.book).items():
-            rospy.set_param(f"{naming.BOXES_PARAM}/{box}", value)
+        self._publish_model()
         knowledge = order_knowledge(added)
         updates = removal_updates(Instance("slot", s.name) for s in removed)
         updates += add_updates(KnowledgeSet(knowledge.instances, knowledge.facts))
