@@ -12,6 +12,7 @@ from agile_cell.planning.pddl.parser import load_domain, load_problem
 from agile_cell.planning.plan import parse_plan_text
 from agile_cell.planning.planner.anytime import AnytimePlanner, make_checked_planner
 from agile_cell.planning.planner.repair import make_repairer, make_validator, reschedule, with_model_durations
+from agile_cell.planning.outcomes import PlanStatus
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 DATA = os.path.join(ROOT, "test", "data")
@@ -84,6 +85,7 @@ def test_no_valid_plan_gives_none_and_the_first_reason():
                              max_planning_time_s=20.0, seeds=[1])
     result = planner.plan(DOMAIN, PROBLEM)
     assert result.plan is None and not result.success
+    assert result.status is PlanStatus.ALL_INVALID
     assert "all invalid" in result.reason and "> 1.0" in result.reason
 
 
@@ -93,6 +95,7 @@ def test_no_plan_and_crash_are_explained():
     result = planner.plan(DOMAIN, PROBLEM)
     assert result.plan is None
     assert result.reason.startswith("no plan found")
+    assert result.status is PlanStatus.NO_PLAN
     assert "crashed (SIGSEGV)" in result.reason and "exit code 1" in result.reason
 
 

@@ -8,6 +8,7 @@ from agile_cell.planning.dispatch import (ACTION_ENABLED, ACTION_FAILED, ACTION_
 from agile_cell.planning.esterel import NODE_ACTIVE, NODE_COMPLETED, NODE_FAILED, build_esterel_graph, to_dot
 from agile_cell.planning.pddl.parser import load_domain
 from agile_cell.planning.plan import make_plan, parse_plan_text
+from agile_cell.planning.outcomes import DispatchStatus
 
 PLANNER_DATA = os.path.join(os.path.dirname(__file__), "..", "data", "planner")
 # action ids: 0 pick (0-1.5), 1 belt_move (0-2), 2 arm_move (1.501-2.501), 3 place (2.502-4.002)
@@ -113,6 +114,7 @@ def test_whole_plan_succeeds_with_execution_times(graph):
     succeed(dispatcher, clock, 2, 3.0)
     result = succeed(dispatcher, clock, 3, 4.5)
     assert result.success and result.reason == "plan executed" and result.goal_achieved is None
+    assert result.status is DispatchStatus.SUCCEEDED
     assert [tuple(e) for e in result.executed] == [(0, 0.0, 1.5), (1, 0.0, 2.0), (2, 1.5, 3.0), (3, 3.0, 4.5)]
     assert recorder.cancelled == []
 
@@ -127,6 +129,7 @@ def test_failed_action_ends_the_dispatch(graph):
     assert result is not None and not result.success
     assert result.failed_action_id == 0
     assert "failed" in result.reason and "vacuum gripper lost the part" in result.reason
+    assert result.status is DispatchStatus.ACTION_FAILED
     assert recorder.cancelled == [1]  # the belt move still running is cancelled
     assert dispatcher.node_states()[2] == NODE_FAILED
 
@@ -141,6 +144,7 @@ def test_action_running_too_long_times_out(graph):
     clock.now_s = 4.1
     result = dispatcher.tick()
     assert not result.success and result.failed_action_id == 0 and "timed out" in result.reason
+    assert result.status is DispatchStatus.TIMED_OUT
 
 
 def test_timeouts_can_be_disabled(graph):
@@ -158,6 +162,7 @@ def test_false_precondition_fails_instead_of_waiting(graph):
     result = dispatcher.tick()
     assert not result.success and result.failed_action_id == 1
     assert result.reason.startswith("precondition false: action 1 (belt_move box1 bin1 bin3)")
+    assert result.status is DispatchStatus.PRECONDITION_FALSE
     assert "(belt_free) is false" in result.reason
     assert recorder.cancelled == [0]
 
@@ -189,6 +194,7 @@ def test_cancel_stops_running_actions(graph):
     dispatcher.tick()
     result = dispatcher.cancel()
     assert not result.success and result.reason == "dispatch cancelled"
+    assert result.status is DispatchStatus.CANCELLED
     assert sorted(recorder.cancelled) == [0, 1]
     assert dispatcher.tick() is result
 

@@ -143,14 +143,6 @@ class CellIO:
                 listener(position, bool(msg.object_detected))
         return on_change
 
-    def add_gripper_listener(self, listener: Callable[[VacuumGripperState], None]) -> None:
-        with self._listener_lock:
-            self._gripper_listeners.append(listener)
-
-    def remove_gripper_listener(self, listener: Callable[[VacuumGripperState], None]) -> None:
-        with self._listener_lock:
-            if listener in self._gripper_listeners:
-                self._gripper_listeners.remove(listener)
 
     def add_beam_listener(self, listener: Callable[[str, bool], None]) -> None:
         with self._listener_lock:

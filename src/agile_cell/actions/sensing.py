@@ -128,20 +128,3 @@ def filled_slots(slots: Sequence[Slot], products: Sequence[BoxProduct],
     return filled
 
 
-def station_of_rail(stations: Mapping[str, float], rail_m: float,
-                    tolerance_m: float = 0.05) -> Optional[str]:
-    """The station the rail stands at (within ``tolerance_m``), else None."""
-    name = min(stations, key=lambda s: abs(stations[s] - rail_m))
-    return name if abs(stations[name] - rail_m) <= tolerance_m else None
-
-
-def detections_of(views: Mapping[str, CameraView], bin_frames: Mapping[str, Pose],
-                  camera_of_bin: Mapping[str, str]) -> Dict[str, List[PartSighting]]:
-    """bin -> parts lying in it, for every bin whose camera has reported."""
-    result: Dict[str, List[PartSighting]] = {}
-    for bin_name, camera in camera_of_bin.items():
-        view = views.get(camera)
-        if view is None or bin_name not in bin_frames:
-            continue
-        result[bin_name] = bin_sightings(bin_name, view, bin_frames[bin_name])
-    return result

@@ -351,6 +351,3 @@ def build_path(start: Sequence[float], pieces: Sequence[Piece], blends: Sequence
     return JointPath(start, kept, start_times, sources)
 
 
-def rest_path(q: Sequence[float]) -> JointPath:
-    """A path that stays at ``q`` (no points needed; duration 0)."""
-    return build_path(q, [Piece.line(q, q)], [], MotionLimits())

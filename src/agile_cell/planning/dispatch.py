@@ -21,6 +21,7 @@ from typing import Callable, Dict, List, NamedTuple, Optional, Set, Tuple, Union
 from agile_cell.planning.esterel import (ACTION_END, ACTION_START, NODE_ACTIVE, NODE_CANCELLED, NODE_COMPLETED,
                                          NODE_FAILED, NODE_PENDING, PLAN_START, START_END_ACTION_EDGE,
                                          EsterelGraph)
+from agile_cell.planning.outcomes import DispatchStatus
 from agile_cell.planning.plan import Plan, PlannedAction
 
 # ActionFeedback.msg status constants (post ROSPlan PR #285)
@@ -53,12 +54,17 @@ class DispatchResult:
     ``goal_achieved`` is None: only the knowledge base can tell (the node queries it).
     ``failed_action_id`` names the action that failed, timed out or had a false precondition.
     """
-    success: bool
+    status: DispatchStatus
     reason: str
     executed: List[ExecutedAction]
     goal_achieved: Optional[bool] = None
     failed_action_id: Optional[int] = None
     elapsed_s: float = 0.0
+
+    @property
+    def success(self) -> bool:
+        """Every action succeeded."""
+        return self.status is DispatchStatus.SUCCEEDED
 
 
 @dataclass
@@ -125,7 +131,8 @@ class _DispatcherBase:
                 run.failed, run.ended_at = True, now
                 what = "failed" if status == ACTION_FAILED else "reported precondition false"
                 detail = f": {message}" if message else ""
-                self._finish(False, f"action {self._describe(action_id)} {what}{detail}", action_id, now)
+                self._finish(DispatchStatus.ACTION_FAILED, f"action {self._describe(action_id)} {what}{detail}",
+                             action_id, now)
             else:
                 return False
             return True
@@ -135,7 +142,7 @@ class _DispatcherBase:
         """Stop: running actions get ``cancel_fn``; the result is a failure with ``reason``."""
         with self._lock:
             if self.result is None:
-                self._finish(False, reason, None, self.clock(), cancelled=True)
+                self._finish(DispatchStatus.CANCELLED, reason, None, self.clock())
             return self.result
 
     def tick(self) -> Optional[DispatchResult]:
@@ -151,7 +158,7 @@ class _DispatcherBase:
             if self.result is None:
                 self._check_timeouts(now)
             if self.result is None and self._all_finished():
-                self._finish(True, "plan executed", None, now)
+                self._finish(DispatchStatus.SUCCEEDED, "plan executed", None, now)
             return self.result
 
     def run(self, sleep_fn: Callable[[float], None], period_s: float = 0.1,
@@ -183,8 +190,8 @@ class _DispatcherBase:
             running_s = now - run.dispatched_at
             if running_s > self._timeout_s(action):
                 run.failed, run.ended_at = True, now
-                self._finish(False, f"action {self._describe(action_id)} timed out: running {running_s:.2f} s, "
-                                    f"planned {action.duration_s:.2f} s", action_id, now)
+                self._finish(DispatchStatus.TIMED_OUT, f"action {self._describe(action_id)} timed out: running "
+                             f"{running_s:.2f} s, planned {action.duration_s:.2f} s", action_id, now)
                 return
 
     def _try_dispatch(self, action: PlannedAction, now: float) -> bool:
@@ -197,7 +204,8 @@ class _DispatcherBase:
             if now - run.false_since < self.precondition_wait_s:
                 return False
             detail = f": {message}" if message else ""
-            self._finish(False, f"precondition false: action {self._describe(action.action_id)}{detail}",
+            self._finish(DispatchStatus.PRECONDITION_FALSE,
+                         f"precondition false: action {self._describe(action.action_id)}{detail}",
                          action.action_id, now)
             return False
         run.dispatched_at = now
@@ -205,8 +213,7 @@ class _DispatcherBase:
         self.dispatch_fn(action)
         return True
 
-    def _finish(self, success: bool, reason: str, failed_action_id: Optional[int], now: float,
-                cancelled: bool = False) -> None:
+    def _finish(self, status: DispatchStatus, reason: str, failed_action_id: Optional[int], now: float) -> None:
         for action_id in self.dispatch_order:
             run = self.runs[action_id]
             if run.ended_at is None:
@@ -219,7 +226,7 @@ class _DispatcherBase:
             run = self.runs[action_id]
             end = run.ended_at - origin if run.ended_at is not None and not run.cancelled else None
             executed.append(ExecutedAction(action_id, run.dispatched_at - origin, end))
-        self.result = DispatchResult(success=success, reason=reason, executed=executed,
+        self.result = DispatchResult(status=status, reason=reason, executed=executed,
                                      failed_action_id=failed_action_id, elapsed_s=now - origin)
 
     def _all_finished(self) -> bool:

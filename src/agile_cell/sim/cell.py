@@ -408,10 +408,6 @@ class Cell:
         """(names, positions, velocities, efforts) of the 7 arm joints, rail first."""
         return self.arm.joint_state()
 
-    def arm_reference(self) -> Tuple[List[float], List[float]]:
-        """Desired (positions, velocities) of the arm's controller now."""
-        position, velocity = self.arm.desired_state(self.sim_time_s)
-        return [float(v) for v in position], [float(v) for v in velocity]
 
     def set_gripper(self, enable: bool) -> bool:
         """/ariac/gripper/control; always succeeds (ARIAC)."""

@@ -29,6 +29,7 @@ from agile_cell.actions.interfaces.ur_pick import UrPick
 from agile_cell.actions.interfaces.ur_place import UrPlace
 from agile_cell.kinematics.grasp import MotionError
 from agile_cell.planning.errors import PlanningError
+from agile_cell.planning.outcomes import ActionStatus
 from agile_cell.planning.ros.action_interface import (ActionInterface, ActionInterfaceConfig, ActionOutcome,
                                                       DispatchedAction)
 
@@ -139,11 +140,12 @@ class CellActionsNode(ActionInterface):
         def should_stop() -> bool:
             return self.cancelled(action.action_id, action.plan_id) or self.coordinator.halted()
 
-        succeeded, message = False, ""
+        status, message = ActionStatus.FAILED, ""
         try:
             message = handler.run(action, should_stop)
-            succeeded = True
+            status = ActionStatus.SUCCEEDED
         except ActionCancelled as stop:
+            status = ActionStatus.HALTED
             message = f"halted ({self.coordinator.reason or 'cancelled'}): {stop}"
         except (ActionFailure, MotionError) as error:
             message = str(error)
@@ -153,12 +155,12 @@ class CellActionsNode(ActionInterface):
         except (ActionsError, rospy.ROSException) as error:
             message = f"{type(error).__name__}: {error}"
             self.coordinator.request_halt(f"{action.signature()} failed: {message}")
-        if succeeded and self.cancelled(action.action_id, action.plan_id):
-            succeeded = False
+        if status is ActionStatus.SUCCEEDED and self.cancelled(action.action_id, action.plan_id):
+            status = ActionStatus.FAILED
             message = "cancelled after it completed"
-        halted_only = succeeded or message.startswith("halted")
+        succeeded = status is ActionStatus.SUCCEEDED
         allowed = self.coordinator.end(key, succeeded)
-        if halted_only and not allowed:
+        if status in (ActionStatus.SUCCEEDED, ActionStatus.HALTED) and not allowed:
             # let the action whose failure caused the halt report first: the dispatcher and the
             # planning loop then name the real reason
             time.sleep(HALTED_REPORT_DELAY_S)
@@ -167,7 +169,7 @@ class CellActionsNode(ActionInterface):
         if succeeded:
             rospy.loginfo("%s: [%d] %s done: %s (%.2f wall s)", rospy.get_name(), action.action_id,
                           action.name, message, time.monotonic() - started)
-        return ActionOutcome(succeeded, message)
+        return ActionOutcome(status, message)
 
 
 def main() -> None:

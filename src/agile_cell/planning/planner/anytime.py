@@ -19,6 +19,7 @@ from dataclasses import dataclass, field, replace
 from typing import Callable, Dict, Iterable, Iterator, List, Optional, Tuple
 
 from agile_cell.planning.errors import PlanningError
+from agile_cell.planning.outcomes import PlanStatus
 from agile_cell.planning.pddl.model import Domain, Problem
 from agile_cell.planning.plan import Plan, PlannedAction
 from agile_cell.planning.planner.lpg import ANYTIME_LPG_COMMAND, PlannerRun, run_planner
@@ -62,6 +63,15 @@ class AnytimeResult:
     @property
     def success(self) -> bool:
         return self.plan is not None
+
+    @property
+    def status(self) -> PlanStatus:
+        """SOLVED, CANCELLED, ALL_INVALID (plans found, none valid) or NO_PLAN."""
+        if self.plan is not None:
+            return PlanStatus.SOLVED
+        if self.cancelled:
+            return PlanStatus.CANCELLED
+        return PlanStatus.ALL_INVALID if self.plans_total > 0 else PlanStatus.NO_PLAN
 
 
 def _validation_outcome(validate: Optional[Validator], plan: Plan) -> Tuple[bool, str, Optional[float]]:

@@ -13,6 +13,7 @@ from diagnostic_msgs.msg import KeyValue
 from agile_cell.msg import ActionDispatch, ActionFeedback, DomainOperator
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.knowledge import Fact, Update
+from agile_cell.planning.outcomes import ActionStatus
 from agile_cell.planning.pddl.model import Atom, FluentRef, Not
 from agile_cell.planning.ros.kb_client import DEFAULT_KNOWLEDGE_BASE, KbClient, KnowledgeBaseCallError
 from agile_cell.planning.ros.operator_grounding import (
@@ -58,17 +59,26 @@ class DispatchedAction:
 
 @dataclass(frozen=True)
 class ActionOutcome:
-    """The result of ``execute``: ``success`` and a message (sent in the FAILED feedback)."""
-    success: bool
+    """The result of ``execute``: a status and a message for people (sent in the FAILED feedback)."""
+    status: ActionStatus
     message: str = ""
+
+    @property
+    def success(self) -> bool:
+        return self.status is ActionStatus.SUCCEEDED
+
+    @classmethod
+    def of(cls, success: bool, message: str = "") -> "ActionOutcome":
+        """SUCCEEDED or FAILED."""
+        return cls(ActionStatus.SUCCEEDED if success else ActionStatus.FAILED, message)
 
     @classmethod
     def succeeded(cls, message: str = "") -> "ActionOutcome":
-        return cls(True, message)
+        return cls(ActionStatus.SUCCEEDED, message)
 
     @classmethod
     def failed(cls, message: str) -> "ActionOutcome":
-        return cls(False, message)
+        return cls(ActionStatus.FAILED, message)
 
 
 def _names(value: Any) -> Tuple[str, ...]:
@@ -154,7 +164,7 @@ class ActionInterface:
 
             def execute(self, action):
                 ok = self.robot.pick(action.parameters["piece"], action.parameters["locationb"])
-                return ActionOutcome(ok, "" if ok else "vacuum gripper lost the part")
+                return ActionOutcome.of(ok, "" if ok else "vacuum gripper lost the part")
 
         if __name__ == "__main__":
             run_action_interface(PickInterface, "rosplan_interface_ur_pick")
@@ -368,14 +378,14 @@ class ActionInterface:
         except Exception as error:  # a subclass bug must not kill the interface: report the failure
             rospy.logerr("%s: execute(%s) raised %s\n%s", rospy.get_name(), action.signature(),
                          type(error).__name__, traceback.format_exc())
-            return ActionOutcome(False, f"{type(error).__name__}: {error}")
+            return ActionOutcome.failed(f"{type(error).__name__}: {error}")
         if isinstance(result, ActionOutcome):
             return result
         if isinstance(result, bool):
-            return ActionOutcome(result, "" if result else "execute returned False")
+            return ActionOutcome.of(result, "" if result else "execute returned False")
         rospy.logerr("%s: execute(%s) returned %r, not an ActionOutcome or bool", rospy.get_name(),
                      action.signature(), result)
-        return ActionOutcome(False, f"execute returned {type(result).__name__}")
+        return ActionOutcome.failed(f"execute returned {type(result).__name__}")
 
     def _sensed_predicates(self, grounded: GroundOperator) -> Set[str]:
         predicates = set()

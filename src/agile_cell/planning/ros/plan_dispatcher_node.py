@@ -17,6 +17,7 @@ from agile_cell.planning.dispatch import (ACTION_FAILED, ACTION_PRECONDITION_FAL
                                           DispatchResult, EsterelDispatcher, SimpleDispatcher)
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.esterel import EsterelGraph, to_dot
+from agile_cell.planning.outcomes import DispatchStatus
 from agile_cell.planning.plan import Plan, PlannedAction
 from agile_cell.planning.ros.kb_client import (DEFAULT_KNOWLEDGE_BASE, KbClient, KnowledgeBaseCallError,
                                                describe_items)
@@ -417,7 +418,7 @@ class PlanDispatcherNode:
         action_id = result.failed_action_id
         if result.success or action_id is None or action_id in active.ended:
             return
-        status = ACTION_PRECONDITION_FALSE if result.reason.startswith("precondition false") else ACTION_FAILED
+        status = ACTION_PRECONDITION_FALSE if result.status is DispatchStatus.PRECONDITION_FALSE else ACTION_FAILED
         self._feedback_pub.publish(ActionFeedback(action_id=action_id, plan_id=active.plan_id, status=status,
                                                   information=[KeyValue(key="message", value=result.reason)]))
 

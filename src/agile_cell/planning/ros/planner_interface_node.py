@@ -17,6 +17,7 @@ from std_srvs.srv import Empty, EmptyResponse
 
 from agile_cell.msg import PlanningCycle
 from agile_cell.planning.errors import PlannerError, PlanningError
+from agile_cell.planning.outcomes import PlanStatus
 from agile_cell.planning.pddl.parser import load_domain, parse_problem
 from agile_cell.planning.plan import Plan, format_plan_text
 from agile_cell.planning.planner.anytime import AnytimeResult, make_checked_planner
@@ -94,7 +95,8 @@ class PlanningRequest:
 
 @dataclass(frozen=True)
 class PlanningReport:
-    """The outcome of one planning call: ``plan`` (validated) or None, and why."""
+    """The outcome of one planning call: its status, ``plan`` (validated) or None, and why (for people)."""
+    status: PlanStatus
     plan: Optional[Plan]
     message: str
     planning_time_s: float
@@ -102,7 +104,7 @@ class PlanningReport:
 
     @property
     def found(self) -> bool:
-        return self.plan is not None
+        return self.status is PlanStatus.SOLVED
 
 
 class PlannerInterfaceNode:
@@ -238,14 +240,14 @@ class PlannerInterfaceNode:
     def _plan(self, request: PlanningRequest, started: float) -> PlanningReport:
         self._status("planning", None, 0.0, f"planning with {request.planner_command}")
         if not request.domain_path:
-            return PlanningReport(None, "no domain [hint: set ~domain_path]", 0.0)
+            return PlanningReport(PlanStatus.BAD_INPUT, None, "no domain [hint: set ~domain_path]", 0.0)
         try:
             domain = load_domain(request.domain_path)
             problem_text = self._problem_for(request)
             problem = parse_problem(problem_text, domain)
             Path(request.data_path).mkdir(parents=True, exist_ok=True)
         except (PlanningError, OSError) as error:
-            return PlanningReport(None, f"cannot read the domain/problem: {error}", 0.0)
+            return PlanningReport(PlanStatus.BAD_INPUT, None, f"cannot read the domain/problem: {error}", 0.0)
 
         def on_improvement(elapsed_s: float, plan: Plan, metric: float) -> None:
             rospy.loginfo("%s: plan improved at %.2f s: metric %g, makespan %.3f, %d actions (seed %s)",
@@ -260,15 +262,15 @@ class PlannerInterfaceNode:
             result: AnytimeResult = planner.plan(request.domain_path, request.problem_path,
                                                  cancel_event=self._shutdown)
         except PlannerError as error:
-            return PlanningReport(None, f"the planner cannot run: {error}", 0.0)
+            return PlanningReport(PlanStatus.PLANNER_ERROR, None, f"the planner cannot run: {error}", 0.0)
         if result.plan is None:
-            return PlanningReport(None, result.reason, 0.0)
+            return PlanningReport(result.status, None, result.reason, 0.0)
         text = format_plan_text(result.plan)
         try:
             Path(request.data_path, "plan.pddl").write_text(text)
         except OSError as error:
             rospy.logwarn("%s: cannot write %splan.pddl: %s", rospy.get_name(), request.data_path, error)
-        return PlanningReport(result.plan, result.reason, time.monotonic() - started, text)
+        return PlanningReport(result.status, result.plan, result.reason, time.monotonic() - started, text)
 
     def _problem_for(self, request: PlanningRequest) -> str:
         """The problem text; with the topic it is also written to ``request.problem_path``.

@@ -10,6 +10,7 @@ from typing import Any, Callable, Optional, Set, Tuple
 import rospy
 
 from agile_cell.planning.errors import PlanningError
+from agile_cell.planning.outcomes import ActionStatus
 from agile_cell.planning.ros.action_interface import (ActionInterface, ActionInterfaceConfig, ActionInterfaceError,
                                                       ActionOutcome, DispatchedAction)
 
@@ -123,14 +124,14 @@ class SimulatedActionInterface(ActionInterface):
         completed = self.wait_for(action, duration / self.simulation.time_scale)
         if not completed:
             self._restore(action)
-            return ActionOutcome(False, "cancelled")
+            return ActionOutcome(ActionStatus.HALTED, "cancelled")
         reason = self._failures.should_fail(action.action_id, action.name, action.args)
         if reason is None and self._random.random() >= self.simulation.action_probability:
             reason = f"simulated failure (~action_probability {self.simulation.action_probability:g})"
         if reason is not None:
             self._restore(action)
-            return ActionOutcome(False, reason)
-        return ActionOutcome(True)
+            return ActionOutcome.failed(reason)
+        return ActionOutcome.succeeded()
 
     def _restore(self, action: DispatchedAction) -> None:
         if self.simulation.restore_on_failure:

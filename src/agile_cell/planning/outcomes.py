@@ -1,0 +1,36 @@
+"""Outcomes as types (no rospy): what a planner call, a dispatch and an action came to.
+
+Code branches on these; the messages that go with them are for people (never parse them).
+"""
+from __future__ import annotations
+
+from enum import Enum
+
+
+class PlanStatus(Enum):
+    """How a planner call ended."""
+
+    SOLVED = "solved"                  # a valid plan
+    NO_PLAN = "no_plan"                # no plan within the budget (or the planner proved none)
+    ALL_INVALID = "all_invalid"        # plans found, none valid (and none repaired)
+    CANCELLED = "cancelled"            # stopped before it found a valid plan
+    PLANNER_ERROR = "planner_error"    # the planner could not run
+    BAD_INPUT = "bad_input"            # no domain, or the domain or problem cannot be read
+
+
+class DispatchStatus(Enum):
+    """How a dispatch ended."""
+
+    SUCCEEDED = "succeeded"                      # every action succeeded
+    ACTION_FAILED = "action_failed"              # an action reported ACTION_FAILED or PRECONDITION_FALSE
+    PRECONDITION_FALSE = "precondition_false"    # the dispatcher's own condition check stayed false
+    TIMED_OUT = "timed_out"                      # an action ran past its timeout
+    CANCELLED = "cancelled"                      # cancelled from outside
+
+
+class ActionStatus(Enum):
+    """How one action interface call ended."""
+
+    SUCCEEDED = "succeeded"
+    FAILED = "failed"                  # the action's own checks failed
+    HALTED = "halted"                  # stopped at a safe point (cancel, or another action failed)
