@@ -12,10 +12,8 @@ import math
 from dataclasses import dataclass, replace
 from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Set, Tuple
 
-from agile_cell.actions.naming import part_name
-
-Vec3 = Tuple[float, float, float]
-Quat = Tuple[float, float, float, float]
+from agile_cell.cell.naming import part_name
+from agile_cell.cell.poses import Quat, Vec3
 
 
 @dataclass(frozen=True)
@@ -38,11 +36,6 @@ class PartRecord:
     xyz: Vec3
     quat: Quat
     in_bin: bool = True
-
-    def as_param(self) -> Dict[str, object]:
-        """The ``/agile_cell/parts/<name>`` parameter value."""
-        return {"bin": self.bin, "type": self.type, "xyz": [float(v) for v in self.xyz],
-                "quat": [float(v) for v in self.quat]}
 
 
 def _order_key(sighting: PartSighting) -> Tuple[float, float, str]:

@@ -11,13 +11,14 @@ import math
 from dataclasses import dataclass
 from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Set, Tuple
 
-from agile_cell.actions.geometry import (Pose, compose, distance, planar_distance, relative,
-                                         yaw_difference)
+from agile_cell.cell.poses import (Pose, compose, distance, planar_distance, relative,
+                                   yaw_difference)
 from agile_cell.actions.orders import Slot
 from agile_cell.actions.parts import PartSighting
-from agile_cell.sim.poses import rotate_vector
+from agile_cell.cell import layout as cell_layout
+from agile_cell.cell.poses import rotate_vector
 
-SHIPPING_BOX_TYPE = "shipping_box"
+SHIPPING_BOX_TYPE = cell_layout.SHIPPING_BOX_TYPE
 BIN_HALF_X_M = 0.25
 BIN_HALF_Y_M = 0.31
 BOX_INNER_HALF_X_M = 0.24
@@ -127,20 +128,3 @@ def filled_slots(slots: Sequence[Slot], products: Sequence[BoxProduct],
     return filled
 
 
-def station_of_rail(stations: Mapping[str, float], rail_m: float,
-                    tolerance_m: float = 0.05) -> Optional[str]:
-    """The station the rail stands at (within ``tolerance_m``), else None."""
-    name = min(stations, key=lambda s: abs(stations[s] - rail_m))
-    return name if abs(stations[name] - rail_m) <= tolerance_m else None
-
-
-def detections_of(views: Mapping[str, CameraView], bin_frames: Mapping[str, Pose],
-                  camera_of_bin: Mapping[str, str]) -> Dict[str, List[PartSighting]]:
-    """bin -> parts lying in it, for every bin whose camera has reported."""
-    result: Dict[str, List[PartSighting]] = {}
-    for bin_name, camera in camera_of_bin.items():
-        view = views.get(camera)
-        if view is None or bin_name not in bin_frames:
-            continue
-        result[bin_name] = bin_sightings(bin_name, view, bin_frames[bin_name])
-    return result

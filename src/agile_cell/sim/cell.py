@@ -26,7 +26,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 import pybullet as p
 
-from agile_cell.sim import layout
+from agile_cell.cell import layout
 from agile_cell.sim.arm import TrajectoryPoint, Ur10OnRail
 from agile_cell.sim.conveyor import Conveyor
 from agile_cell.sim.drone import Drone
@@ -408,10 +408,6 @@ class Cell:
         """(names, positions, velocities, efforts) of the 7 arm joints, rail first."""
         return self.arm.joint_state()
 
-    def arm_reference(self) -> Tuple[List[float], List[float]]:
-        """Desired (positions, velocities) of the arm's controller now."""
-        position, velocity = self.arm.desired_state(self.sim_time_s)
-        return [float(v) for v in position], [float(v) for v in velocity]
 
     def set_gripper(self, enable: bool) -> bool:
         """/ariac/gripper/control; always succeeds (ARIAC)."""

@@ -1,10 +1,10 @@
-"""``/rosplan_interface_cell``: the five action interfaces of the cell in one process.
+"""``/cell_actions``: the five action interfaces of the cell in one process.
 
 One :class:`~agile_cell.planning.ros.action_interface.ActionInterface` serves ``ur_move``,
 ``ur_pick``, ``ur_place``, ``shippingbox_move`` and ``ship_box`` (the base applies the PDDL
 effects to the knowledge base and publishes the feedback); each dispatch runs the handler of its
 operator. One process, so that a failure can halt the other running actions at safe points and
-have the world re-sensed before anyone reports (see :mod:`agile_cell.actions.coordination`).
+have the world re-sensed before anyone reports (see :mod:`agile_cell.actions.interfaces.coordination`).
 """
 from __future__ import annotations
 
@@ -16,19 +16,20 @@ from typing import Any, Callable, Dict
 import rospy
 from std_srvs.srv import Trigger
 
-from agile_cell.actions import lookahead
-from agile_cell.actions.action_base import ActionHandler, SharedCell
+from agile_cell.actions.interfaces import lookahead
+from agile_cell.actions.interfaces.action_base import ActionHandler, SharedCell
 from agile_cell.actions.cell_io import CellIO
-from agile_cell.actions.coordination import HaltCoordinator
+from agile_cell.actions.interfaces.coordination import HaltCoordinator
 from agile_cell.actions.errors import ActionCancelled, ActionFailure, ActionsError, ConfigError
 from agile_cell.actions.model_source import layout_only
-from agile_cell.actions.ship_box import ShipBox
-from agile_cell.actions.shippingbox_move import ShippingboxMove
-from agile_cell.actions.ur_move import UrMove
-from agile_cell.actions.ur_pick import UrPick
-from agile_cell.actions.ur_place import UrPlace
+from agile_cell.actions.interfaces.ship_box import ShipBox
+from agile_cell.actions.interfaces.shippingbox_move import ShippingboxMove
+from agile_cell.actions.interfaces.ur_move import UrMove
+from agile_cell.actions.interfaces.ur_pick import UrPick
+from agile_cell.actions.interfaces.ur_place import UrPlace
 from agile_cell.kinematics.grasp import MotionError
 from agile_cell.planning.errors import PlanningError
+from agile_cell.planning.outcomes import ActionStatus
 from agile_cell.planning.ros.action_interface import (ActionInterface, ActionInterfaceConfig, ActionOutcome,
                                                       DispatchedAction)
 
@@ -76,8 +77,11 @@ class CellActionsNode(ActionInterface):
         * **~setup_timeout_s** (float, 120): wall s to wait for the KB, the cell and that service.
 
     Topics and services of the cell: see :class:`~agile_cell.actions.cell_io.CellIO`.
-    Parameters read: /agile_cell/parts/*, /agile_cell/slots/*, /agile_cell/boxes/*; written:
-    /agile_cell/gripper/held_type.
+    ROS Subscribers: /knowledge_population/cell_model (agile_cell/CellModel, latched): the
+    registered parts, the slots' poses in their boxes, the boxes' shipments.
+
+    ROS Publishers: **/cell_actions/held_type** (std_msgs/String, latched): the type the gripper
+    holds after a confirmed pick, '' for none (the population reads it when it re-senses).
     """
 
     PDDL_ACTION_NAMES = OPERATORS
@@ -91,7 +95,7 @@ class CellActionsNode(ActionInterface):
                          + [f"logical_camera_belt_{p}" for p in layout.belt_positions],
                          beam_positions=layout.belt_positions)
         self.cell = SharedCell(self.io, layout)
-        lookahead.install(self.cell)
+        self.cell.set_lookahead(lookahead.next_arm_action_planner(self.cell))
         self.handlers: Dict[str, ActionHandler] = {h.OPERATOR: h(self.cell) for h in HANDLERS}
         self._resense_proxy = rospy.ServiceProxy(config.resense_service, Trigger)
         self.coordinator = HaltCoordinator(self._resense, log=lambda text: rospy.loginfo(
@@ -136,11 +140,12 @@ class CellActionsNode(ActionInterface):
         def should_stop() -> bool:
             return self.cancelled(action.action_id, action.plan_id) or self.coordinator.halted()
 
-        succeeded, message = False, ""
+        status, message = ActionStatus.FAILED, ""
         try:
             message = handler.run(action, should_stop)
-            succeeded = True
+            status = ActionStatus.SUCCEEDED
         except ActionCancelled as stop:
+            status = ActionStatus.HALTED
             message = f"halted ({self.coordinator.reason or 'cancelled'}): {stop}"
         except (ActionFailure, MotionError) as error:
             message = str(error)
@@ -150,12 +155,12 @@ class CellActionsNode(ActionInterface):
         except (ActionsError, rospy.ROSException) as error:
             message = f"{type(error).__name__}: {error}"
             self.coordinator.request_halt(f"{action.signature()} failed: {message}")
-        if succeeded and self.cancelled(action.action_id, action.plan_id):
-            succeeded = False
+        if status is ActionStatus.SUCCEEDED and self.cancelled(action.action_id, action.plan_id):
+            status = ActionStatus.FAILED
             message = "cancelled after it completed"
-        halted_only = succeeded or message.startswith("halted")
+        succeeded = status is ActionStatus.SUCCEEDED
         allowed = self.coordinator.end(key, succeeded)
-        if halted_only and not allowed:
+        if status in (ActionStatus.SUCCEEDED, ActionStatus.HALTED) and not allowed:
             # let the action whose failure caused the halt report first: the dispatcher and the
             # planning loop then name the real reason
             time.sleep(HALTED_REPORT_DELAY_S)
@@ -164,12 +169,12 @@ class CellActionsNode(ActionInterface):
         if succeeded:
             rospy.loginfo("%s: [%d] %s done: %s (%.2f wall s)", rospy.get_name(), action.action_id,
                           action.name, message, time.monotonic() - started)
-        return ActionOutcome(succeeded, message)
+        return ActionOutcome(status, message)
 
 
 def main() -> None:
     """Entry point (scripts/cell_actions)."""
-    rospy.init_node("rosplan_interface_cell")
+    rospy.init_node("cell_actions")
     try:
         config = CellActionsConfig.from_params()
         node = CellActionsNode(config)

@@ -1,0 +1,8 @@
+"""The one description of the cell, below everything else: what sim, kinematics, actions and viz
+all mean by "the cell".
+
+:mod:`layout` (bins, belt positions, stations, boxes, the drone, in the world frame),
+:mod:`poses` (the one ``Vec3``/``Quat``/``Pose`` and their maths), :mod:`parts` (the one ARIAC part
+table), :mod:`ur10` (joint names, limits, DH), :mod:`naming` (stations, belt offsets, places as
+PDDL names). Plain python: imports nothing of the project, nor ROS, PyBullet or numpy.
+"""
