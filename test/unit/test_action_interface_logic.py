@@ -6,6 +6,7 @@ from pathlib import Path
 import pytest
 from diagnostic_msgs.msg import KeyValue
 
+from agile_cell.params import ParamError
 from agile_cell.planning.dispatch import ACTION_SUCCEEDED_TO_GOAL_STATE, EsterelDispatcher
 from agile_cell.planning.esterel import build_esterel_graph
 from agile_cell.planning.knowledge import Fact, FunctionValue, Inequality, KnowledgeStore, Update, UpdateType
@@ -13,7 +14,7 @@ from agile_cell.planning.pddl.model import FluentRef
 from agile_cell.planning.pddl.parser import load_domain, load_problem
 from agile_cell.planning.plan import parse_plan_text
 from agile_cell.planning.ros import convert
-from agile_cell.planning.ros.action_interface import ActionInterfaceConfig, ActionInterfaceError
+from agile_cell.planning.ros.action_interface import ActionInterfaceConfig
 from agile_cell.planning.ros.operator_grounding import (
     GroundingError, bind_arguments, dispatch_conditions, effect_updates, ground_operator, operator_labels,
     restore_updates, touched_facts, touched_fluents)
@@ -218,7 +219,7 @@ def test_action_interface_config_reads_one_or_several_names():
     assert ActionInterfaceConfig.from_params(params_getter({}), all_operators_by_default=True).all_operators
     assert ActionInterfaceConfig.from_params(params_getter({}), default_names=("ur_move",)).pddl_action_names == \
         ("ur_move",)
-    with pytest.raises(ActionInterfaceError, match="pddl_action_name"):
+    with pytest.raises(ParamError, match="pddl_action_name"):
         ActionInterfaceConfig.from_params(params_getter({}))
 
 
@@ -229,7 +230,7 @@ def test_simulated_config_defaults_use_the_planned_duration():
                                                               "~fail_action_ids": [3]}))
     assert parsed.fail_once_on_args == (("ur_place",), ("ur_pick", "ur")) and parsed.fail_action_ids == (3,)
     for bad in ({"~action_probability": 1.5}, {"~time_scale": 0}, {"~action_duration": "x"}):
-        with pytest.raises(ActionInterfaceError):
+        with pytest.raises(ParamError):
             SimulatedActionConfig.from_params(params_getter(bad))
 
 

@@ -9,7 +9,8 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from agile_cell.gear import conversions
 from agile_cell.gear.config import CellNodeConfig
-from agile_cell.gear.errors import GearError, SimLoopUnavailable
+from agile_cell.params import ParamError
+from agile_cell.gear.errors import SimLoopUnavailable
 from agile_cell.gear.sim_queue import SimCommandQueue
 from agile_cell.gear.timing import PeriodicSchedule, RealTimePacer
 from agile_cell.sim.sensors import CameraImage, CameraModel
@@ -64,7 +65,7 @@ def test_empty_trial_parameter_falls_back_to_the_default():
     ("trial", 7, "~trial"),
 ])
 def test_bad_parameters_are_refused_by_name(name, value, fragment):
-    with pytest.raises(GearError, match=fragment):
+    with pytest.raises(ParamError, match=fragment):
         CellNodeConfig.from_params(params(**{name: value}), DEFAULT_TRIAL)
 
 

@@ -12,11 +12,12 @@ from agile_cell.planning.pddl.model import Atom, Not
 from agile_cell.planning.pddl.parser import load_domain
 from agile_cell.planning.planner.lpg import ANYTIME_LPG_COMMAND
 from agile_cell.planning.plan import parse_plan_text
-from agile_cell.planning.ros.parsing_interface_node import (ParsingInterfaceConfig, ParsingInterfaceConfigError,
-                                                            check_plan_fits, timed_literals_from_items)
-from agile_cell.planning.ros.plan_dispatcher_node import PlanDispatcherConfig, PlanDispatcherConfigError
-from agile_cell.planning.ros.planner_interface_node import PlannerInterfaceConfig, PlannerInterfaceConfigError
-from agile_cell.planning.ros.planning_loop_node import PlanningLoopConfig, PlanningLoopConfigError
+from agile_cell.params import ParamError
+from agile_cell.planning.ros.parsing_interface_node import (ParsingInterfaceConfig, check_plan_fits,
+                                                            timed_literals_from_items)
+from agile_cell.planning.ros.plan_dispatcher_node import PlanDispatcherConfig
+from agile_cell.planning.ros.planner_interface_node import PlannerInterfaceConfig
+from agile_cell.planning.ros.planning_loop_node import PlanningLoopConfig
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -31,14 +32,14 @@ def test_planner_interface_defaults_are_rosplans_with_the_anytime_lpg_command():
     assert config.problem_topic == "/rosplan_problem_interface/problem_instance"
     assert config.data_path == "/tmp/x/" and config.max_planning_time_s == 10.0 and config.workers >= 1
     for bad in ({"~max_planning_time_s": 0}, {"~workers": -1}, {"~max_planning_time_s": "soon"}):
-        with pytest.raises(PlannerInterfaceConfigError):
+        with pytest.raises(ParamError):
             PlannerInterfaceConfig.from_params(getter(bad))
 
 
 def test_parsing_interface_plan_type_is_checked():
     assert ParsingInterfaceConfig.from_params(getter({})).plan_type == "esterel"
     assert ParsingInterfaceConfig.from_params(getter({"~plan_type": "Simple"})).plan_type == "simple"
-    with pytest.raises(ParsingInterfaceConfigError, match="plan_type"):
+    with pytest.raises(ParamError, match="plan_type"):
         ParsingInterfaceConfig.from_params(getter({"~plan_type": "pop"}))
 
 
@@ -47,7 +48,7 @@ def test_dispatcher_timeouts_are_on_by_default_and_fraction_sets_the_factor():
     assert config.timeout_actions and config.action_timeout_factor == 2.0 and config.time_scale == 1.0
     assert PlanDispatcherConfig.from_params(getter({"~action_timeout_fraction": 0.5})).action_timeout_factor == 1.5
     for bad in ({"~plan_type": "x"}, {"~time_scale": 0}, {"~precondition_wait_s": -1}):
-        with pytest.raises(PlanDispatcherConfigError):
+        with pytest.raises(ParamError):
             PlanDispatcherConfig.from_params(getter(bad))
 
 
@@ -55,7 +56,7 @@ def test_planning_loop_config():
     config = PlanningLoopConfig.from_params(getter({}))
     assert config.autostart and config.max_replans == 10 and config.wait_for_goals
     assert config.plan_dispatcher == "rosplan_plan_dispatcher"
-    with pytest.raises(PlanningLoopConfigError):
+    with pytest.raises(ParamError):
         PlanningLoopConfig.from_params(getter({"~max_replans": -1}))
 
 

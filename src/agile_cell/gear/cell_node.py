@@ -10,6 +10,7 @@ import rospkg
 import rospy
 
 from agile_cell.gear.config import CellNodeConfig
+from agile_cell.params import ParamError
 from agile_cell.gear.errors import GearError
 from agile_cell.gear.publishers import CellPublishers
 from agile_cell.gear.services import CellServices
@@ -214,7 +215,7 @@ def main(argv: Optional[list] = None) -> None:
     try:
         config = CellNodeConfig.from_params(rospy.get_param, default_trial_path())
         node = CellNode(config, load_trial(config.trial_path))
-    except (GearError, SimError) as error:
+    except (ParamError, GearError, SimError) as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
         sys.exit(1)
     node.setup()

@@ -9,7 +9,7 @@ import os
 import sys
 import threading
 from dataclasses import dataclass
-from typing import Callable, Dict, Optional
+from typing import Dict, Optional
 
 import numpy as np
 import rospy
@@ -17,6 +17,7 @@ from sensor_msgs.msg import Image
 from std_msgs.msg import String
 
 from agile_cell.msg import ActionDispatch, ActionFeedback, CompletePlan, EsterelPlan, EsterelPlanNode
+from agile_cell.params import GetParam, ParamError, flag, number, read_params, text
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.pddl.model import Domain, Problem
 from agile_cell.planning.pddl.parser import load_domain, load_problem
@@ -33,38 +34,22 @@ PLAN_TYPES = ("esterel", "complete")
 @dataclass(frozen=True)
 class PlanVizConfig:
     """The node's parameters (see PlanVizNode)."""
-    plan_topic: str = "/rosplan_parsing_interface/complete_plan"
-    plan_type: str = "esterel"
-    action_dispatch_topic: str = "/rosplan_plan_dispatcher/action_dispatch"
-    action_feedback_topic: str = "/rosplan_plan_dispatcher/action_feedback"
-    plan_graph_topic: str = "/rosplan_plan_dispatcher/plan_graph"
-    show_plan_graph: bool = False
-    output_dir: str = ""
-    domain_path: str = ""
-    problem_path: str = ""
-    title: str = "plan"
-    dpi: float = 60.0
+    plan_topic: str = text("/rosplan_parsing_interface/complete_plan")
+    plan_type: str = text("esterel", choices=PLAN_TYPES)
+    action_dispatch_topic: str = text("/rosplan_plan_dispatcher/action_dispatch")
+    action_feedback_topic: str = text("/rosplan_plan_dispatcher/action_feedback")
+    plan_graph_topic: str = text("/rosplan_plan_dispatcher/plan_graph")
+    show_plan_graph: bool = flag(False)
+    output_dir: str = text("")
+    domain_path: str = text("")
+    problem_path: str = text("")
+    title: str = text("plan")
+    dpi: float = number(60.0, ge=10.0, le=300.0)
 
     @classmethod
-    def from_params(cls, get_param: Callable[[str, object], object]) -> "PlanVizConfig":
-        """Read every ``~param`` once; raises VizError for an invalid value."""
-        defaults = cls()
-        values = {}
-        for name in cls.__dataclass_fields__:
-            default = getattr(defaults, name)
-            value = get_param("~" + name, default)
-            try:
-                if isinstance(default, bool):
-                    value = value.strip().lower() in ("1", "true", "yes") if isinstance(value, str) else bool(value)
-                values[name] = type(default)(value)
-            except (TypeError, ValueError):
-                raise VizError(f"~{name} must be a {type(default).__name__}, got {value!r}") from None
-        config = cls(**values)
-        if config.plan_type not in PLAN_TYPES:
-            raise VizError(f"~plan_type must be one of {PLAN_TYPES}, got {config.plan_type!r}")
-        if not 10.0 <= config.dpi <= 300.0:
-            raise VizError(f"~dpi must be within 10..300, got {config.dpi}")
-        return config
+    def from_params(cls, get_param: GetParam) -> "PlanVizConfig":
+        """Read every ``~param`` once (ParamError: one breaks its rule)."""
+        return read_params(cls, get_param)
 
 
 @dataclass(frozen=True)
@@ -289,8 +274,8 @@ def main() -> int:
     rospy.init_node("plan_viz")
     try:
         node = PlanVizNode()
-    except VizError as error:
-        rospy.logfatal("plan_viz: %s", error)
+    except (ParamError, VizError) as error:
+        rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
         return 1
     if not node.setup(5.0):
         return 1

@@ -9,7 +9,7 @@ import sys
 import threading
 import time
 from dataclasses import dataclass
-from typing import Any, Callable, Dict, List, Optional, Tuple
+from typing import Any, Dict, List, Optional, Tuple
 
 import rosgraph
 import rospy
@@ -17,13 +17,13 @@ from std_msgs.msg import Float32, String
 from std_srvs.srv import Trigger
 
 from agile_cell.actions.duration_model import load_duration_model
-from agile_cell.actions.errors import ActionsError, ConfigError
+from agile_cell.actions.errors import ActionsError
 from agile_cell.actions.demo.kpi import (ActionTiming, CycleRecord, KpiReport, max_score_of_orders,
                                          parse_score_report)
 from agile_cell.actions.messages import order_spec_of
 from agile_cell.msg import ActionDispatch, ActionFeedback, Order, PlanningCycle
+from agile_cell.params import GetParam, ParamError, flag, number, read_params, seconds, text
 
-GetParam = Callable[[str, Any], Any]
 ENDED_STATES = ("end_game", "done")
 POLL_S = 0.05
 END_LAUNCH_WAIT_S = 30.0
@@ -33,46 +33,23 @@ END_LAUNCH_WAIT_S = 30.0
 class DemoSupervisorConfig:
     """The node's ``~`` parameters (see DemoSupervisorNode)."""
 
-    output_dir: str = ""
-    trial: str = ""
-    real_time_factor: float = float("nan")
-    duration_model_path: str = ""
-    setup_timeout_s: float = 240.0
-    max_wall_time_s: float = 1800.0
-    score_log_wait_s: float = 10.0
-    population_node: str = "/knowledge_population"
-    interface_node: str = "/cell_actions"
-    planning_loop: str = "/rosplan_planning_loop"
-    plan_dispatcher: str = "/rosplan_plan_dispatcher"
-    end_launch: bool = False
+    output_dir: str = text("")
+    trial: str = text("")
+    real_time_factor: Optional[float] = number(None, ge=0.0, le=1.0e6)    # None: not given
+    duration_model_path: str = text("")
+    setup_timeout_s: float = seconds(240.0)
+    max_wall_time_s: float = seconds(1800.0)
+    score_log_wait_s: float = seconds(10.0)
+    population_node: str = text("/knowledge_population", empty_is_default=True)
+    interface_node: str = text("/cell_actions", empty_is_default=True)
+    planning_loop: str = text("/rosplan_planning_loop", empty_is_default=True)
+    plan_dispatcher: str = text("/rosplan_plan_dispatcher", empty_is_default=True)
+    end_launch: bool = flag(False)
 
     @classmethod
     def from_params(cls, get_param: GetParam = rospy.get_param) -> "DemoSupervisorConfig":
-        """Read and validate the parameters.
-
-        Raises:
-            ConfigError: a time is not a positive number.
-        """
-        def text(key: str, default: str) -> str:
-            return str(get_param("~" + key, default) or "").strip() or default
-        try:
-            config = cls(
-                output_dir=text("output_dir", ""), trial=text("trial", ""),
-                real_time_factor=float(get_param("~real_time_factor", float("nan"))),
-                duration_model_path=text("duration_model_path", ""),
-                setup_timeout_s=float(get_param("~setup_timeout_s", cls.setup_timeout_s)),
-                max_wall_time_s=float(get_param("~max_wall_time_s", cls.max_wall_time_s)),
-                score_log_wait_s=float(get_param("~score_log_wait_s", cls.score_log_wait_s)),
-                population_node=text("population_node", cls.population_node),
-                interface_node=text("interface_node", cls.interface_node),
-                planning_loop=text("planning_loop", cls.planning_loop),
-                plan_dispatcher=text("plan_dispatcher", cls.plan_dispatcher),
-                end_launch=bool(get_param("~end_launch", cls.end_launch)))
-        except (TypeError, ValueError) as error:
-            raise ConfigError(f"bad supervisor parameter: {error}") from None
-        if min(config.setup_timeout_s, config.max_wall_time_s, config.score_log_wait_s) <= 0:
-            raise ConfigError("~setup_timeout_s, ~max_wall_time_s and ~score_log_wait_s must be > 0")
-        return config
+        """Read and validate the parameters (ParamError: one breaks its rule)."""
+        return read_params(cls, get_param)
 
 
 @dataclass
@@ -113,7 +90,8 @@ class DemoSupervisorNode:
 
     def __init__(self, config: DemoSupervisorConfig) -> None:
         self.config = config
-        self.report = KpiReport(real_time_factor=config.real_time_factor, trial=config.trial)
+        factor = math.nan if config.real_time_factor is None else config.real_time_factor
+        self.report = KpiReport(real_time_factor=factor, trial=config.trial)
         try:
             self.report.duration_factors = dict(load_duration_model(config.duration_model_path).factors)
         except ActionsError as error:
@@ -345,7 +323,7 @@ def main() -> None:
     rospy.init_node("demo_supervisor")
     try:
         config = DemoSupervisorConfig.from_params()
-    except ActionsError as error:
+    except (ParamError, ActionsError) as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
         sys.exit(1)
     supervisor = DemoSupervisorNode(config)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import sys
 import time
 from dataclasses import dataclass
-from typing import Any, Callable, Dict
+from typing import Dict
 
 import rospy
 from std_srvs.srv import Trigger
@@ -20,7 +20,7 @@ from agile_cell.actions.interfaces import lookahead
 from agile_cell.actions.interfaces.action_base import ActionHandler, SharedCell
 from agile_cell.actions.cell_io import CellIO
 from agile_cell.actions.interfaces.coordination import HaltCoordinator
-from agile_cell.actions.errors import ActionCancelled, ActionFailure, ActionsError, ConfigError
+from agile_cell.actions.errors import ActionCancelled, ActionFailure, ActionsError
 from agile_cell.actions.model_source import layout_only
 from agile_cell.actions.interfaces.ship_box import ShipBox
 from agile_cell.actions.interfaces.shippingbox_move import ShippingboxMove
@@ -28,12 +28,12 @@ from agile_cell.actions.interfaces.ur_move import UrMove
 from agile_cell.actions.interfaces.ur_pick import UrPick
 from agile_cell.actions.interfaces.ur_place import UrPlace
 from agile_cell.kinematics.grasp import MotionError
+from agile_cell.params import GetParam, ParamError, read_params, seconds, text
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.outcomes import ActionStatus
 from agile_cell.planning.ros.action_interface import (ActionInterface, ActionInterfaceConfig, ActionOutcome,
                                                       DispatchedAction)
 
-GetParam = Callable[[str, Any], Any]
 HANDLERS = (UrMove, UrPick, UrPlace, ShippingboxMove, ShipBox)
 HALTED_REPORT_DELAY_S = 0.3     # wall s a halted action waits so that the failed one reports first
 OPERATORS = tuple(h.OPERATOR for h in HANDLERS)
@@ -43,21 +43,14 @@ OPERATORS = tuple(h.OPERATOR for h in HANDLERS)
 class CellActionsConfig:
     """The node's own ``~`` parameters (the base reads its own, see ActionInterface)."""
 
-    resense_service: str = "/knowledge_population/resense"
-    resense_timeout_s: float = 10.0
-    setup_timeout_s: float = 120.0
+    resense_service: str = text("/knowledge_population/resense", empty_is_default=True)
+    resense_timeout_s: float = seconds(10.0)
+    setup_timeout_s: float = seconds(120.0)
 
     @classmethod
     def from_params(cls, get_param: GetParam = rospy.get_param) -> "CellActionsConfig":
-        try:
-            config = cls(str(get_param("~resense_service", cls.resense_service)).strip() or cls.resense_service,
-                         float(get_param("~resense_timeout_s", cls.resense_timeout_s)),
-                         float(get_param("~setup_timeout_s", cls.setup_timeout_s)))
-        except (TypeError, ValueError) as error:
-            raise ConfigError(f"bad cell-actions parameter: {error}") from None
-        if config.resense_timeout_s <= 0 or config.setup_timeout_s <= 0:
-            raise ConfigError("~resense_timeout_s and ~setup_timeout_s must be > 0")
-        return config
+        """Read and validate the parameters (ParamError: one breaks its rule)."""
+        return read_params(cls, get_param)
 
 
 class CellActionsNode(ActionInterface):
@@ -178,7 +171,7 @@ def main() -> None:
     try:
         config = CellActionsConfig.from_params()
         node = CellActionsNode(config)
-    except (ActionsError, PlanningError) as error:
+    except (ParamError, ActionsError, PlanningError) as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
         sys.exit(1)
     if not node.setup(config.setup_timeout_s):

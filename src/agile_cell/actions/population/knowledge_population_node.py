@@ -5,7 +5,7 @@ import sys
 import threading
 import time
 from dataclasses import dataclass
-from typing import Any, Callable, Dict, List, Optional, Sequence
+from typing import Any, Dict, List, Optional, Sequence
 
 import rospy
 from std_msgs.msg import String
@@ -15,7 +15,7 @@ from agile_cell.cell import naming
 from agile_cell.actions.duration_model import load_duration_model
 from agile_cell.actions.cell_io import CellIO, now_s
 from agile_cell.actions.cell_model import BeltModel, CellLayout, Durations
-from agile_cell.actions.errors import ActionsError, ConfigError, PopulationError
+from agile_cell.actions.errors import ActionsError, PopulationError
 from agile_cell.actions.messages import cell_model_msg, order_spec_of
 from agile_cell.actions.model_source import build_cell_model
 from agile_cell.actions.orders import OrderBook, OrderSpec, Slot
@@ -26,13 +26,13 @@ from agile_cell.actions.population.knowledge import (
 from agile_cell.actions.sensing import box_products, filled_slots, world_products, bin_sightings
 from agile_cell.actions.world_model import CELL_MODEL_TOPIC, HELD_TYPE_TOPIC, BoxInfo, WorldModel
 from agile_cell.msg import CellModel, Order
+from agile_cell.params import GetParam, ParamError, read_params, seconds, text
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.knowledge.items import Fact, FunctionValue, Instance, Update, UpdateType
 from agile_cell.planning.ros import convert
 from agile_cell.planning.ros.kb_client import DEFAULT_KNOWLEDGE_BASE, KbClient, KnowledgeBaseCallError
 from agile_cell.srv import GetAttributeService
 
-GetParam = Callable[[str, Any], Any]
 CAMERA_TIMEOUT_S = 1.0
 BOX_FRAME_MAX_AGE_S = 0.5
 
@@ -41,31 +41,15 @@ BOX_FRAME_MAX_AGE_S = 0.5
 class KnowledgePopulationConfig:
     """The node's ``~`` parameters (see KnowledgePopulationNode)."""
 
-    knowledge_base: str = DEFAULT_KNOWLEDGE_BASE
-    duration_model_path: str = ""
-    order_batch_s: float = 0.5
-    setup_timeout_s: float = 120.0
+    knowledge_base: str = text(DEFAULT_KNOWLEDGE_BASE, empty_is_default=True)
+    duration_model_path: str = text("")
+    order_batch_s: float = seconds(0.5, positive=False)
+    setup_timeout_s: float = seconds(120.0)
 
     @classmethod
     def from_params(cls, get_param: GetParam = rospy.get_param) -> "KnowledgePopulationConfig":
-        """Read and validate the parameters.
-
-        Raises:
-            ConfigError: a number is not a number or out of range.
-        """
-        try:
-            config = cls(
-                knowledge_base=str(get_param("~knowledge_base", DEFAULT_KNOWLEDGE_BASE)).strip()
-                or DEFAULT_KNOWLEDGE_BASE,
-                duration_model_path=str(get_param("~duration_model_path", "") or "").strip(),
-                order_batch_s=float(get_param("~order_batch_s", cls.order_batch_s)),
-                setup_timeout_s=float(get_param("~setup_timeout_s", cls.setup_timeout_s)),
-            )
-        except (TypeError, ValueError) as error:
-            raise ConfigError(f"bad knowledge-population parameter: {error}") from None
-        if config.order_batch_s < 0 or config.setup_timeout_s <= 0:
-            raise ConfigError("~order_batch_s must be >= 0 and ~setup_timeout_s > 0")
-        return config
+        """Read and validate the parameters (ParamError: one breaks its rule)."""
+        return read_params(cls, get_param)
 
 
 class KnowledgePopulationNode:
@@ -391,7 +375,7 @@ def main() -> None:
         layout, durations = build_cell_model(load_duration_model(config.duration_model_path))
         rospy.loginfo("%s: cell model from the kinematics in %.1f s", rospy.get_name(), time.monotonic() - started)
         node = KnowledgePopulationNode(config, layout, durations)
-    except (ActionsError, PlanningError, OSError) as error:
+    except (ParamError, ActionsError, PlanningError, OSError) as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
         sys.exit(1)
     if not node.setup(config.setup_timeout_s):

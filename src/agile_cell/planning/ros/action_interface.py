@@ -4,13 +4,14 @@ from __future__ import annotations
 import sys
 import threading
 import traceback
-from dataclasses import dataclass
-from typing import Any, Callable, Dict, List, Optional, Sequence, Set, Tuple, Type, Union
+from dataclasses import dataclass, replace
+from typing import Any, Dict, List, Optional, Sequence, Set, Tuple, Type, Union
 
 import rospy
 from diagnostic_msgs.msg import KeyValue
 
 from agile_cell.msg import ActionDispatch, ActionFeedback, DomainOperator
+from agile_cell.params import GetParam, ParamError, read_params, text
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.knowledge import Fact, Update
 from agile_cell.planning.outcomes import ActionStatus
@@ -21,15 +22,10 @@ from agile_cell.planning.ros.operator_grounding import (
     restore_updates, touched_facts, touched_fluents)
 from agile_cell.planning.ros.plan_msgs import CANCEL_ACTION
 
-GetParam = Callable[[str, Any], Any]
 DEFAULT_DISPATCH_TOPIC = "/rosplan_plan_dispatcher/action_dispatch"
 DEFAULT_FEEDBACK_TOPIC = "/rosplan_plan_dispatcher/action_feedback"
 #: How long a worker waits for the feedback topic to have a subscriber before publishing anyway.
 FEEDBACK_CONNECTION_WAIT_S = 2.0
-
-
-class ActionInterfaceError(PlanningError):
-    """An action interface is misconfigured (no operator name, unknown operator)."""
 
 
 @dataclass(frozen=True)
@@ -81,14 +77,14 @@ class ActionOutcome:
         return cls(ActionStatus.FAILED, message)
 
 
-def _names(value: Any) -> Tuple[str, ...]:
+def _names(param: str, value: Any) -> Tuple[str, ...]:
     if value is None or value == "":
         return ()
     if isinstance(value, str):
         return tuple(n for n in value.replace(",", " ").split() if n)
     if isinstance(value, (list, tuple)):
         return tuple(str(n).strip() for n in value if str(n).strip())
-    raise ActionInterfaceError(f"operator names must be a string or a list, not {value!r}")
+    raise ParamError(param, value, "must be an operator name, a comma-separated string or a list")
 
 
 @dataclass(frozen=True)
@@ -98,9 +94,9 @@ class ActionInterfaceConfig:
     ``pddl_action_names`` empty and ``all_operators`` True: serve every operator of the domain.
     """
     pddl_action_names: Tuple[str, ...] = ()
-    knowledge_base: str = DEFAULT_KNOWLEDGE_BASE
-    action_dispatch_topic: str = DEFAULT_DISPATCH_TOPIC
-    action_feedback_topic: str = DEFAULT_FEEDBACK_TOPIC
+    knowledge_base: str = text(DEFAULT_KNOWLEDGE_BASE, empty_is_default=True)
+    action_dispatch_topic: str = text(DEFAULT_DISPATCH_TOPIC)
+    action_feedback_topic: str = text(DEFAULT_FEEDBACK_TOPIC)
     all_operators: bool = False
 
     @classmethod
@@ -109,20 +105,15 @@ class ActionInterfaceConfig:
         """Read ``~pddl_action_name`` (one name) and/or ``~pddl_action_names`` (list), the KB and topics.
 
         Raises:
-            ActionInterfaceError: no operator name and ``all_operators_by_default`` False.
+            ParamError: a parameter breaks its rule, or no operator name and ``all_operators_by_default`` False.
         """
-        names = _names(get_param("~pddl_action_name", "")) + _names(get_param("~pddl_action_names", []))
+        names = _names("~pddl_action_name", get_param("~pddl_action_name", "")) + \
+            _names("~pddl_action_names", get_param("~pddl_action_names", []))
         names = tuple(dict.fromkeys(n.lower() for n in (names or tuple(default_names))))
         if not names and not all_operators_by_default:
-            raise ActionInterfaceError("parameter ~pddl_action_name is required [hint: the PDDL operator "
-                                       "this interface executes, e.g. _pddl_action_name:=ur_move]")
-        return cls(
-            pddl_action_names=names,
-            knowledge_base=str(get_param("~knowledge_base", DEFAULT_KNOWLEDGE_BASE)).strip() or DEFAULT_KNOWLEDGE_BASE,
-            action_dispatch_topic=str(get_param("~action_dispatch_topic", DEFAULT_DISPATCH_TOPIC)).strip(),
-            action_feedback_topic=str(get_param("~action_feedback_topic", DEFAULT_FEEDBACK_TOPIC)).strip(),
-            all_operators=not names,
-        )
+            raise ParamError("~pddl_action_name", "", "is required [hint: the PDDL operator this interface "
+                             "executes, e.g. _pddl_action_name:=ur_move]")
+        return replace(read_params(cls, get_param), pddl_action_names=names, all_operators=not names)
 
 
 @dataclass
@@ -195,7 +186,7 @@ class ActionInterface:
         """Create the feedback publisher and dispatch subscriber (dispatches wait for ``setup``).
 
         Raises:
-            ActionInterfaceError: ``config`` not given and the parameters are invalid.
+            ParamError: ``config`` not given and a parameter is invalid.
         """
         self.config = config or ActionInterfaceConfig.from_params(default_names=self.PDDL_ACTION_NAMES)
         self.kb = KbClient(self.config.knowledge_base)

@@ -5,12 +5,13 @@ import logging
 import sys
 import threading
 from dataclasses import dataclass
-from typing import Any, Callable, List
+from typing import Any, List
 
 import rospy
 from std_srvs.srv import Empty, EmptyResponse
 
 from agile_cell.msg import DomainOperator, StatusUpdate
+from agile_cell.params import GetParam, ParamError, number, read_params, text
 from agile_cell.planning.errors import KnowledgeError, PlanningError
 from agile_cell.planning.knowledge import KnowledgeStore, Update
 from agile_cell.planning.pddl.parser import load_domain, load_problem
@@ -26,34 +27,19 @@ from agile_cell.srv import (
     KnowledgeUpdateServiceArray, KnowledgeUpdateServiceArrayResponse,
     KnowledgeUpdateServiceResponse, SetNamedBool, SetNamedBoolResponse)
 
-GetParam = Callable[[str, Any], Any]
-
 
 @dataclass(frozen=True)
 class KnowledgeBaseConfig:
-    """The node's ``~`` parameters."""
-    domain_path: str
-    problem_path: str = ""
-    kb_rate_hz: float = 10.0
+    """The node's ``~`` parameters (see KnowledgeBaseNode)."""
+    domain_path: str = text("", non_empty=True, hint="set it to the PDDL domain file, e.g. in "
+                                                     "launch/includes/knowledge_base.launch")
+    problem_path: str = text("")
+    kb_rate_hz: float = number(10.0, gt=0.0, le=1000.0, param="kb_rate")
 
     @classmethod
     def from_params(cls, get_param: GetParam = rospy.get_param) -> "KnowledgeBaseConfig":
-        """Read and validate the parameters.
-
-        Raises:
-            KnowledgeError: ``~domain_path`` missing or ``~kb_rate`` not positive.
-        """
-        domain_path = str(get_param("~domain_path", "") or "").strip()
-        if not domain_path:
-            raise KnowledgeError("parameter ~domain_path is required [hint: set it to the PDDL "
-                                 "domain file, e.g. in launch/includes/knowledge_base.launch]")
-        try:
-            rate = float(get_param("~kb_rate", cls.kb_rate_hz))
-        except (TypeError, ValueError):
-            raise KnowledgeError("parameter ~kb_rate must be a number (Hz)") from None
-        if rate <= 0:
-            raise KnowledgeError(f"parameter ~kb_rate must be > 0, not {rate}")
-        return cls(domain_path, str(get_param("~problem_path", "") or "").strip(), rate)
+        """Read and validate the parameters (ParamError: one breaks its rule)."""
+        return read_params(cls, get_param)
 
 
 class _RospyLogHandler(logging.Handler):
@@ -314,7 +300,7 @@ def main() -> None:
     logging.getLogger("agile_cell.planning").addHandler(handler)
     try:
         KnowledgeBaseNode(KnowledgeBaseConfig.from_params())
-    except (PlanningError, OSError) as error:
+    except (ParamError, PlanningError, OSError) as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
         sys.exit(1)
     rospy.spin()

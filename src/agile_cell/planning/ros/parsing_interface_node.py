@@ -5,13 +5,14 @@ import sys
 import threading
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, List, Optional, Sequence, Tuple
+from typing import Any, List, Optional, Sequence, Tuple
 
 import rospy
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
 from agile_cell.msg import CompletePlan, EsterelPlan, KnowledgeItem
+from agile_cell.params import GetParam, ParamError, flag, number, read_params, seconds, text
 from agile_cell.planning.errors import KnowledgeError, PlanningError, PlanParseError
 from agile_cell.planning.esterel import build_esterel_graph
 from agile_cell.planning.knowledge import Fact
@@ -23,54 +24,26 @@ from agile_cell.planning.ros.kb_client import DEFAULT_KNOWLEDGE_BASE, KbClient, 
 from agile_cell.planning.ros.plan_msgs import complete_plan_msg, esterel_plan_msg
 from agile_cell.srv import ParsingService, ParsingServiceResponse
 
-GetParam = Callable[[str, Any], Any]
 PLAN_TYPES = ("esterel", "simple")
 DEFAULT_PLANNER_TOPIC = "/rosplan_planner_interface/planner_output"
-
-
-class ParsingInterfaceConfigError(PlanningError):
-    """A ``~`` parameter of the parsing interface is invalid."""
 
 
 @dataclass(frozen=True)
 class ParsingInterfaceConfig:
     """The node's ``~`` parameters (see ParsingInterfaceNode)."""
-    knowledge_base: str = DEFAULT_KNOWLEDGE_BASE
-    domain_path: str = ""
-    planner_topic: str = DEFAULT_PLANNER_TOPIC
-    plan_topic: str = "complete_plan"
-    plan_type: str = "esterel"
-    epsilon_time_s: float = 0.01
-    wait_for_plan_s: float = 2.0
-    use_timed_knowledge: bool = True
+    knowledge_base: str = text(DEFAULT_KNOWLEDGE_BASE, empty_is_default=True)
+    domain_path: str = text("")
+    planner_topic: str = text(DEFAULT_PLANNER_TOPIC, empty_is_default=True)
+    plan_topic: str = text("complete_plan", empty_is_default=True)
+    plan_type: str = text("esterel", choices=PLAN_TYPES, lower=True)
+    epsilon_time_s: float = number(0.01, ge=0.0, le=10.0, param="epsilon_time")
+    wait_for_plan_s: float = seconds(2.0, positive=False)
+    use_timed_knowledge: bool = flag(True)
 
     @classmethod
     def from_params(cls, get_param: GetParam = rospy.get_param) -> "ParsingInterfaceConfig":
-        """Read and validate the parameters.
-
-        Raises:
-            ParsingInterfaceConfigError: unknown ``~plan_type`` or a negative time.
-        """
-        try:
-            config = cls(
-                knowledge_base=str(get_param("~knowledge_base", DEFAULT_KNOWLEDGE_BASE)).strip()
-                or DEFAULT_KNOWLEDGE_BASE,
-                domain_path=str(get_param("~domain_path", "") or "").strip(),
-                planner_topic=str(get_param("~planner_topic", DEFAULT_PLANNER_TOPIC)).strip() or DEFAULT_PLANNER_TOPIC,
-                plan_topic=str(get_param("~plan_topic", "complete_plan")).strip() or "complete_plan",
-                plan_type=str(get_param("~plan_type", "esterel")).strip().lower(),
-                epsilon_time_s=float(get_param("~epsilon_time", 0.01)),
-                wait_for_plan_s=float(get_param("~wait_for_plan_s", 2.0)),
-                use_timed_knowledge=bool(get_param("~use_timed_knowledge", True)),
-            )
-        except (TypeError, ValueError) as error:
-            raise ParsingInterfaceConfigError(f"bad parsing-interface parameter: {error}") from None
-        if config.plan_type not in PLAN_TYPES:
-            raise ParsingInterfaceConfigError(f"~plan_type must be one of {', '.join(PLAN_TYPES)}, not "
-                                              f"'{config.plan_type}'")
-        if config.epsilon_time_s < 0 or config.wait_for_plan_s < 0:
-            raise ParsingInterfaceConfigError("~epsilon_time and ~wait_for_plan_s must be >= 0")
-        return config
+        """Read and validate the parameters (ParamError: one breaks its rule)."""
+        return read_params(cls, get_param)
 
 
 def check_plan_fits(plan: Plan, domain: Domain) -> None:
@@ -263,7 +236,7 @@ def main() -> None:
     rospy.init_node("rosplan_parsing_interface")
     try:
         node = ParsingInterfaceNode(ParsingInterfaceConfig.from_params())
-    except PlanningError as error:
+    except (ParamError, PlanningError) as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
         sys.exit(1)
     if not node.setup(30.0):

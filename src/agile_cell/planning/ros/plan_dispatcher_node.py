@@ -4,8 +4,8 @@ from __future__ import annotations
 import sys
 import threading
 import time
-from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, Optional, Set, Tuple, Union
+from dataclasses import dataclass, field, replace
+from typing import Any, Dict, Optional, Set, Tuple, Union
 
 import rospy
 from diagnostic_msgs.msg import KeyValue
@@ -13,6 +13,7 @@ from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
 from agile_cell.msg import ActionDispatch, ActionFeedback, CompletePlan, EsterelPlan
+from agile_cell.params import GetParam, ParamError, Rule, flag, number, read_params, read_value, seconds, text
 from agile_cell.planning.dispatch import (ACTION_FAILED, ACTION_PRECONDITION_FALSE, ACTION_SUCCEEDED_TO_GOAL_STATE,
                                           DispatchResult, EsterelDispatcher, SimpleDispatcher, dispatch_deadline_s)
 from agile_cell.planning.errors import PlanningError
@@ -26,81 +27,47 @@ from agile_cell.planning.ros.operator_grounding import (GroundingError, bind_arg
 from agile_cell.planning.ros.plan_msgs import cancel_msg, graph_from_esterel_msg, plan_from_complete_plan
 from agile_cell.srv import DispatchService, DispatchServiceResponse
 
-GetParam = Callable[[str, Any], Any]
 PLAN_TYPES = ("esterel", "simple")
 DEFAULT_PLAN_TOPIC = "/rosplan_parsing_interface/complete_plan"
 Dispatcher = Union[EsterelDispatcher, SimpleDispatcher]
 
 
-class PlanDispatcherConfigError(PlanningError):
-    """A ``~`` parameter of the plan dispatcher is invalid."""
-
-
 @dataclass(frozen=True)
 class PlanDispatcherConfig:
     """The node's ``~`` parameters (see PlanDispatcherNode)."""
-    knowledge_base: str = DEFAULT_KNOWLEDGE_BASE
-    plan_topic: str = DEFAULT_PLAN_TOPIC
-    plan_type: str = "esterel"
-    action_dispatch_topic: str = "action_dispatch"
-    action_feedback_topic: str = "action_feedback"
-    plan_graph_topic: str = "plan_graph"
-    display_edge_type: bool = False
-    timeout_actions: bool = True
-    action_timeout_factor: float = 2.0
-    action_timeout_margin_s: float = 5.0
-    precondition_wait_s: float = 2.0
-    wait_for_planned_start: bool = True
-    check_over_all: bool = True
-    time_scale: float = 1.0
-    dispatch_rate_hz: float = 20.0
-    wait_for_plan_s: float = 2.0
-    cancel_wait_s: float = 2.0
-    subscriber_wait_s: float = 5.0
+    knowledge_base: str = text(DEFAULT_KNOWLEDGE_BASE, empty_is_default=True)
+    plan_topic: str = text(DEFAULT_PLAN_TOPIC, empty_is_default=True)
+    plan_type: str = text("esterel", choices=PLAN_TYPES, lower=True)
+    action_dispatch_topic: str = text("action_dispatch")
+    action_feedback_topic: str = text("action_feedback")
+    plan_graph_topic: str = text("plan_graph")
+    display_edge_type: bool = flag(False)
+    timeout_actions: bool = flag(True)
+    action_timeout_factor: float = number(2.0, gt=0.0, le=1000.0)
+    action_timeout_margin_s: float = seconds(5.0, positive=False)
+    precondition_wait_s: float = seconds(2.0, positive=False)
+    wait_for_planned_start: bool = flag(True)
+    check_over_all: bool = flag(True)
+    time_scale: float = number(1.0, gt=0.0, le=1.0e6)
+    dispatch_rate_hz: float = number(20.0, gt=0.0, le=1000.0, param="dispatch_rate")
+    wait_for_plan_s: float = seconds(2.0, positive=False)
+    cancel_wait_s: float = seconds(2.0, positive=False)
+    subscriber_wait_s: float = seconds(5.0, positive=False)
 
     @classmethod
     def from_params(cls, get_param: GetParam = rospy.get_param) -> "PlanDispatcherConfig":
         """Read and validate the parameters (``~action_timeout_fraction`` f sets the factor to 1 + f).
 
         Raises:
-            PlanDispatcherConfigError: unknown plan type or a value out of range.
+            ParamError: a parameter breaks its rule.
         """
-        try:
-            fraction = get_param("~action_timeout_fraction", None)
-            factor = (1.0 + float(fraction)) if fraction not in (None, "") else \
-                float(get_param("~action_timeout_factor", 2.0))
-            config = cls(
-                knowledge_base=str(get_param("~knowledge_base", DEFAULT_KNOWLEDGE_BASE)).strip()
-                or DEFAULT_KNOWLEDGE_BASE,
-                plan_topic=str(get_param("~plan_topic", DEFAULT_PLAN_TOPIC)).strip() or DEFAULT_PLAN_TOPIC,
-                plan_type=str(get_param("~plan_type", "esterel")).strip().lower(),
-                action_dispatch_topic=str(get_param("~action_dispatch_topic", "action_dispatch")).strip(),
-                action_feedback_topic=str(get_param("~action_feedback_topic", "action_feedback")).strip(),
-                plan_graph_topic=str(get_param("~plan_graph_topic", "plan_graph")).strip(),
-                display_edge_type=bool(get_param("~display_edge_type", False)),
-                timeout_actions=bool(get_param("~timeout_actions", True)),
-                action_timeout_factor=factor,
-                action_timeout_margin_s=float(get_param("~action_timeout_margin_s", 5.0)),
-                precondition_wait_s=float(get_param("~precondition_wait_s", 2.0)),
-                wait_for_planned_start=bool(get_param("~wait_for_planned_start", True)),
-                check_over_all=bool(get_param("~check_over_all", True)),
-                time_scale=float(get_param("~time_scale", 1.0)),
-                dispatch_rate_hz=float(get_param("~dispatch_rate", 20.0)),
-                wait_for_plan_s=float(get_param("~wait_for_plan_s", 2.0)),
-                cancel_wait_s=float(get_param("~cancel_wait_s", 2.0)),
-                subscriber_wait_s=float(get_param("~subscriber_wait_s", 5.0)),
-            )
-        except (TypeError, ValueError) as error:
-            raise PlanDispatcherConfigError(f"bad plan-dispatcher parameter: {error}") from None
-        if config.plan_type not in PLAN_TYPES:
-            raise PlanDispatcherConfigError(f"~plan_type must be one of {', '.join(PLAN_TYPES)}, not "
-                                            f"'{config.plan_type}'")
-        if config.action_timeout_factor <= 0 or config.time_scale <= 0 or config.dispatch_rate_hz <= 0:
-            raise PlanDispatcherConfigError("timeout factor, ~time_scale and ~dispatch_rate must be > 0")
-        if min(config.action_timeout_margin_s, config.precondition_wait_s, config.wait_for_plan_s,
-               config.cancel_wait_s, config.subscriber_wait_s) < 0:
-            raise PlanDispatcherConfigError("margins and waits must be >= 0")
-        return config
+        config = read_params(cls, get_param)
+        fraction = read_value(get_param, "~action_timeout_fraction", None, TIMEOUT_FRACTION)
+        return config if fraction is None else replace(config, action_timeout_factor=1.0 + fraction)
+
+
+#: ``~action_timeout_fraction`` (ROSPlan's name): the timeout is (1 + f) x the planned duration.
+TIMEOUT_FRACTION = Rule("number", gt=-1.0, le=999.0, optional=True)
 
 
 @dataclass
@@ -442,7 +409,7 @@ def main() -> None:
     rospy.init_node("rosplan_plan_dispatcher")
     try:
         node = PlanDispatcherNode(PlanDispatcherConfig.from_params())
-    except PlanningError as error:
+    except (ParamError, PlanningError) as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
         sys.exit(1)
     if not node.setup(30.0):

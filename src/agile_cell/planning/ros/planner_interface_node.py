@@ -9,13 +9,14 @@ import threading
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Callable, Optional
+from typing import Any, Optional
 
 import rospy
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
 from agile_cell.msg import PlanningCycle
+from agile_cell.params import GetParam, ParamError, flag, integer, number, read_params, seconds, text
 from agile_cell.planning.errors import PlannerError, PlanningError
 from agile_cell.planning.outcomes import PlanStatus
 from agile_cell.planning.pddl.parser import load_domain, parse_problem
@@ -25,62 +26,40 @@ from agile_cell.planning.planner.command import template_placeholders
 from agile_cell.planning.planner.lpg import ANYTIME_LPG_COMMAND
 from agile_cell.srv import PlanningService, PlanningServiceResponse
 
-GetParam = Callable[[str, Any], Any]
+MAX_WORKERS = 256
 DEFAULT_PROBLEM_TOPIC = "/rosplan_problem_interface/problem_instance"
 DEFAULT_DATA_PATH = "/tmp/agile_cell_planning/"
 
 
-class PlannerInterfaceConfigError(PlanningError):
-    """A ``~`` parameter of the planner interface is invalid."""
-
-
 def _directory(path: str) -> str:
     """``path`` with one trailing ``/`` (ROSPlan's data_path rule)."""
-    path = path.strip() or DEFAULT_DATA_PATH
     return path if path.endswith("/") else path + "/"
+
+
+def _cores(workers: int) -> int:
+    """``workers``, or the number of cores for 0."""
+    return workers or (os.cpu_count() or 1)
 
 
 @dataclass(frozen=True)
 class PlannerInterfaceConfig:
     """The node's ``~`` parameters (see PlannerInterfaceNode)."""
-    domain_path: str = ""
-    problem_path: str = ""
-    data_path: str = DEFAULT_DATA_PATH
-    use_problem_topic: bool = True
-    problem_topic: str = DEFAULT_PROBLEM_TOPIC
-    planner_topic: str = "planner_output"
-    planner_command: str = ANYTIME_LPG_COMMAND
-    max_planning_time_s: float = 10.0
-    workers: int = 1
-    epsilon_s: float = 0.001
-    repair_plans: bool = True
+    domain_path: str = text("")
+    problem_path: str = text("")
+    data_path: str = text(DEFAULT_DATA_PATH, empty_is_default=True, then=_directory)
+    use_problem_topic: bool = flag(True)
+    problem_topic: str = text(DEFAULT_PROBLEM_TOPIC, empty_is_default=True)
+    planner_topic: str = text("planner_output", empty_is_default=True)
+    planner_command: str = text(ANYTIME_LPG_COMMAND, empty_is_default=True)
+    max_planning_time_s: float = seconds(10.0)
+    workers: int = integer(0, ge=0, le=MAX_WORKERS, then=_cores)
+    epsilon_s: float = number(0.001, ge=0.0, le=1.0)
+    repair_plans: bool = flag(True)
 
     @classmethod
     def from_params(cls, get_param: GetParam = rospy.get_param) -> "PlannerInterfaceConfig":
-        """Read and validate the parameters.
-
-        Raises:
-            PlannerInterfaceConfigError: a non-positive time budget or worker count, an empty command.
-        """
-        try:
-            config = cls(
-                domain_path=str(get_param("~domain_path", "") or "").strip(),
-                problem_path=str(get_param("~problem_path", "") or "").strip(),
-                data_path=_directory(str(get_param("~data_path", DEFAULT_DATA_PATH) or "")),
-                use_problem_topic=bool(get_param("~use_problem_topic", True)),
-                problem_topic=str(get_param("~problem_topic", DEFAULT_PROBLEM_TOPIC)).strip() or DEFAULT_PROBLEM_TOPIC,
-                planner_topic=str(get_param("~planner_topic", "planner_output")).strip() or "planner_output",
-                planner_command=str(get_param("~planner_command", "") or "").strip() or ANYTIME_LPG_COMMAND,
-                max_planning_time_s=float(get_param("~max_planning_time_s", 10.0)),
-                workers=int(get_param("~workers", 0) or 0) or (os.cpu_count() or 1),
-                epsilon_s=float(get_param("~epsilon_s", 0.001)),
-                repair_plans=bool(get_param("~repair_plans", True)),
-            )
-        except (TypeError, ValueError) as error:
-            raise PlannerInterfaceConfigError(f"bad planner-interface parameter: {error}") from None
-        if config.max_planning_time_s <= 0 or config.workers < 1 or config.epsilon_s < 0:
-            raise PlannerInterfaceConfigError("~max_planning_time_s must be > 0, ~workers >= 1, ~epsilon_s >= 0")
-        return config
+        """Read and validate the parameters (ParamError: one breaks its rule)."""
+        return read_params(cls, get_param)
 
 
 @dataclass(frozen=True)
@@ -214,7 +193,7 @@ class PlannerInterfaceNode:
                 planner_command: str = "", use_problem_topic: Optional[bool] = None) -> PlanningRequest:
         """A PlanningRequest: empty fields take the node's parameters."""
         config = self._config
-        data = _directory(data_path) if data_path.strip() else config.data_path
+        data = _directory(data_path.strip()) if data_path.strip() else config.data_path
         return PlanningRequest(
             domain_path=domain_path.strip() or config.domain_path,
             problem_path=problem_path.strip() or config.problem_path or data + "problem.pddl",
@@ -308,7 +287,7 @@ def main() -> None:
     rospy.init_node("rosplan_planner_interface")
     try:
         node = PlannerInterfaceNode(PlannerInterfaceConfig.from_params())
-    except PlanningError as error:
+    except (ParamError, PlanningError) as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
         sys.exit(1)
     if not node.setup(10.0):

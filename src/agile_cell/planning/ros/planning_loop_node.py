@@ -1,20 +1,20 @@
 """The ``/rosplan_planning_loop`` node: generate, plan, parse, dispatch, and replan until the goal holds."""
 from __future__ import annotations
 
-import math
 import sys
 import tempfile
 import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, FrozenSet, Optional
+from typing import Any, FrozenSet, Optional
 
 import rospy
 from std_msgs.msg import String
 from std_srvs.srv import Empty, Trigger, TriggerResponse
 
 from agile_cell.msg import ActionFeedback, PlanningCycle, StatusUpdate
+from agile_cell.params import GetParam, ParamError, flag, integer, read_params, seconds, text
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.pddl.parser import load_domain, load_problem
 from agile_cell.planning.plan import parse_plan_text
@@ -24,73 +24,35 @@ from agile_cell.planning.planning_loop import (CycleReport, DispatchOutcome, Loo
 from agile_cell.planning.ros.kb_client import DEFAULT_KNOWLEDGE_BASE, KbClient, KnowledgeBaseCallError
 from agile_cell.srv import DispatchService, ParsingService, PlanningService, ProblemService
 
-GetParam = Callable[[str, Any], Any]
 SERVICE_PROBE_S = 0.5  # wall s: a failed call's service that does not answer within this is gone
-
-
-class PlanningLoopConfigError(PlanningError):
-    """A ``~`` parameter of the planning loop is invalid."""
 
 
 @dataclass(frozen=True)
 class PlanningLoopConfig:
     """The node's ``~`` parameters (see PlanningLoopNode)."""
-    knowledge_base: str = DEFAULT_KNOWLEDGE_BASE
-    problem_interface: str = "rosplan_problem_interface"
-    planner_interface: str = "rosplan_planner_interface"
-    parsing_interface: str = "rosplan_parsing_interface"
-    plan_dispatcher: str = "rosplan_plan_dispatcher"
-    autostart: bool = True
-    max_replans: int = 10
-    wait_for_goals: bool = True
-    output_dir: str = ""
-    data_path: str = ""
-    use_planning_params: bool = True
-    setup_timeout_s: float = 60.0
-    goal_poll_s: float = 1.0
-    plan_topic_wait_s: float = 2.0
-    resense_service: str = ""
-    domain_path: str = ""
-    peer_wait_s: float = 20.0
-    max_peer_losses: int = 5
+    knowledge_base: str = text(DEFAULT_KNOWLEDGE_BASE, empty_is_default=True)
+    problem_interface: str = text("rosplan_problem_interface", empty_is_default=True)
+    planner_interface: str = text("rosplan_planner_interface", empty_is_default=True)
+    parsing_interface: str = text("rosplan_parsing_interface", empty_is_default=True)
+    plan_dispatcher: str = text("rosplan_plan_dispatcher", empty_is_default=True)
+    autostart: bool = flag(True)
+    max_replans: int = integer(10, ge=0, le=100000)
+    wait_for_goals: bool = flag(True)
+    output_dir: str = text("")
+    data_path: str = text("")
+    use_planning_params: bool = flag(True)
+    setup_timeout_s: float = seconds(60.0)
+    goal_poll_s: float = seconds(1.0)
+    plan_topic_wait_s: float = seconds(2.0)
+    resense_service: str = text("")
+    domain_path: str = text("")
+    peer_wait_s: float = seconds(20.0)
+    max_peer_losses: int = integer(5, ge=0, le=100000)
 
     @classmethod
     def from_params(cls, get_param: GetParam = rospy.get_param) -> "PlanningLoopConfig":
-        """Read and validate the parameters.
-
-        Raises:
-            PlanningLoopConfigError: a negative ``~max_replans`` or non-positive time.
-        """
-        def name(key: str, default: str) -> str:
-            return str(get_param("~" + key, default)).strip() or default
-        try:
-            config = cls(
-                knowledge_base=name("knowledge_base", DEFAULT_KNOWLEDGE_BASE),
-                problem_interface=name("problem_interface", cls.problem_interface),
-                planner_interface=name("planner_interface", cls.planner_interface),
-                parsing_interface=name("parsing_interface", cls.parsing_interface),
-                plan_dispatcher=name("plan_dispatcher", cls.plan_dispatcher),
-                autostart=bool(get_param("~autostart", True)),
-                max_replans=int(get_param("~max_replans", 10)),
-                wait_for_goals=bool(get_param("~wait_for_goals", True)),
-                output_dir=str(get_param("~output_dir", "") or "").strip(),
-                data_path=str(get_param("~data_path", "") or "").strip(),
-                use_planning_params=bool(get_param("~use_planning_params", True)),
-                setup_timeout_s=float(get_param("~setup_timeout_s", 60.0)),
-                goal_poll_s=float(get_param("~goal_poll_s", 1.0)),
-                plan_topic_wait_s=float(get_param("~plan_topic_wait_s", 2.0)),
-                resense_service=str(get_param("~resense_service", "") or "").strip(),
-                domain_path=str(get_param("~domain_path", "") or "").strip(),
-                peer_wait_s=float(get_param("~peer_wait_s", cls.peer_wait_s)),
-                max_peer_losses=int(get_param("~max_peer_losses", cls.max_peer_losses)),
-            )
-        except (TypeError, ValueError) as error:
-            raise PlanningLoopConfigError(f"bad planning-loop parameter: {error}") from None
-        times = (config.setup_timeout_s, config.goal_poll_s, config.plan_topic_wait_s, config.peer_wait_s)
-        if config.max_replans < 0 or config.max_peer_losses < 0 or not all(math.isfinite(t) and t > 0 for t in times):
-            raise PlanningLoopConfigError("~max_replans and ~max_peer_losses must be >= 0; ~setup_timeout_s, "
-                                          "~goal_poll_s, ~plan_topic_wait_s and ~peer_wait_s finite and > 0")
-        return config
+        """Read and validate the parameters (ParamError: one breaks its rule)."""
+        return read_params(cls, get_param)
 
 
 def _service(node: str, name: str) -> str:
@@ -491,7 +453,7 @@ def main() -> None:
     rospy.init_node("rosplan_planning_loop")
     try:
         node = PlanningLoopNode(PlanningLoopConfig.from_params())
-    except PlanningError as error:
+    except (ParamError, PlanningError) as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
         sys.exit(1)
     if not node.setup(node.config.setup_timeout_s):

@@ -5,12 +5,13 @@ import sys
 import threading
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, List, Optional, Set
+from typing import Any, List, Optional, Set
 
 import rospy
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
+from agile_cell.params import GetParam, ParamError, flag, read_params, text
 from agile_cell.planning.errors import KnowledgeError
 from agile_cell.planning.knowledge import Instance, ProblemSnapshot, write_problem_text
 from agile_cell.planning.ros import convert
@@ -18,37 +19,29 @@ from agile_cell.srv import (
     GetAttributeService, GetDomainNameService, GetDomainTypeService, GetInstanceService,
     GetMetricService, ProblemService, ProblemServiceResponse)
 
-GetParam = Callable[[str, Any], Any]
 SETUP_TIMEOUT_S = 30.0
+
+
+def _node_name(name: str) -> str:
+    return name.strip("/")
 
 
 @dataclass(frozen=True)
 class ProblemInterfaceConfig:
     """The node's ``~`` parameters."""
-    knowledge_base: str = "rosplan_knowledge_base"
-    domain_path: str = ""
-    problem_path: str = ""
-    problem_topic: str = "problem_instance"
-    include_timed_fluents: bool = False
-    include_negative_facts: bool = True
+    knowledge_base: str = text("rosplan_knowledge_base", non_empty=True, then=_node_name)
+    domain_path: str = text("")
+    problem_path: str = text("")
+    problem_topic: str = text("problem_instance", non_empty=True)
+    include_timed_fluents: bool = flag(False)
+    include_negative_facts: bool = flag(True)
 
     @classmethod
     def from_params(cls, get_param: GetParam = rospy.get_param) -> "ProblemInterfaceConfig":
-        """Read and validate the parameters.
-
-        Raises:
-            KnowledgeError: an empty ``~knowledge_base`` or ``~problem_topic``.
-        """
-        config = cls(
-            knowledge_base=str(get_param("~knowledge_base", cls.knowledge_base)).strip().strip("/"),
-            domain_path=str(get_param("~domain_path", "") or ""),
-            problem_path=str(get_param("~problem_path", "") or "").strip(),
-            problem_topic=str(get_param("~problem_topic", cls.problem_topic)).strip(),
-            include_timed_fluents=bool(get_param("~include_timed_fluents", False)),
-            include_negative_facts=bool(get_param("~include_negative_facts", True)),
-        )
-        if not config.knowledge_base or not config.problem_topic:
-            raise KnowledgeError("parameters ~knowledge_base and ~problem_topic must not be empty")
+        """Read and validate the parameters (ParamError: one breaks its rule, e.g. an empty name)."""
+        config = read_params(cls, get_param)
+        if not config.knowledge_base:
+            raise ParamError("~knowledge_base", config.knowledge_base, "must name a node, not only slashes")
         return config
 
 
@@ -197,7 +190,7 @@ def main() -> None:
     rospy.init_node("rosplan_problem_interface")
     try:
         node = ProblemInterfaceNode(ProblemInterfaceConfig.from_params())
-    except KnowledgeError as error:
+    except (ParamError, KnowledgeError) as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
         sys.exit(1)
     if not node.setup(SETUP_TIMEOUT_S):

@@ -5,58 +5,40 @@ import random
 import sys
 import threading
 from dataclasses import dataclass
-from typing import Any, Callable, Optional, Set, Tuple
+from typing import Optional, Set, Tuple
 
 import rospy
 
+from agile_cell.params import MAX_SECONDS, GetParam, ParamError, flag, integer, items, number, read_params
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.outcomes import ActionStatus
-from agile_cell.planning.ros.action_interface import (ActionInterface, ActionInterfaceConfig, ActionInterfaceError,
+from agile_cell.planning.ros.action_interface import (ActionInterface, ActionInterfaceConfig,
                                                       ActionOutcome, DispatchedAction)
 
-GetParam = Callable[[str, Any], Any]
 SETUP_TIMEOUT_S = 30.0
+
+
+def _prefixes(entries: Tuple[str, ...]) -> Tuple[Tuple[str, ...], ...]:
+    """``"UR_Pick ur"`` -> ``("ur_pick", "ur")``; blank entries dropped."""
+    return tuple(tuple(entry.lower().split()) for entry in entries if entry.split())
 
 
 @dataclass(frozen=True)
 class SimulatedActionConfig:
     """The simulation's ``~`` parameters (see SimulatedActionInterface)."""
-    action_duration_s: float = -1.0
-    action_duration_stddev_s: float = 0.0
-    action_probability: float = 1.0
-    time_scale: float = 1.0
-    fail_action_ids: Tuple[int, ...] = ()
-    fail_once_on_args: Tuple[Tuple[str, ...], ...] = ()
-    restore_on_failure: bool = True
-    random_seed: Optional[int] = None
+    action_duration_s: float = number(-1.0, ge=-1.0, le=MAX_SECONDS, param="action_duration")
+    action_duration_stddev_s: float = number(0.0, ge=0.0, le=MAX_SECONDS, param="action_duration_stddev")
+    action_probability: float = number(1.0, ge=0.0, le=1.0)
+    time_scale: float = number(1.0, gt=0.0, le=1.0e6)
+    fail_action_ids: Tuple[int, ...] = items((), of="integer")
+    fail_once_on_args: Tuple[Tuple[str, ...], ...] = items((), then=_prefixes)
+    restore_on_failure: bool = flag(True)
+    random_seed: Optional[int] = integer(None)
 
     @classmethod
     def from_params(cls, get_param: GetParam = rospy.get_param) -> "SimulatedActionConfig":
-        """Read and validate the parameters.
-
-        Raises:
-            ActionInterfaceError: a value out of range.
-        """
-        try:
-            seed = get_param("~random_seed", None)
-            config = cls(
-                action_duration_s=float(get_param("~action_duration", -1.0)),
-                action_duration_stddev_s=float(get_param("~action_duration_stddev", 0.0)),
-                action_probability=float(get_param("~action_probability", 1.0)),
-                time_scale=float(get_param("~time_scale", 1.0)),
-                fail_action_ids=tuple(int(i) for i in (get_param("~fail_action_ids", []) or [])),
-                fail_once_on_args=tuple(tuple(str(s).lower().split()) for s in
-                                        (get_param("~fail_once_on_args", []) or []) if str(s).split()),
-                restore_on_failure=bool(get_param("~restore_on_failure", True)),
-                random_seed=None if seed in (None, "") else int(seed),
-            )
-        except (TypeError, ValueError) as error:
-            raise ActionInterfaceError(f"bad simulated-action parameter: {error}") from None
-        if not 0.0 <= config.action_probability <= 1.0:
-            raise ActionInterfaceError(f"~action_probability must be in [0, 1], not {config.action_probability}")
-        if config.time_scale <= 0 or config.action_duration_stddev_s < 0:
-            raise ActionInterfaceError("~time_scale must be > 0 and ~action_duration_stddev >= 0")
-        return config
+        """Read and validate the parameters (ParamError: one breaks its rule)."""
+        return read_params(cls, get_param)
 
 
 class FailurePlan:
@@ -151,7 +133,7 @@ def main() -> None:
     rospy.init_node(default_node_name(sys.argv))
     try:
         interface = SimulatedActionInterface()
-    except PlanningError as error:
+    except (ParamError, PlanningError) as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
         sys.exit(1)
     if not interface.setup(SETUP_TIMEOUT_S):
