@@ -33,7 +33,7 @@ class SimulatedActionConfig:
     fail_action_ids: Tuple[int, ...] = items((), of="integer")
     fail_once_on_args: Tuple[Tuple[str, ...], ...] = items((), then=_prefixes)
     restore_on_failure: bool = flag(True)
-    random_seed: Optional[int] = integer(None)
+    random_seed: Optional[int] = integer(None, ge=0, le=2 ** 32 - 1)
 
     @classmethod
     def from_params(cls, get_param: GetParam = rospy.get_param) -> "SimulatedActionConfig":
