@@ -195,6 +195,13 @@ def test_nan_or_negative_bounds_are_refused(lower, upper):
     assert graph_defect(graph) is not None
 
 
+def test_a_graph_past_max_edges_is_refused_early():
+    text = "".join(f"{2.001 * i:.3f}: (arm_move ur bin{1 + i % 2} bin{2 - i % 2}) [2.0]\n" for i in range(3000))
+    domain = load_domain(Path(__file__).resolve().parents[1] / "data" / "planner" / "minicell_domain.pddl")
+    with pytest.raises(PlanParseError, match="more than 20000 edges"):
+        bounded(lambda: build_esterel_graph(parse_plan_text_strict(text), domain, max_edges=20000))
+
+
 def test_an_edge_to_a_missing_node_is_refused():
     graph = _chain_graph()
     graph.edges[0].sink_ids = [99]

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 from typing import Dict, FrozenSet, Iterator, List, Mapping, Optional, Sequence, Set, Tuple
 
 from agile_cell.planning.action_literals import ActionLiterals, action_literals
+from agile_cell.planning.errors import PlanParseError
 from agile_cell.planning.pddl.model import Atom, Domain, Not, TimedLiteral
 from agile_cell.planning.plan import Plan, PlannedAction
 
@@ -115,8 +116,9 @@ class _Builder:
     """
 
     def __init__(self, plan: Plan, domain: Domain, timed_literals: Sequence[TimedLiteral], epsilon_s: float,
-                 numeric_interference: bool):
+                 numeric_interference: bool, max_edges: Optional[int] = None):
         self.plan = plan
+        self.max_edges = max_edges
         self.epsilon_s = epsilon_s
         self.numeric_interference = numeric_interference
         self.literals: Dict[int, ActionLiterals] = {a.action_id: action_literals(domain, a.name, a.args)
@@ -150,6 +152,10 @@ class _Builder:
             edge.lower_s = max(edge.lower_s, lower)
             edge.upper_s = min(edge.upper_s, upper)
             return
+        if self.max_edges is not None and len(self.edges) >= self.max_edges:
+            raise PlanParseError(f"the esterel graph of this {len(self.plan.actions)}-action plan has more than "
+                                 f"{self.max_edges} edges [hint: its actions interfere pairwise; a simple plan "
+                                 f"(plan_type simple) has no graph]")
         edge = EsterelEdge(len(self.edges), edge_type, f"edge_{len(self.edges)}", [source], [sink], lower, upper)
         self.edges.append(edge)
         self.edge_index[(source, sink)] = edge
@@ -243,13 +249,19 @@ class _Builder:
 
 
 def build_esterel_graph(plan: Plan, domain: Domain, timed_literals: Sequence[TimedLiteral] = (),
-                        epsilon_s: float = 0.01, numeric_interference: bool = True) -> EsterelGraph:
+                        epsilon_s: float = 0.01, numeric_interference: bool = True,
+                        max_edges: Optional[int] = None) -> EsterelGraph:
     """The esterel graph of ``plan`` (see module doc). ``timed_literals`` are relative to plan start.
 
-    Raises PlanActionError (a PlanningError) if an action does not fit the domain.
+    ``max_edges`` bounds the work: the graph of n actions that all touch one atom has ~n^2 edges
+    (3000 such actions: 6.7 million, minutes to build and send), so past it the plan is refused.
+
+    Raises:
+        PlanActionError (a PlanningError): an action does not fit the domain.
+        PlanParseError: the graph would have more than ``max_edges`` edges.
     """
     with _collector_paused():
-        return _Builder(plan, domain, timed_literals, epsilon_s, numeric_interference).build()
+        return _Builder(plan, domain, timed_literals, epsilon_s, numeric_interference, max_edges).build()
 
 
 @contextlib.contextmanager

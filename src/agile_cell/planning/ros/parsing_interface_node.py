@@ -12,7 +12,7 @@ from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
 from agile_cell.msg import CompletePlan, EsterelPlan, KnowledgeItem
-from agile_cell.params import GetParam, ParamError, flag, number, read_params, seconds, text
+from agile_cell.params import GetParam, ParamError, flag, integer, number, read_params, seconds, text
 from agile_cell.planning.errors import KnowledgeError, PlanningError, PlanParseError
 from agile_cell.planning.esterel import build_esterel_graph
 from agile_cell.planning.knowledge import Fact
@@ -39,6 +39,7 @@ class ParsingInterfaceConfig:
     epsilon_time_s: float = number(0.01, ge=0.0, le=10.0, param="epsilon_time")
     wait_for_plan_s: float = seconds(2.0, positive=False)
     use_timed_knowledge: bool = flag(True)
+    max_graph_edges: int = integer(200000, ge=1, le=10 ** 8)
 
     @classmethod
     def from_params(cls, get_param: GetParam = rospy.get_param) -> "ParsingInterfaceConfig":
@@ -92,6 +93,8 @@ class ParsingInterfaceNode:
         * **~wait_for_plan_s** (float, 2): ``parse_plan`` waits this long for a planner output newer
           than the last one parsed (the planner's topic may lag behind its service answer).
         * **~use_timed_knowledge** (bool, true)
+        * **~max_graph_edges** (int, 200000): an esterel plan whose graph would be larger is refused
+          (n actions that all touch one atom make ~n^2 edges; 3000 would take minutes).
 
     ROS Subscribers:
         * **<planner_topic>** (std_msgs/String): plan texts (the latest is kept).
@@ -218,7 +221,8 @@ class ParsingInterfaceNode:
     def _to_msg(self, plan: Plan, plan_id: int):
         if self._config.plan_type == "simple":
             return complete_plan_msg(plan, self._labels, plan_id)
-        graph = build_esterel_graph(plan, self._domain, self._timed_literals(), self._config.epsilon_time_s)
+        graph = build_esterel_graph(plan, self._domain, self._timed_literals(), self._config.epsilon_time_s,
+                                    max_edges=self._config.max_graph_edges)
         return esterel_plan_msg(graph, self._labels, plan_id)
 
     def _timed_literals(self) -> List[TimedLiteral]:
