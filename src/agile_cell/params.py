@@ -57,6 +57,7 @@ class Rule:
     empty_is_default: bool = False
     lower: bool = False
     item_kind: str = "text"
+    split: bool = False                     # items: a string is a comma/space-separated list
     then: Optional[Callable[[Any], Any]] = None
     hint: str = ""
 
@@ -110,10 +111,13 @@ def text(default: str, *, param: str = "", choices: Sequence[str] = (), non_empt
                                 empty_is_default=empty_is_default, lower=lower, then=then, hint=hint))
 
 
-def items(default: Tuple[Any, ...] = (), *, of: str = "text", param: str = "",
+def items(default: Tuple[Any, ...] = (), *, of: str = "text", param: str = "", split: bool = False,
           then: Optional[Callable[[Tuple[Any, ...]], Any]] = None) -> Any:
-    """A list parameter read as a tuple of ``of`` ("text", "integer" or "number") items."""
-    return _field(default, Rule("items", param, item_kind=of, then=then))
+    """A list parameter read as a tuple of ``of`` ("text", "integer" or "number") items.
+
+    ``split``: a string is also accepted, as a comma- or space-separated list of texts (launch files).
+    """
+    return _field(default, Rule("items", param, item_kind=of, then=then, split=split))
 
 
 def rules_of(cls: type) -> Dict[str, Rule]:
@@ -230,6 +234,8 @@ def _text(name: str, raw: Any, default: Any, rule: Rule) -> str:
 def _items(name: str, raw: Any, rule: Rule) -> Tuple[Any, ...]:
     if raw is None or raw == "":
         return ()
+    if rule.split and isinstance(raw, str):
+        raw = raw.replace(",", " ").split()
     if not isinstance(raw, (list, tuple)):
         raise ParamError(name, raw, f"must be a list of {rule.item_kind} values")
     if rule.item_kind == "integer":

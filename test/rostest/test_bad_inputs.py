@@ -28,11 +28,12 @@ from agile_cell.planning.plan import parse_plan_text
 from agile_cell.planning.ros import convert
 from agile_cell.planning.ros.plan_msgs import esterel_plan_msg
 from agile_cell.srv import (DispatchService, GetAttributeService, GetInstanceService, GetMetricService,
-                            KnowledgeUpdateService, KnowledgeUpdateServiceArray, ParsingService)
+                            KnowledgeUpdateService, KnowledgeUpdateServiceArray, ParsingService, PlanningService)
 
 PKG = "agile_cell"
 KB = "/rosplan_knowledge_base/"
 PARSER = "/rosplan_parsing_interface/"
+PLANNER = "/rosplan_planner_interface/"
 BAD_DISPATCHER = "/bad_plan_dispatcher/"
 BAD_PLAN_TOPIC = "/bad_inputs/complete_plan"
 CALL_TIMEOUT_S = 30.0          # one service call (a hang fails)
@@ -57,6 +58,8 @@ class TestBadInputs(unittest.TestCase):
             rospy.wait_for_service(KB + name, timeout=60.0)
         rospy.wait_for_service(PARSER + "parse_plan_from_file", timeout=60.0)
         rospy.wait_for_service(BAD_DISPATCHER + "dispatch_plan", timeout=60.0)
+        rospy.wait_for_service(PLANNER + "planning_server_params", timeout=60.0)
+        cls.plan_srv = rospy.ServiceProxy(PLANNER + "planning_server_params", PlanningService)
         cls.update_srv = rospy.ServiceProxy(KB + "update", KnowledgeUpdateService)
         cls.update_array_srv = rospy.ServiceProxy(KB + "update_array", KnowledgeUpdateServiceArray)
         cls.instances_srv = rospy.ServiceProxy(KB + "state/instances", GetInstanceService)
@@ -167,6 +170,16 @@ class TestBadInputs(unittest.TestCase):
             if node.action.action_id == 1 and node.action.name:
                 node.action.duration = math.nan
         self.assertFalse(self.dispatch_published(msg))
+
+    # ---- planner interface ---------------------------------------------------------------
+
+    def test_a_planner_command_outside_allowed_planners_is_refused(self):
+        marker = self.data / "ran"
+        response = call(lambda: self.plan_srv(domain_path="", problem_path="", data_path="",
+                                              planner_command=f"touch {marker} DOMAIN PROBLEM",
+                                              use_problem_topic=True))
+        self.assertFalse(response.plan_found)
+        self.assertFalse(marker.exists(), "the refused program ran")
 
     # ---- node parameters -----------------------------------------------------------------
 

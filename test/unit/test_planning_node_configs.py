@@ -10,6 +10,7 @@ from agile_cell.msg import KnowledgeItem
 from agile_cell.planning.errors import PlanParseError
 from agile_cell.planning.pddl.model import Atom, Not
 from agile_cell.planning.pddl.parser import load_domain
+from agile_cell.planning.planner.command import disallowed_reason
 from agile_cell.planning.planner.lpg import ANYTIME_LPG_COMMAND
 from agile_cell.planning.plan import parse_plan_text
 from agile_cell.params import ParamError
@@ -77,3 +78,23 @@ def test_timed_knowledge_becomes_timed_literals_relative_to_now():
     literals = timed_literals_from_items(items, now_s=100.0)
     assert len(literals) == 1 and literals[0].time == pytest.approx(5.0)
     assert literals[0].literal == Not(Atom("open", ()))
+
+
+def test_allowed_planners_empty_runs_any_program_as_rosplan():
+    config = PlannerInterfaceConfig.from_params(getter({"~planner_command": "popf DOMAIN PROBLEM"}))
+    assert config.allowed_planners == () and disallowed_reason(config.planner_command, ()) is None
+
+
+def test_allowed_planners_refuses_other_programs_by_basename():
+    config = PlannerInterfaceConfig.from_params(getter({"~allowed_planners": "lpg, popf"}))
+    assert config.allowed_planners == ("lpg", "popf")
+    assert disallowed_reason("/opt/planners/popf DOMAIN PROBLEM", config.allowed_planners) is None
+    reason = disallowed_reason("bash -c 'rm -rf ~' DOMAIN PROBLEM", config.allowed_planners)
+    assert "'bash'" in reason and "~allowed_planners" in reason
+    assert "no program" in disallowed_reason("", ("lpg",))
+    assert PlannerInterfaceConfig.from_params(getter({"~allowed_planners": ["lpg"]})).allowed_planners == ("lpg",)
+
+
+def test_a_planner_command_outside_allowed_planners_is_a_bad_parameter():
+    with pytest.raises(ParamError, match="~planner_command.*not in ~allowed_planners"):
+        PlannerInterfaceConfig.from_params(getter({"~allowed_planners": ["popf"]}))

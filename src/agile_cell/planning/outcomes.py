@@ -16,6 +16,7 @@ class PlanStatus(Enum):
     CANCELLED = "cancelled"            # stopped before it found a valid plan
     PLANNER_ERROR = "planner_error"    # the planner could not run
     BAD_INPUT = "bad_input"            # no domain, or the domain or problem cannot be read
+    REFUSED = "refused"                # the planner command's program is not allowed (~allowed_planners)
 
 
 class DispatchStatus(Enum):

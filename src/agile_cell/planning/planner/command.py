@@ -36,6 +36,26 @@ def template_placeholders(template: str) -> List[str]:
     return found
 
 
+def program_name(template: str) -> str:
+    """The basename of the program ``template`` runs ("" for an empty or unsplittable template)."""
+    try:
+        tokens = shlex.split(template)
+    except ValueError:
+        return ""
+    return os.path.basename(tokens[0]) if tokens else ""
+
+
+def disallowed_reason(template: str, allowed_programs: Sequence[str]) -> Optional[str]:
+    """Why ``template`` may not run given the allowed program basenames (empty: any), else None."""
+    if not allowed_programs:
+        return None
+    program = program_name(template)
+    if program in allowed_programs:
+        return None
+    return (f"planner command {template[:200]!r} runs {program or 'no program'!r}, which is not in "
+            f"~allowed_planners ({', '.join(allowed_programs)})")
+
+
 def format_time_budget(time_budget_s: float) -> str:
     """The TIMEOUT text: whole seconds as an integer, otherwise one decimal (never below 0.1)."""
     value = max(0.1, float(time_budget_s))

@@ -9,20 +9,20 @@ import threading
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any, Optional, Tuple
 
 import rospy
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
 from agile_cell.msg import PlanningCycle
-from agile_cell.params import GetParam, ParamError, flag, integer, number, read_params, seconds, text
+from agile_cell.params import GetParam, ParamError, flag, integer, items, number, read_params, seconds, text
 from agile_cell.planning.errors import PlannerError, PlanningError
 from agile_cell.planning.outcomes import PlanStatus
 from agile_cell.planning.pddl.parser import load_domain, parse_problem
 from agile_cell.planning.plan import Plan, format_plan_text
 from agile_cell.planning.planner.anytime import AnytimeResult, make_checked_planner
-from agile_cell.planning.planner.command import template_placeholders
+from agile_cell.planning.planner.command import disallowed_reason, template_placeholders
 from agile_cell.planning.planner.lpg import ANYTIME_LPG_COMMAND
 from agile_cell.srv import PlanningService, PlanningServiceResponse
 
@@ -55,11 +55,17 @@ class PlannerInterfaceConfig:
     workers: int = integer(0, ge=0, le=MAX_WORKERS, then=_cores)
     epsilon_s: float = number(0.001, ge=0.0, le=1.0)
     repair_plans: bool = flag(True)
+    allowed_planners: Tuple[str, ...] = items((), split=True)
 
     @classmethod
     def from_params(cls, get_param: GetParam = rospy.get_param) -> "PlannerInterfaceConfig":
-        """Read and validate the parameters (ParamError: one breaks its rule)."""
-        return read_params(cls, get_param)
+        """Read and validate the parameters (ParamError: one breaks its rule, or ``~planner_command``
+        runs a program that ``~allowed_planners`` does not list)."""
+        config = read_params(cls, get_param)
+        refusal = disallowed_reason(config.planner_command, config.allowed_planners)
+        if refusal is not None:
+            raise ParamError("~planner_command", config.planner_command, refusal)
+        return config
 
 
 @dataclass(frozen=True)
@@ -116,6 +122,12 @@ class PlannerInterfaceNode:
           (reading and parsing the domain and problem included) to the answer.
         * **~workers** (int, number of cores): parallel planner runs.
         * **~epsilon_s** (float, 0.001): validator tolerance; **~repair_plans** (bool, true).
+        * **~allowed_planners** (list of str, or a comma-separated string; [] = any): program basenames
+          a planner command (the parameter's or a request's) may run, e.g. ``[lpg]``. Empty, the
+          default, runs any program, as ROSPlan does (whoever can call ``planning_server_params`` or
+          set ``~planner_command`` can run any program as this node's user). When set, a command
+          whose program is not listed is refused: logged with the reason, ``plan_found: false``.
+          The check is on the basename only (``/any/dir/lpg`` passes for ``lpg``).
 
     ROS Subscribers:
         * **<problem_topic>** (std_msgs/String): problem texts (the latest is kept).
@@ -219,6 +231,9 @@ class PlannerInterfaceNode:
 
     def _plan(self, request: PlanningRequest, started: float) -> PlanningReport:
         self._status("planning", None, 0.0, f"planning with {request.planner_command}")
+        refusal = disallowed_reason(request.planner_command, self._config.allowed_planners)
+        if refusal is not None:
+            return PlanningReport(PlanStatus.REFUSED, None, refusal, 0.0)
         if not request.domain_path:
             return PlanningReport(PlanStatus.BAD_INPUT, None, "no domain [hint: set ~domain_path]", 0.0)
         try:
@@ -236,8 +251,8 @@ class PlannerInterfaceNode:
 
         remaining_s = self._config.max_planning_time_s - (time.monotonic() - started)
         if remaining_s <= 0:  # the budget runs from the request, reading the problem included
-            return PlanningReport(None, f"the {self._config.max_planning_time_s:g} s budget was spent reading the "
-                                        f"domain and problem", 0.0)
+            return PlanningReport(PlanStatus.NO_PLAN, None, f"the {self._config.max_planning_time_s:g} s budget "
+                                                            f"was spent reading the domain and problem", 0.0)
         planner = make_checked_planner(domain, problem, request.planner_command, remaining_s,
                                        epsilon_s=self._config.epsilon_s, repair_plans=self._config.repair_plans,
                                        workers=self._config.workers, work_dir=request.data_path,
