@@ -34,10 +34,6 @@ class Dependency:
     package_xml_key: Optional[str]
     line: int
 
-    @property
-    def debian_package(self) -> Optional[str]:
-        return self.provider[4:] if self.provider.startswith("deb:") else None
-
     def describe_provider(self) -> str:
         if self.provider.startswith("deb:"):
             return f"Debian package {self.provider[4:]}"

@@ -143,7 +143,6 @@ class CellIO:
                 listener(position, bool(msg.object_detected))
         return on_change
 
-
     def add_beam_listener(self, listener: Callable[[str, bool], None]) -> None:
         with self._listener_lock:
             self._beam_listeners.append(listener)
@@ -164,17 +163,6 @@ class CellIO:
         index = {name: i for i, name in enumerate(msg.name)}
         try:
             return tuple(float(msg.position[index[name]]) for name in JOINT_NAMES)
-        except (KeyError, IndexError):
-            return None
-
-    def joint_velocities(self) -> Optional[Tuple[float, ...]]:
-        latest = self.joints.get()
-        if latest is None or not latest.msg.velocity:
-            return None
-        msg = latest.msg
-        index = {name: i for i, name in enumerate(msg.name)}
-        try:
-            return tuple(float(msg.velocity[index[name]]) for name in JOINT_NAMES)
         except (KeyError, IndexError):
             return None
 

@@ -62,14 +62,6 @@ class CellLayout:
         """Index of the drone's position."""
         return self.belt_positions.index(self.drone_position)
 
-    def position_index(self, position: str) -> int:
-        """Index of a belt position (0 = leftmost)."""
-        try:
-            return self.belt_positions.index(position)
-        except ValueError:
-            raise PopulationError(f"unknown belt position '{position}' "
-                                  f"(known: {', '.join(self.belt_positions)})") from None
-
     def nearest_position_index(self, y_m: float) -> int:
         """Index of the belt position nearest world ``y_m``."""
         return min(range(len(self.belt_positions)),
@@ -134,10 +126,6 @@ class BeltModel:
         if 0 <= index <= self.layout.last_index:
             return self.layout.belt_positions[index]
         return None
-
-    def offset_for(self, box: str, position: str) -> int:
-        """The offset at which ``box`` is at ``position``."""
-        return self.layout.position_index(position) - self.box_start_index[box]
 
     def ship_offset(self, box: str) -> int:
         """The offset at which ``box`` waits at the drone."""

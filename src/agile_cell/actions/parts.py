@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Set, Tuple
+from typing import Dict, Iterable, List, Optional, Sequence, Set, Tuple
 
 from agile_cell.cell.naming import part_name
 from agile_cell.cell.poses import Quat, Vec3
@@ -137,11 +137,3 @@ def nearest_sighting(record: PartRecord, sightings: Iterable[PartSighting],
         return None
     best = min(candidates, key=lambda s: _distance(s.xyz, record.xyz))
     return best if _distance(best.xyz, record.xyz) <= max_distance_m else None
-
-
-def sightings_by_bin(sightings: Iterable[PartSighting]) -> Mapping[str, List[PartSighting]]:
-    """Group sightings per bin."""
-    grouped: Dict[str, List[PartSighting]] = {}
-    for sighting in sightings:
-        grouped.setdefault(sighting.bin, []).append(sighting)
-    return grouped

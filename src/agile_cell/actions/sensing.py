@@ -26,7 +26,6 @@ BOX_INNER_HALF_Y_M = 0.34
 MAX_RESTING_HEIGHT_M = 0.04       # a part this high above its support still lies on it
 DUPLICATE_DISTANCE_M = 0.01       # two cameras reporting one part
 SLOT_POSITION_TOLERANCE_M = 0.03  # ARIAC's pose tolerance
-SLOT_YAW_TOLERANCE_RAD = 0.1
 MAX_PICKABLE_TILT_RAD = math.radians(35.0)   # the motion model picks parts tilted less (from up)
 
 
@@ -126,5 +125,3 @@ def filled_slots(slots: Sequence[Slot], products: Sequence[BoxProduct],
         filled.add(name)
         used.add(index)
     return filled
-
-

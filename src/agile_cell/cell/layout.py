@@ -61,8 +61,3 @@ BREAK_BEAM_Z_M = BELT_TOP_Z_M + 0.05
 BREAK_BEAM_MAX_RANGE_M = 1.0
 
 DRONE_POSITION = "right_nomansland"
-
-
-def belt_position_xyz(position: str) -> Vec3:
-    """World point on the belt top at a logical belt position."""
-    return (BELT_X_M, BELT_POSITION_Y_M[position], BELT_TOP_Z_M)

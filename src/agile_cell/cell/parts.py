@@ -10,7 +10,6 @@ and clearance spheres (``kinematics.grasp``) and the trial loader its checks (``
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Dict, Optional, Tuple
 
@@ -41,13 +40,6 @@ class PartShape:
     def half_height_m(self) -> float:
         """Distance from the part frame (bottom centre) to the centre of mass."""
         return self.height_m / 2.0
-
-    @property
-    def footprint_radius_m(self) -> float:
-        """Radius of the circle around the part's footprint."""
-        if self.radius_m is not None:
-            return self.radius_m
-        return math.hypot(self.size_xy_m[0], self.size_xy_m[1]) / 2.0
 
     @property
     def mark_offset_x_m(self) -> float:

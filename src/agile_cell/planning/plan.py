@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Iterable, List, Optional, Sequence, Tuple
 
 from agile_cell.planning.errors import PlanParseError
@@ -70,9 +70,6 @@ class Plan:
     planner_makespan: Optional[float] = None
     planner_cpu_time_s: Optional[float] = None
     source: str = ""
-
-    def with_metric(self, metric: Optional[float]) -> "Plan":
-        return replace(self, metric=metric)
 
 
 def make_plan(actions: Iterable[Tuple[str, Sequence[str], float, float]], **info) -> Plan:

@@ -832,9 +832,6 @@ class KnowledgeStore:
         """The type of an instance or constant, None if unknown."""
         return self._object_type(_low(name))
 
-    def is_constant(self, name: str) -> bool:
-        return _low(name) in self._constants
-
     def facts(self, predicate: str = "") -> List[Fact]:
         """Stored facts (explicitly-false ones included) of ``predicate`` ("" = all)."""
         name = _low(predicate)

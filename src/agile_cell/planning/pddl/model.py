@@ -142,8 +142,6 @@ class DurationConstraint:
 
 TypedList = List[Tuple[str, str]]  # [(name, type)], untyped -> "object"
 
-TIME_SPECIFIERS = ("start", "end", "all")
-
 
 def either_type(members: Tuple[str, ...]) -> str:
     """The stored spelling of ``(either m1 m2 ...)``; a single member is returned as is."""
@@ -190,10 +188,6 @@ class Action:
     def effects_at(self, time: str) -> List[Union[Atom, Not, Assign]]:
         """The effects with time specifier ``time`` ("start" or "end")."""
         return [e.effect for e in self.effects if e.time == time]
-
-    @property
-    def parameter_names(self) -> Tuple[str, ...]:
-        return tuple(name for name, _ in self.params)
 
 
 @dataclass
@@ -283,7 +277,3 @@ class Problem:
     timed_literals: List[TimedLiteral] = field(default_factory=list)
     goal: Optional[Formula] = None
     metric: Optional[Metric] = None
-
-    def object_type(self, name: str) -> Optional[str]:
-        name = name.lower()
-        return next((t for n, t in self.objects if n == name), None)

@@ -29,8 +29,6 @@ from agile_cell.planning.plan import Plan, is_action_line, parse_plan_blocks, pa
 from agile_cell.planning.planner.command import (CommandResult, build_argv, describe_returncode, run_command,
                                                  template_placeholders)
 
-#: The brief's / paper's setting: up to 10 improving solutions within the CPU budget.
-DEFAULT_LPG_COMMAND = "lpg -o DOMAIN -f PROBLEM -n 10 -cputime TIMEOUT -seed SEED -out OUTPUT"
 #: Anytime setting: keep improving until the CPU budget is used up.
 ANYTIME_LPG_COMMAND = "lpg -o DOMAIN -f PROBLEM -n 1000 -cputime TIMEOUT -seed SEED -out OUTPUT"
 #: Extra wall seconds given to a run beyond its time budget before it is killed.
