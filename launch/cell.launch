@@ -12,7 +12,7 @@
 
   <param name="/use_sim_time" value="true"/>
 
-  <node ns="ariac" name="cell" pkg="agile_cell" type="cell_node" output="screen" required="true">
+  <node ns="ariac" name="cell" pkg="agile_cell" type="cell" output="screen" required="true">
     <param name="trial" value="$(arg trial)"/>
     <param name="gui" value="$(arg gui)"/>
     <param name="real_time_factor" value="$(arg real_time_factor)"/>

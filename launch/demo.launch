@@ -51,7 +51,7 @@
 
   <node name="cell_actions" pkg="agile_cell" type="cell_actions" output="log" required="true"/>
 
-  <node if="$(arg viz)" name="plan_viz" pkg="agile_cell" type="plan_viz_node" output="log">
+  <node if="$(arg viz)" name="plan_viz" pkg="agile_cell" type="plan_viz" output="log">
     <param name="output_dir" value="$(arg output_dir)"/>
     <param name="title" value="$(arg trial)"/>
   </node>

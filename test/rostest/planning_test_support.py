@@ -2,11 +2,9 @@
 from __future__ import annotations
 
 import threading
-from typing import Callable, Generic, List, Optional, Sequence, Type, TypeVar
+from typing import Generic, List, Optional, Sequence, Type, TypeVar
 
 import rospy
-
-import rostest_support
 
 from agile_cell.msg import ActionFeedback, PlanningCycle
 from agile_cell.planning.knowledge import Fact, FunctionValue, Instance, Metric, Update, UpdateType, flatten_goal
@@ -19,11 +17,6 @@ LOOP = "/rosplan_planning_loop/"
 DISPATCHER = "/rosplan_plan_dispatcher/"
 T = TypeVar("T")
 
-
-
-def wait_for(condition: Callable[[], bool], timeout_s: float, poll_s: float = 0.05) -> bool:
-    """Wall-clock wait that also gives up when rospy shuts down."""
-    return rostest_support.wait_for(lambda: rospy.is_shutdown() or condition(), timeout_s, poll_s) and condition()
 
 
 class Recorder(Generic[T]):

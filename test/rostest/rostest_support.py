@@ -3,17 +3,20 @@ import threading
 import time
 from typing import Any, Callable, Dict, TypeVar
 
+import rospy
+
 DEFAULT_TIMEOUT_S = 30.0
 T = TypeVar("T")
 
 
-def wait_for(condition: Callable[[], bool], timeout_s: float = DEFAULT_TIMEOUT_S, poll_s: float = 0.005) -> bool:
-    """Poll ``condition`` on the wall clock until it holds or ``timeout_s`` passes; its last value.
+def wait_for(condition: Callable[[], bool], timeout_s: float = DEFAULT_TIMEOUT_S, poll_s: float = 0.01) -> bool:
+    """Poll ``condition`` on the wall clock until it holds, ``timeout_s`` passes or rospy shuts down;
+    its last value. The one wait of every rostest node.
 
     Wall clock, not rospy time: the cell's tests run on sim time, which may run faster or stall.
     """
     deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
+    while time.monotonic() < deadline and not rospy.is_shutdown():
         if condition():
             return True
         time.sleep(poll_s)

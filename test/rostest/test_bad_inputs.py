@@ -18,7 +18,7 @@ import rospy
 import rostest
 
 import rostest_support
-from agile_cell.msg import EsterelPlan, EsterelPlanEdge, KnowledgeItem
+from agile_cell.msg import EsterelPlan, EsterelPlanEdge
 from agile_cell.planning.esterel import CONDITION_EDGE, build_esterel_graph
 from agile_cell.planning.knowledge import (FormulaGoal, FunctionValue, Inequality, Instance, Update,
                                            UpdateType)

@@ -8,13 +8,13 @@ belt (speed from TF, arrivals from the break beams), the arm, the end of the gam
 import subprocess
 import sys
 import unittest
-from typing import Callable, Dict, List, Tuple
+from typing import Dict, List, Tuple
 
 import genpy
 import rosgraph.masterapi
 import rospy
 
-import rostest_support
+from rostest_support import wait_for
 import rosservice
 import rostest
 import tf2_ros
@@ -68,9 +68,6 @@ EXPECTED_SERVICES: Dict[str, str] = {
 
 
 
-def wait_for(condition: Callable[[], bool], timeout_s: float = TIMEOUT_S) -> bool:
-    return rostest_support.wait_for(condition, timeout_s)
-
 
 class Latest:
     """Keeps the latest message of a topic (and optionally every message)."""
@@ -111,7 +108,7 @@ class TestCellInterface(unittest.TestCase):
         cls.beam = Latest("/ariac/break_beam_bin1", Proximity)
         cls.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(60.0))
         cls.tf_listener = tf2_ros.TransformListener(cls.tf_buffer)
-        assert wait_for(lambda: cls.state.message is not None and cls.joints.message is not None)
+        assert wait_for(lambda: cls.state.message is not None and cls.joints.message is not None, TIMEOUT_S)
 
     def box_y(self, box: str) -> Tuple[float, float, float]:
         """(x, y, stamp_s) of the latest box frame in world."""
@@ -123,7 +120,7 @@ class TestCellInterface(unittest.TestCase):
     # ---- 1: names and types ---------------------------------------------------------------------
     def test_1_every_topic_and_service_exists_with_its_type(self) -> None:
         master = rosgraph.masterapi.Master("/test_cell_interface")
-        wait_for(lambda: set(EXPECTED_TOPICS) <= {n for n, _ in master.getTopicTypes()})
+        wait_for(lambda: set(EXPECTED_TOPICS) <= {n for n, _ in master.getTopicTypes()}, TIMEOUT_S)
         types = dict(master.getTopicTypes())
         for topic, msg_type in EXPECTED_TOPICS.items():
             self.assertEqual(types.get(topic), msg_type, topic)
@@ -139,7 +136,7 @@ class TestCellInterface(unittest.TestCase):
 
     def test_1_sensor_messages_carry_frames_sim_stamps_and_the_gripper_joint(self) -> None:
         self.assertTrue(wait_for(lambda: self.beam.message is not None
-                                 and self.camera.message is not None))
+                                 and self.camera.message is not None, TIMEOUT_S))
         self.assertEqual(self.beam.message.header.frame_id, "break_beam_bin1_frame")
         self.assertLess(abs(self.beam.message.header.stamp.to_sec() - rospy.get_time()), 1.0)
         self.assertIn("vacuum_gripper_joint", self.joints.message.name)
@@ -160,27 +157,27 @@ class TestCellInterface(unittest.TestCase):
         self.assertFalse(self.conveyor(power=-100.0).success)
         self.assertFalse(self.drone(shipment_type="order_0_shipment_0").success)
         self.assertTrue(self.gripper(enable=True).success)
-        self.assertTrue(wait_for(lambda: self.gripper_state.message.enabled))
+        self.assertTrue(wait_for(lambda: self.gripper_state.message.enabled, TIMEOUT_S))
         self.assertFalse(self.gripper_state.message.attached)
         self.assertTrue(self.gripper(enable=False).success)
-        self.assertTrue(wait_for(lambda: not self.gripper_state.message.enabled))
+        self.assertTrue(wait_for(lambda: not self.gripper_state.message.enabled, TIMEOUT_S))
 
     # ---- 3: start ------------------------------------------------------------------------------------
     def test_3_start_goes_to_go_once_and_announces_the_orders(self) -> None:
         answer = self.start()
         self.assertTrue(answer.success, answer.message)
-        self.assertTrue(wait_for(lambda: self.state.message.data == "go"), self.state.message.data)
+        self.assertTrue(wait_for(lambda: self.state.message.data == "go", TIMEOUT_S), self.state.message.data)
         again = self.start()
         self.assertFalse(again.success)
         self.assertEqual(again.message, "cannot start if not in 'init' state")
-        self.assertTrue(wait_for(lambda: len(self.orders.all) >= 2), [o.order_id for o in self.orders.all])
+        self.assertTrue(wait_for(lambda: len(self.orders.all) >= 2, TIMEOUT_S), [o.order_id for o in self.orders.all])
         # (a latched topic re-sends its last message if rospy reconnects: compare distinct ids)
         order_ids = [o.order_id for o in self.orders.all]
         self.assertEqual(sorted(set(order_ids), key=order_ids.index), ["order_0", "order_1"])
         shipment = self.orders.all[0].shipments[0]
         self.assertEqual(shipment.shipment_type, "order_0_shipment_0")
         self.assertEqual(len(shipment.products), 6)
-        self.assertTrue(wait_for(lambda: self.conveyor_state.message.enabled), self.conveyor_state.message)
+        self.assertTrue(wait_for(lambda: self.conveyor_state.message.enabled, TIMEOUT_S), self.conveyor_state.message)
 
     # ---- 4: belt, beams, drone ------------------------------------------------------------------------
     def test_4_belt_power_rules_speed_and_break_beam_arrivals(self) -> None:
@@ -188,64 +185,65 @@ class TestCellInterface(unittest.TestCase):
         self.assertFalse(self.drone(shipment_type="order_0_shipment_0").success)
         for beam in ("break_beam_bin1", "break_beam_bin2"):
             self.assertTrue(wait_for(lambda b=beam: self.beam_changes[b].all
-                                     and self.beam_changes[b].all[-1].object_detected), beam)
+                                     and self.beam_changes[b].all[-1].object_detected, TIMEOUT_S), beam)
         at_rest = self.box_y("shipping_box_0")[1]
         self.assertTrue(self.conveyor(power=-100.0).success)
-        self.assertTrue(wait_for(lambda: self.conveyor_state.message.power == -100.0))
+        self.assertTrue(wait_for(lambda: self.conveyor_state.message.power == -100.0, TIMEOUT_S))
         # past the belt's 0.1 s ramp (0.01 m) before measuring
-        self.assertTrue(wait_for(lambda: self.box_y("shipping_box_0")[1] > at_rest + 0.05))
+        self.assertTrue(wait_for(lambda: self.box_y("shipping_box_0")[1] > at_rest + 0.05, TIMEOUT_S))
         first = {box: self.box_y(box) for box in ("shipping_box_0", "shipping_box_1")}
-        self.assertTrue(wait_for(lambda: self.box_y("shipping_box_0")[2] >= first["shipping_box_0"][2] + 2.0))
+        self.assertTrue(wait_for(lambda: self.box_y("shipping_box_0")[2] >= first["shipping_box_0"][2] + 2.0,
+                                 TIMEOUT_S))
         for box, (x0, y0, t0) in first.items():
             x1, y1, t1 = self.box_y(box)
             speed = (y1 - y0) / (t1 - t0)
             self.assertAlmostEqual(speed, BELT_SPEED_MPS, delta=0.05 * BELT_SPEED_MPS, msg=box)
             self.assertLess(abs(x1 - x0), 0.01, box)
         # Box 0 (bin1) reaches bin2 and box 1 (bin2) reaches bin3: each arrival is a change to True.
-        self.assertTrue(wait_for(lambda: self.beam_changes["break_beam_bin3"].all[-1].object_detected))
+        self.assertTrue(wait_for(lambda: self.beam_changes["break_beam_bin3"].all[-1].object_detected, TIMEOUT_S))
         self.assertTrue(wait_for(lambda: self.beam_changes["break_beam_bin2"].all[-1].object_detected
-                                 and len(self.beam_changes["break_beam_bin2"].all) >= 3))
+                                 and len(self.beam_changes["break_beam_bin2"].all) >= 3, TIMEOUT_S))
         self.assertTrue(self.conveyor(power=0.0).success)
         bin2 = [m.object_detected for m in self.beam_changes["break_beam_bin2"].all]
         self.assertEqual(bin2[:3], [True, False, True])       # box 1 leaves, box 0 arrives
         stamps = [m.header.stamp.to_sec() for m in self.beam_changes["break_beam_bin2"].all]
         self.assertEqual(stamps, sorted(stamps))
-        self.assertTrue(wait_for(lambda: self.conveyor_state.message.power == 0.0))
+        self.assertTrue(wait_for(lambda: self.conveyor_state.message.power == 0.0, TIMEOUT_S))
 
     # ---- 5: arm ------------------------------------------------------------------------------------
     def test_5_arm_follows_a_command_in_any_joint_order_and_logs_a_refusal(self) -> None:
         rail = JointTrajectory(joint_names=["linear_arm_actuator_joint"], points=[
             JointTrajectoryPoint(positions=[0.3], time_from_start=genpy.Duration(1.0))])
         arm_publisher = rospy.Publisher("/ariac/arm/command", JointTrajectory, queue_size=10)
-        self.assertTrue(wait_for(lambda: arm_publisher.get_num_connections() > 0))
+        self.assertTrue(wait_for(lambda: arm_publisher.get_num_connections() > 0, TIMEOUT_S))
         arm_publisher.publish(rail)
 
         def rail_position() -> float:
             message = self.joints.message
             return message.position[message.name.index("linear_arm_actuator_joint")]
 
-        self.assertTrue(wait_for(lambda: abs(rail_position() - 0.3) < 0.005))
+        self.assertTrue(wait_for(lambda: abs(rail_position() - 0.3) < 0.005, TIMEOUT_S))
         arm_publisher.publish(JointTrajectory(joint_names=["no_such_joint"], points=[
             JointTrajectoryPoint(positions=[0.0], time_from_start=genpy.Duration(1.0))]))
         self.assertTrue(wait_for(lambda: any(
             m.level == Log.WARN and m.name == "/ariac/cell" and "/ariac/arm/command refused" in m.msg and "no_such_joint" in m.msg
-            for m in self.rosout.all)))
+            for m in self.rosout.all), TIMEOUT_S))
 
     # ---- 6: end ------------------------------------------------------------------------------------
     def test_6_end_competition_goes_to_end_game_then_done(self) -> None:
         answer = self.end()
         self.assertTrue(answer.success, answer.message)
-        self.assertTrue(wait_for(lambda: self.state.message.data == "done"))
+        self.assertTrue(wait_for(lambda: self.state.message.data == "done", TIMEOUT_S))
         seen = [m.data for m in self.state.all]
         self.assertIn("end_game", seen)
         self.assertLess(seen.index("go"), seen.index("end_game"))
-        self.assertTrue(wait_for(lambda: not self.conveyor_state.message.enabled))
+        self.assertTrue(wait_for(lambda: not self.conveyor_state.message.enabled, TIMEOUT_S))
 
     # ---- 7: a malformed trial ------------------------------------------------------------------------
     def test_7_a_malformed_trial_is_one_fatal_line_naming_file_and_key_and_exit_code_1(self) -> None:
         bad_trial = rospy.get_param("~bad_trial")
         result = subprocess.run(
-            ["rosrun", PKG, "cell_node", "__name:=bad_cell", f"_trial:={bad_trial}"],
+            ["rosrun", PKG, "cell", "__name:=bad_cell", f"_trial:={bad_trial}"],
             capture_output=True, text=True, timeout=60, check=False)
         output = result.stdout + result.stderr
         self.assertEqual(result.returncode, 1, output)

@@ -12,13 +12,13 @@ block (~score_log_path) and /ariac/current_score: presence 1, bonus 1, pose 1.
 import os
 import sys
 import unittest
-from typing import Callable, Dict
+from typing import Dict
 
 import genpy
 import numpy as np
 import rospy
 
-import rostest_support
+from rostest_support import wait_for
 import rostest
 import tf2_ros
 from sensor_msgs.msg import JointState
@@ -40,9 +40,6 @@ BOX_FRAME = "shipping_box_0_frame"
 JOINT_TOLERANCE = 0.003
 
 
-
-def wait_for(condition: Callable[[], bool], timeout_s: float = TIMEOUT_S) -> bool:
-    return rostest_support.wait_for(condition, timeout_s)
 
 
 # ---- the client --------------------------------------------------------------------------------------
@@ -81,7 +78,7 @@ class InterfaceClient:
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         assert wait_for(lambda: self.joints.message is not None and self.state.message is not None
-                        and self.arm.get_num_connections() > 0)
+                        and self.arm.get_num_connections() > 0, TIMEOUT_S)
 
     # -- arm --
     def joint_positions(self) -> np.ndarray:
@@ -100,7 +97,7 @@ class InterfaceClient:
         """Command ``path`` and wait until the joints reach its last point."""
         self.command(path)
         goal = np.array(path.points[-1].positions)
-        assert wait_for(lambda: float(np.max(np.abs(self.joint_positions() - goal))) < JOINT_TOLERANCE), \
+        assert wait_for(lambda: float(np.max(np.abs(self.joint_positions() - goal))) < JOINT_TOLERANCE, TIMEOUT_S), \
             f"arm did not reach {np.round(goal, 3)}: at {np.round(self.joint_positions(), 3)}"
 
     # -- world --
@@ -115,7 +112,7 @@ class InterfaceClient:
         """World pose of the first ``part_type`` in a camera image (camera pose x model pose);
         ``newer_than``: wait for an image after that many."""
         assert wait_for(lambda: len(self.camera.all) > newer_than
-                        and any(m.type == part_type for m in self.camera.all[-1].models))
+                        and any(m.type == part_type for m in self.camera.all[-1].models), TIMEOUT_S)
         image = self.camera.all[-1]
         model = next(m for m in image.models if m.type == part_type)
         return as_matrix(_pose(image.pose)) @ as_matrix(_pose(model.pose))
@@ -124,7 +121,7 @@ class InterfaceClient:
         """True once two box frame samples at least 50 ms (sim) apart differ by < 0.5 mm."""
         first = self.tf_buffer.lookup_transform("world", box_frame, rospy.Time(0), rospy.Duration(5.0))
         assert wait_for(lambda: self.tf_buffer.lookup_transform(
-            "world", box_frame, rospy.Time(0)).header.stamp.to_sec() >= first.header.stamp.to_sec() + 0.05)
+            "world", box_frame, rospy.Time(0)).header.stamp.to_sec() >= first.header.stamp.to_sec() + 0.05, TIMEOUT_S)
         second = self.tf_buffer.lookup_transform("world", box_frame, rospy.Time(0))
         return abs(second.transform.translation.y - first.transform.translation.y) < 5e-4
 
@@ -155,8 +152,8 @@ class TestCellPickPlace(unittest.TestCase):
     def test_pick_place_ship_and_score_one_disk(self) -> None:
         client = self.client
         self.assertTrue(client.start().success)
-        self.assertTrue(wait_for(lambda: client.state.message.data == "go"))
-        self.assertTrue(wait_for(lambda: client.orders.message is not None))
+        self.assertTrue(wait_for(lambda: client.state.message.data == "go", TIMEOUT_S))
+        self.assertTrue(wait_for(lambda: client.orders.message is not None, TIMEOUT_S))
         shipment = client.orders.message.shipments[0]
         product = shipment.products[0]
         self.assertEqual((shipment.shipment_type, product.type), ("order_0_shipment_0", "disk_part"))
@@ -170,7 +167,7 @@ class TestCellPickPlace(unittest.TestCase):
         client.run(pick.approach)
         self.assertTrue(client.gripper(enable=True).success)
         client.command(pick.descend)
-        self.assertTrue(wait_for(lambda: client.gripper_state.message.attached), "no attach")
+        self.assertTrue(wait_for(lambda: client.gripper_state.message.attached, TIMEOUT_S), "no attach")
         images = len(client.camera.all)
         grasp = motion.grasp_from_poses(ur10.suction_face_pose_world(client.joint_positions()),
                                         client.seen_part(product.type, newer_than=images), product.type)
@@ -183,23 +180,23 @@ class TestCellPickPlace(unittest.TestCase):
         client.run(place.approach)
         client.run(place.descend)
         self.assertTrue(client.gripper(enable=False).success)
-        self.assertTrue(wait_for(lambda: not client.gripper_state.message.attached))
+        self.assertTrue(wait_for(lambda: not client.gripper_state.message.attached, TIMEOUT_S))
         client.run(place.retreat)
 
         # Belt to the drone: run toward +y, stop on the right_nomansland beam's rising edge.
         self.assertTrue(client.conveyor(power=-100.0).success)
         self.assertTrue(wait_for(lambda: client.drone_beam.message is not None
-                                 and client.drone_beam.message.object_detected))
+                                 and client.drone_beam.message.object_detected, TIMEOUT_S))
         self.assertTrue(client.conveyor(power=0.0).success)
-        self.assertTrue(wait_for(lambda: client.box_still(BOX_FRAME)))
+        self.assertTrue(wait_for(lambda: client.box_still(BOX_FRAME), TIMEOUT_S))
         answer = client.drone(shipment_type=shipment.shipment_type)
         self.assertTrue(answer.success)
 
         # Every order shipped: end_game then done; ARIAC's score block counts the disk.
-        self.assertTrue(wait_for(lambda: client.state.message.data == "done"))
+        self.assertTrue(wait_for(lambda: client.state.message.data == "done", TIMEOUT_S))
         self.assertTrue(wait_for(lambda: client.score.message is not None
-                                 and client.score.message.data == 3.0))
-        self.assertTrue(wait_for(lambda: "</game_score>" in self.read_score_log()))
+                                 and client.score.message.data == 3.0, TIMEOUT_S))
+        self.assertTrue(wait_for(lambda: "</game_score>" in self.read_score_log(), TIMEOUT_S))
         report = self.read_score_log()
         block = report[report.index("<shipment_score order_0_shipment_0>"):]
         self.assertIn("Submitted: [true]", block)

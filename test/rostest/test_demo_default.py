@@ -5,25 +5,17 @@ import os
 import threading
 import time
 import unittest
-from typing import Callable, List
+from typing import List
 
 import rospy
 import rostest
+from rostest_support import wait_for
 from std_msgs.msg import Float32, String
 
 PKG = "agile_cell"
 TRIAL_TIMEOUT_S = 800.0          # wall s for the whole trial (setup, planning, execution)
 OUTPUT_TIMEOUT_S = 60.0
 
-
-def wait_for(condition: Callable[[], bool], timeout_s: float) -> bool:
-    """Poll ``condition`` (wall clock) until it holds or ``timeout_s`` passes."""
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline and not rospy.is_shutdown():
-        if condition():
-            return True
-        time.sleep(0.1)
-    return condition()
 
 
 class DemoWatcher:

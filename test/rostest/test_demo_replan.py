@@ -11,7 +11,8 @@ import rostest
 
 from agile_cell.msg import ActionDispatch, ActionFeedback, PlanningCycle, VacuumGripperState
 from agile_cell.srv import VacuumGripperControl
-from test_demo_default import TRIAL_TIMEOUT_S, DemoWatcher, wait_for
+from rostest_support import wait_for
+from test_demo_default import TRIAL_TIMEOUT_S, DemoWatcher
 
 PKG = "agile_cell"
 MID_LIFT_S = 0.3                 # sim s after the attach: the part is on its way up

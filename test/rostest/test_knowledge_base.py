@@ -6,12 +6,12 @@ import sys
 import threading
 import unittest
 from pathlib import Path
-from typing import Callable, List
+from typing import List
 
 import rospkg
 import rospy
 
-import rostest_support
+from rostest_support import wait_for
 import rostest
 from diagnostic_msgs.msg import KeyValue
 from std_msgs.msg import String
@@ -37,9 +37,6 @@ TIMEOUT_S = 20.0
 ADD, ADD_GOAL, REMOVE, REMOVE_GOAL = 0, 1, 2, 3
 
 
-
-def wait_for(condition: Callable[[], bool], timeout_s: float = TIMEOUT_S) -> bool:
-    return rostest_support.wait_for(condition, timeout_s)
 
 
 def fact_msg(predicate: str, *args: str, negative: bool = False) -> KnowledgeItem:
@@ -168,7 +165,7 @@ class TestKnowledgeBase(unittest.TestCase):
         self.assertEqual([t.item for t in timed], [Fact("free", ("ur10",), True)])
         self.assertGreater(timed[0].time_s, rospy.get_time() + 1000)
         # (at 2 (open box1)) of the problem file becomes true 2 s after the KB started
-        self.assertTrue(wait_for(lambda: Fact("open", ("box1",)) in self.facts("open")))
+        self.assertTrue(wait_for(lambda: Fact("open", ("box1",)) in self.facts("open"), TIMEOUT_S))
         self.assertEqual(self.srv["timed"]("open").attributes, [])
 
     def test_timed_literal_added_by_update_is_applied_when_due(self):
@@ -176,7 +173,7 @@ class TestKnowledgeBase(unittest.TestCase):
         item.initial_time = rospy.Time.now() + rospy.Duration(0.3)
         self.assertTrue(self.update(ADD, item))
         self.addCleanup(self.update, REMOVE, fact_msg("holding", "ur10", "p2"))
-        self.assertTrue(wait_for(lambda: Fact("holding", ("ur10", "p2")) in self.facts("holding")))
+        self.assertTrue(wait_for(lambda: Fact("holding", ("ur10", "p2")) in self.facts("holding"), TIMEOUT_S))
 
     # ---- updates ---------------------------------------------------------------------------
 
@@ -189,7 +186,7 @@ class TestKnowledgeBase(unittest.TestCase):
             received.set()
         subscriber = rospy.Subscriber(KB + "status/update", StatusUpdate, on_status)
         self.addCleanup(subscriber.unregister)
-        self.assertTrue(wait_for(lambda: subscriber.get_num_connections() > 0))
+        self.assertTrue(wait_for(lambda: subscriber.get_num_connections() > 0, TIMEOUT_S))
         self.assertTrue(self.update(ADD, instance_msg("robot", "Martin")))
         self.addCleanup(self.update, REMOVE, instance_msg("robot", "martin"))
         self.assertTrue(received.wait(TIMEOUT_S))
@@ -252,7 +249,7 @@ class TestKnowledgeBase(unittest.TestCase):
     # ---- problem interface -----------------------------------------------------------------
 
     def test_generated_problem_reparses_to_the_same_objects_facts_and_goals(self):
-        self.assertTrue(wait_for(lambda: Fact("open", ("box1",)) in self.facts("open")))
+        self.assertTrue(wait_for(lambda: Fact("open", ("box1",)) in self.facts("open"), TIMEOUT_S))
         response = self.srv["generate_params"](problem_path="", problem_string_response=True)
         self.assertTrue(response.problem_generated)
         problem = parse_problem(response.problem_string, self.domain)

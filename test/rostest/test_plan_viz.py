@@ -3,11 +3,11 @@
 import os
 import threading
 import unittest
-from typing import Callable, List
+from typing import List
 
 import rospy
 
-import rostest_support
+from rostest_support import wait_for
 import rostest
 from diagnostic_msgs.msg import KeyValue
 from sensor_msgs.msg import Image
@@ -28,9 +28,6 @@ PLAN = [  # (name, args, dispatch_time, duration): the paper model
 ]
 
 
-
-def wait_for(condition: Callable[[], bool], timeout_s: float = TIMEOUT_S) -> bool:
-    return rostest_support.wait_for(condition, timeout_s)
 
 
 def dispatch_msg(action_id: int) -> ActionDispatch:
@@ -91,32 +88,34 @@ class TestPlanViz(unittest.TestCase):
     def test_an_image_follows_every_dispatch_and_plan_png_is_written(self) -> None:
         self.assertTrue(wait_for(lambda: self.dispatch_pub.get_num_connections() > 0
                                  and self.feedback_pub.get_num_connections() > 0
-                                 and self.image_sub.get_num_connections() > 0),
+                                 and self.image_sub.get_num_connections() > 0, TIMEOUT_S),
                         "plan_viz did not connect to the dispatcher topics")
         self.plan_pub.publish(esterel_plan())
-        self.assertTrue(wait_for(lambda: self.image_count() >= 1), "no image after the plan arrived")
+        self.assertTrue(wait_for(lambda: self.image_count() >= 1, TIMEOUT_S), "no image after the plan arrived")
         for action_id in range(len(PLAN)):
             before = self.image_count()
             self.dispatch_pub.publish(dispatch_msg(action_id))
-            self.assertTrue(wait_for(lambda: self.image_count() > before), f"no image after dispatch {action_id}")
+            self.assertTrue(wait_for(lambda: self.image_count() > before, TIMEOUT_S),
+                            f"no image after dispatch {action_id}")
             with self.lock:
                 self.assert_rgb_image(self.images[-1])
             self.assertFalse(os.path.exists(self.plan_png), "plan.png written before the plan completed")
             self.feedback_pub.publish(ActionFeedback(action_id=action_id, plan_id=0, status=SUCCEEDED))
-        self.assertTrue(wait_for(lambda: os.path.isfile(self.plan_png)), "plan.png not written at completion")
+        self.assertTrue(wait_for(lambda: os.path.isfile(self.plan_png), TIMEOUT_S),
+                        "plan.png not written at completion")
         with open(self.plan_png, "rb") as handle:
             self.assertEqual(handle.read(8), b"\x89PNG\r\n\x1a\n")
 
     def test_the_plan_graph_is_rendered_and_published(self) -> None:
         graph_png = os.path.join(self.output_dir, "plan_graph.png")
         self.assertTrue(wait_for(lambda: self.graph_pub.get_num_connections() > 0
-                                 and self.graph_sub.get_num_connections() > 0),
+                                 and self.graph_sub.get_num_connections() > 0, TIMEOUT_S),
                         "plan_viz did not subscribe to the plan graph")
         self.graph_pub.publish(String(data=PLAN_GRAPH))
-        self.assertTrue(wait_for(lambda: bool(self.graph_images)), "no plan graph image")
+        self.assertTrue(wait_for(lambda: bool(self.graph_images), TIMEOUT_S), "no plan graph image")
         with self.lock:
             self.assert_rgb_image(self.graph_images[-1])
-        self.assertTrue(wait_for(lambda: os.path.isfile(graph_png)), "plan_graph.png not written")
+        self.assertTrue(wait_for(lambda: os.path.isfile(graph_png), TIMEOUT_S), "plan_graph.png not written")
 
 
 if __name__ == "__main__":

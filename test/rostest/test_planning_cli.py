@@ -14,7 +14,8 @@ from agile_cell.msg import EsterelPlan
 from agile_cell.srv import ParsingService, PlanningService
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from planning_test_support import Recorder, kb_goals_hold, wait_for  # noqa: E402
+from planning_test_support import Recorder, kb_goals_hold  # noqa: E402
+from rostest_support import wait_for  # noqa: E402
 
 # What a user types (ROSPlan's YAML; KnowledgeItem INSTANCE=0, FACT=1; update_type ADD_KNOWLEDGE=0, ADD_GOAL=1).
 ADD_PART = ("/rosplan_knowledge_base/update",

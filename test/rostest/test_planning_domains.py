@@ -14,7 +14,8 @@ from agile_cell.planning.pddl.parser import load_domain, load_problem
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from planning_test_support import (KB, LOOP, cycle_recorder, describe_cycles, kb_goal_count,  # noqa: E402
-                                   kb_goals_hold, problem_updates, push_updates, run_finished, wait_for)
+                                   kb_goals_hold, problem_updates, push_updates, run_finished)
+from rostest_support import wait_for  # noqa: E402
 
 TIME_SCALE = 50
 PLANNING_TIME_S = 1.0

@@ -20,7 +20,8 @@ from agile_cell.srv import DispatchService, GetAttributeService, ParsingService,
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from planning_test_support import (DISPATCHER, KB, LOOP, Recorder, cycle_recorder, describe_cycles,  # noqa: E402
-                                   feedback_recorder, kb_goals_hold, push_updates, run_finished, wait_for)
+                                   feedback_recorder, kb_goals_hold, push_updates, run_finished)
+from rostest_support import wait_for  # noqa: E402
 
 RUN_TIMEOUT_S = 45.0
 

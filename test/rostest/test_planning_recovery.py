@@ -13,7 +13,8 @@ import rostest
 from std_srvs.srv import Trigger
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from planning_test_support import LOOP, cycle_recorder, describe_cycles, kb_goals_hold, run_finished, wait_for  # noqa: E402
+from planning_test_support import LOOP, cycle_recorder, describe_cycles, kb_goals_hold, run_finished  # noqa: E402
+from rostest_support import wait_for  # noqa: E402
 
 PLANNER = "/rosplan_planner_interface"
 RUN_TIMEOUT_S = 90.0

@@ -12,7 +12,8 @@ from agile_cell.msg import ActionFeedback
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from planning_test_support import (LOOP, cycle_recorder, describe_cycles, feedback_recorder,  # noqa: E402
-                                   kb_goals_hold, run_finished, wait_for)
+                                   kb_goals_hold, run_finished)
+from rostest_support import wait_for  # noqa: E402
 
 RUN_TIMEOUT_S = 50.0
 

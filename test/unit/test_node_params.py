@@ -19,7 +19,7 @@ from agile_cell.planning.ros.planner_interface_node import PlannerInterfaceConfi
 from agile_cell.planning.ros.planning_loop_node import PlanningLoopConfig
 from agile_cell.planning.ros.problem_interface_node import ProblemInterfaceConfig
 from agile_cell.planning.ros.simulated_action_node import SimulatedActionConfig
-from agile_cell.viz.live_node import PlanVizConfig
+from agile_cell.viz.plan_viz_node import PlanVizConfig
 
 Values = Dict[str, Any]
 # config class -> how a node reads it, given its ~params (the required ones filled in)

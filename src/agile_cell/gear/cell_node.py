@@ -208,7 +208,7 @@ def default_trial_path() -> str:
 
 
 def main(argv: Optional[list] = None) -> None:
-    """Entry point (scripts/cell_node). A bad parameter, trial or cell is one fatal line, exit 1."""
+    """Entry point (scripts/cell). A bad parameter, trial or cell is one fatal line, exit 1."""
     stop = StopSignal()
     rospy.init_node(NODE_NAME, argv=argv, disable_signals=True)
     stop.install()

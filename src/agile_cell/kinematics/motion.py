@@ -1,3 +1,4 @@
+# Over 600 lines: pick, place and rail motions share one collision checker (not split: issue 10 works here).
 """Pick, place and rail motions of the cell's UR10 in plain numpy (no ROS, no PyBullet).
 
 Every planner takes the measured joints ``q_now7`` (``ur10.JOINT_NAMES`` order, rail first) and

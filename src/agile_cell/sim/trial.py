@@ -1,3 +1,4 @@
+# Over 600 lines: one file format, ARIAC 2018 trial YAML: its dataclasses and the check of every key.
 """ARIAC 2018 trial-configuration YAML: loading, validation and the parsed, frozen ``Trial``.
 
 ``load_trial(path)`` reads one trial file with the top-level keys of ARIAC 2018's ``gear.py``

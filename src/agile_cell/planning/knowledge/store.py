@@ -1,3 +1,4 @@
+# Over 600 lines: one class, ROSPlan's update semantics and the n log n indexes they keep consistent.
 """The knowledge store: ROSPlan's knowledge-base update/query semantics over a parsed PDDL domain.
 
 Semantics (ROSPlan's KnowledgeBase.cpp, with its bugs fixed; the fixes are marked FIX):

@@ -1,3 +1,4 @@
+# Over 600 lines: one reader of the PDDL 2.1 grammar; domain and problem share its formula rules.
 """PDDL 2.1 reader: domain and problem text to the model of ``model.py``, with reference checks."""
 from __future__ import annotations
 

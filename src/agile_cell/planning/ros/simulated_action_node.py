@@ -25,7 +25,7 @@ def _prefixes(entries: Tuple[str, ...]) -> Tuple[Tuple[str, ...], ...]:
 
 @dataclass(frozen=True)
 class SimulatedActionConfig:
-    """The simulation's ``~`` parameters (see SimulatedActionInterface)."""
+    """The simulation's ``~`` parameters (see SimulatedActionNode)."""
     action_duration_s: float = number(-1.0, ge=-1.0, le=MAX_SECONDS, param="action_duration")
     action_duration_stddev_s: float = number(0.0, ge=0.0, le=MAX_SECONDS, param="action_duration_stddev")
     action_probability: float = number(1.0, ge=0.0, le=1.0)
@@ -63,7 +63,7 @@ class FailurePlan:
             return None
 
 
-class SimulatedActionInterface(ActionInterface):
+class SimulatedActionNode(ActionInterface):
     """Simulated action interface for one or several operators (``rosplan_interface_<action>``).
 
     Waits the action's duration divided by ``~time_scale`` (ROS time), then succeeds with
@@ -132,7 +132,7 @@ def main() -> None:
     """Entry point (scripts/simulated_action)."""
     rospy.init_node(default_node_name(sys.argv))
     try:
-        interface = SimulatedActionInterface()
+        interface = SimulatedActionNode()
     except (ParamError, PlanningError) as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
         sys.exit(1)

@@ -1,6 +1,6 @@
 """ROS glue: the live plan picture (seed paper 5.2), redrawn each time an action becomes active.
 
-Run with ``rosrun agile_cell plan_viz_node`` (see PlanVizNode for the ROS API); view the image with
+Run with ``rosrun agile_cell plan_viz`` (see PlanVizNode for the ROS API); view the image with
 ``rqt_image_view /plan_viz/plan_image`` or look at ``<output_dir>/plan.png``.
 """
 from __future__ import annotations

@@ -1,0 +1,89 @@
+"""Issue 9's layout rules, checked on the source text: one name per node, one rostest wait, long files say why."""
+from __future__ import annotations
+
+import ast
+import re
+from pathlib import Path
+from typing import Dict, List, Tuple
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+SRC = ROOT / "src"
+MAX_LINES = 600
+LONG_FILE_REASON = "# Over 600 lines: "
+ROSPLAN_PREFIX = "rosplan_"   # ROSPlan's nodes keep ROSPlan's names: script X runs node rosplan_X
+#: nodes whose name is computed, and why
+COMPUTED_NODE_NAMES = {"simulated_action": "rosplan_interface_<action> per operator, ROSPlan's name"}
+
+
+def _node_scripts() -> List[Tuple[str, str]]:
+    """(script name, module) of every script that runs a ``*_node`` module's main."""
+    found = []
+    for script in sorted((ROOT / "scripts").iterdir()):
+        if script.suffix == ".sh":
+            continue
+        match = re.search(r"^from (agile_cell\.[\w.]+_node) import main$", script.read_text(), re.M)
+        if match:
+            found.append((script.name, match.group(1)))
+    return found
+
+
+def _camel(name: str) -> str:
+    return "".join(part.capitalize() for part in name.split("_"))
+
+
+def _init_node_name(tree: ast.Module) -> object:
+    """The first argument of ``rospy.init_node`` in ``main``: a string, or None when it is computed."""
+    constants: Dict[str, str] = {t.id: n.value.value for n in tree.body if isinstance(n, ast.Assign)
+                                 and isinstance(n.value, ast.Constant) for t in n.targets if isinstance(t, ast.Name)}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call) and getattr(node.func, "attr", "") == "init_node" and node.args:
+            argument = node.args[0]
+            if isinstance(argument, ast.Constant):
+                return argument.value
+            if isinstance(argument, ast.Name):
+                return constants.get(argument.id)
+            return None
+    raise AssertionError("no rospy.init_node call")
+
+
+def test_every_node_module_has_its_script():
+    modules = {module for _, module in _node_scripts()}
+    on_disk = {".".join(path.relative_to(SRC).with_suffix("").parts) for path in SRC.rglob("*_node.py")}
+    assert on_disk == modules
+
+
+@pytest.mark.parametrize("script, module", _node_scripts())
+def test_script_node_module_and_class_share_one_name(script, module):
+    name = module.rsplit(".", 1)[1][:-len("_node")]
+    assert script == name, f"scripts/{script} runs {module}: the script should be named {name}"
+    tree = ast.parse((SRC / Path(*module.split("."))).with_suffix(".py").read_text())
+    classes = {node.name for node in tree.body if isinstance(node, ast.ClassDef)}
+    assert _camel(name) + "Node" in classes, f"{module} has no class {_camel(name)}Node"
+    node_name = _init_node_name(tree)
+    if node_name is None:
+        assert name in COMPUTED_NODE_NAMES, f"{module}: computed node name"
+    else:
+        assert node_name in (name, ROSPLAN_PREFIX + name), f"{module} runs node {node_name!r}, not {name!r}"
+
+
+def test_launch_files_name_nodes_after_their_script():
+    for path in sorted(ROOT.glob("launch/**/*.launch")) + sorted(ROOT.glob("test/rostest/*.test")):
+        for name, node_type in re.findall(r'<node\b[^>]*?\bname="([^"]+)"[^>]*?\btype="([^"]+)"', path.read_text()):
+            if "$(" in name or not (ROOT / "scripts" / node_type).exists():
+                continue
+            assert name in (node_type, ROSPLAN_PREFIX + node_type), f"{path.name}: node {name} runs {node_type}"
+
+
+def test_rostests_share_one_wait_for():
+    copies = [path.name for path in sorted((ROOT / "test" / "rostest").glob("*.py"))
+              if path.name != "rostest_support.py" and re.search(r"^\s*def wait_for\(", path.read_text(), re.M)]
+    assert copies == []
+
+
+def test_files_over_600_lines_say_why_at_their_top():
+    for path in sorted(SRC.rglob("*.py")):
+        lines = path.read_text().splitlines()
+        if len(lines) > MAX_LINES:
+            assert lines[0].startswith(LONG_FILE_REASON), f"{path.relative_to(ROOT)}: {len(lines)} lines"
