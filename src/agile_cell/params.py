@@ -225,7 +225,7 @@ def _text(name: str, raw: Any, default: Any, rule: Rule) -> str:
     if rule.lower:
         value = value.lower()
     if rule.non_empty and not value:
-        raise _fail(name, raw, rule, "must not be empty")
+        raise _fail(name, raw, rule, "is required (must not be empty)")
     if rule.choices and value not in rule.choices:
         raise _fail(name, raw, rule, "must be one of " + ", ".join(rule.choices))
     return value

@@ -289,7 +289,7 @@ class TestKnowledgeBase(unittest.TestCase):
     def test_missing_or_unparsable_domain_is_fatal_with_exit_code_1(self):
         missing = self.run_kb("__name:=kb_without_domain")
         self.assertEqual(missing.returncode, 1)
-        self.assertIn("~domain_path is required", missing.stdout + missing.stderr)
+        self.assertIn("parameter ~domain_path = '': is required", missing.stdout + missing.stderr)
         self.assertNotIn("Traceback", missing.stdout + missing.stderr)
         broken = self.run_kb("__name:=kb_broken_domain", "_domain_path:=/nonexistent/domain.pddl")
         self.assertEqual(broken.returncode, 1)
