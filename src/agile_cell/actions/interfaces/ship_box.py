@@ -43,7 +43,11 @@ class ShipBox(ActionHandler):
             raise ActionFailure(f"/ariac/drone refused to collect {box} as {shipment} (not at the drone, or "
                                 f"the belt is moving)")
         frame = f"{box}_frame"
-        if not wait_until(lambda: io.frame_pose(frame, max_age_s=0.2) is None, GONE_TIMEOUT_S):
+        def gone() -> bool:
+            # the shipment that ends the trial stops the cell: its box frame may stay in TF
+            return io.frame_pose(frame, max_age_s=0.2) is None or io.competition_state() in TRIAL_OVER
+
+        if not wait_until(gone, GONE_TIMEOUT_S):
             raise ActionFailure(f"{box} is still on the belt after the drone call")
         wait_until(lambda: io.drone_state() != READY, GONE_TIMEOUT_S)   # the state message may lag
 

@@ -254,6 +254,11 @@ class PlanDispatcherNode:
             goal_achieved = self.goal_achieved()
             return DispatchServiceResponse(success=result is not None and result.success,
                                            goal_achieved=goal_achieved)
+        except rospy.ROSException:
+            if not rospy.is_shutdown():
+                raise
+            # the node is shutting down mid-dispatch (its topics are closed): an answer, no traceback
+            return DispatchServiceResponse(success=False, goal_achieved=False)
         finally:
             self._busy.release()
 

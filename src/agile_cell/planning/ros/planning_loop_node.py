@@ -387,7 +387,8 @@ class PlanningLoopNode:
         try:
             return frozenset(self.kb.goal_items())
         except KnowledgeBaseCallError as error:
-            rospy.logwarn("%s: cannot read the goals: %s", rospy.get_name(), error)
+            if not (self._stop.is_set() or rospy.is_shutdown()):
+                rospy.logwarn("%s: cannot read the goals: %s", rospy.get_name(), error)
             return None
 
     def begin_cycle(self) -> None:
@@ -432,7 +433,8 @@ class PlanningLoopNode:
             plan_makespan_s=report.plan_makespan_s, planning_time_s=report.planning_time_s,
             dispatch_success=report.dispatch_success, goal_achieved=report.goal_achieved, message=report.message,
             replanning=report.replanning, gave_up=report.gave_up))
-        log = rospy.logwarn if report.phase == "failed" else rospy.loginfo
+        stopping = self._stop.is_set() or rospy.is_shutdown()
+        log = rospy.logwarn if report.phase == "failed" and not stopping else rospy.loginfo
         details = ""
         if report.plan_found:
             details = f" (plan makespan {report.plan_makespan_s:.3f} s, planned in {report.planning_time_s:.2f} s)"
@@ -472,7 +474,7 @@ class PlanningLoopNode:
                     self._running = False
                     self._cycle_goals = None
             self._last_run_goals = self._goal_set() or frozenset()
-            log = rospy.loginfo if outcome.goal_achieved else rospy.logwarn
+            log = rospy.loginfo if outcome.goal_achieved or outcome.stopped else rospy.logwarn
             log("%s: run ended after %d cycle(s), %d replan(s): %s", rospy.get_name(), outcome.cycles,
                 outcome.replans, "goal achieved" if outcome.goal_achieved else outcome.message)
 
