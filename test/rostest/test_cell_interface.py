@@ -111,7 +111,9 @@ class TestCellInterface(unittest.TestCase):
         cls.beam = Latest("/ariac/break_beam_bin1", Proximity)
         cls.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(60.0))
         cls.tf_listener = tf2_ros.TransformListener(cls.tf_buffer)
-        assert wait_for(lambda: cls.state.message is not None and cls.joints.message is not None)
+        # every state topic has spoken once: later checks read .message without a None guard
+        assert wait_for(lambda: all(latest.message is not None for latest in
+                                    (cls.state, cls.joints, cls.gripper_state, cls.conveyor_state)))
 
     def box_y(self, box: str) -> Tuple[float, float, float]:
         """(x, y, stamp_s) of the latest box frame in world."""

@@ -81,7 +81,7 @@ class InterfaceClient:
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         assert wait_for(lambda: self.joints.message is not None and self.state.message is not None
-                        and self.arm.get_num_connections() > 0)
+                        and self.gripper_state.message is not None and self.arm.get_num_connections() > 0)
 
     # -- arm --
     def joint_positions(self) -> np.ndarray:
