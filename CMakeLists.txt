@@ -7,9 +7,9 @@ find_package(catkin REQUIRED COMPONENTS
 
 catkin_python_setup()
 
-# Every .msg in msg/ and every .srv in srv/ (ARIAC, ROSPlan and agile_cell types).
+# agile_cell's own messages (msg/). ARIAC's and ROSPlan's types are in their own packages with
+# their original names (msgs/osrf_gear, msgs/rosplan_knowledge_msgs, msgs/rosplan_dispatch_msgs).
 add_message_files(DIRECTORY msg)
-add_service_files(DIRECTORY srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs sensor_msgs trajectory_msgs diagnostic_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime rospy std_msgs std_srvs geometry_msgs

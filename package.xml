@@ -23,6 +23,9 @@
   <depend>diagnostic_msgs</depend>
   <depend>rosgraph_msgs</depend>
   <depend>tf2_msgs</depend>
+  <exec_depend>osrf_gear</exec_depend>
+  <exec_depend>rosplan_knowledge_msgs</exec_depend>
+  <exec_depend>rosplan_dispatch_msgs</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>genpy</exec_depend>
   <exec_depend>rosgraph</exec_depend>

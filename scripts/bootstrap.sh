@@ -71,10 +71,16 @@ fi
 # ---- 3. catkin workspace (outside the source tree, so rosrun's search of the package finds no loop)
 mkdir -p "$WS/src"
 [ -L "$WS/src/agile_cell" ] || ln -sfn "$ROOT" "$WS/src/agile_cell"
+# ARIAC's and ROSPlan's message packages (msgs/*) are packages of their own: catkin does not look
+# for packages inside another package's folder, so each gets its link in the workspace.
+for pkg_dir in "$ROOT"/msgs/*/; do
+  pkg="$(basename "$pkg_dir")"
+  [ -L "$WS/src/$pkg" ] || ln -sfn "${pkg_dir%/}" "$WS/src/$pkg"
+done
 stamp="$WS/.build_stamp"
 need_build=1
 if [ -f "$stamp" ] && [ -f "$WS/devel/setup.bash" ]; then
-  newer="$(find "$ROOT/package.xml" "$ROOT/CMakeLists.txt" "$ROOT/setup.py" "$ROOT/msg" "$ROOT/srv" \
+  newer="$(find "$ROOT/package.xml" "$ROOT/CMakeLists.txt" "$ROOT/setup.py" "$ROOT/msg" "$ROOT/msgs" \
            "$ROOT/scripts" "$ROOT/test/rostest" -newer "$stamp" 2>/dev/null | head -n 1)"
   [ -z "$newer" ] && need_build=0
 fi

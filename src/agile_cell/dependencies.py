@@ -4,7 +4,8 @@ check that proves a machine has it.
 Each line of the manifest is ``kind name provider package_xml_key``: a ``python`` module that must
 import, a ``command`` that must be on PATH, a ``rosnode`` (``pkg/executable``) that ``rosrun`` must
 find, or a ``build`` package only the catkin build needs. ``provider`` is ``deb:NAME`` (installed
-by the bootstrap with apt-get) or ``pypi:NAME`` (the virtualenv). The bootstrap's last step runs
+by the bootstrap with apt-get), ``pypi:NAME`` (the virtualenv) or ``project:PATH`` (a package of
+this repository that the bootstrap's catkin build makes, e.g. ``msgs/osrf_gear``). The bootstrap's last step runs
 ``python -m agile_cell.dependencies MANIFEST`` in the nodes' python after ``source setup.bash``;
 test/unit/test_dependencies.py checks that the manifest covers every import and command.
 
@@ -22,6 +23,7 @@ from pathlib import Path
 from typing import Iterable, Iterator, List, Optional, Sequence
 
 KINDS = ("python", "command", "rosnode", "build")
+PROVIDERS = ("deb:", "pypi:", "project:")
 
 
 @dataclass(frozen=True)
@@ -41,6 +43,8 @@ class Dependency:
     def describe_provider(self) -> str:
         if self.provider.startswith("deb:"):
             return f"Debian package {self.provider[4:]}"
+        if self.provider.startswith("project:"):
+            return f"project package {self.provider[8:]} (built by the bootstrap's catkin step: make bootstrap)"
         return f"PyPI package {self.provider[5:]} (in the virtualenv)"
 
 
@@ -56,8 +60,8 @@ def read_manifest(path: Path) -> List[Dependency]:
         if not text:
             continue
         fields = text.split()
-        if len(fields) != 4 or fields[0] not in KINDS or not fields[2].startswith(("deb:", "pypi:")):
-            raise ManifestError(f"{path}:{number}: expected 'kind name deb:|pypi:provider key', "
+        if len(fields) != 4 or fields[0] not in KINDS or not fields[2].startswith(PROVIDERS):
+            raise ManifestError(f"{path}:{number}: expected 'kind name deb:|pypi:|project:provider key', "
                                 f"kind one of {', '.join(KINDS)}: {raw.strip()!r}")
         deps.append(Dependency(fields[0], fields[1], fields[2], None if fields[3] == "-" else fields[3],
                                number))

@@ -8,11 +8,13 @@ import rospy
 
 import rostest_support
 
-from agile_cell.msg import ActionFeedback, PlanningCycle
+from agile_cell.msg import PlanningCycle
+from rosplan_dispatch_msgs.msg import ActionFeedback
 from agile_cell.planning.knowledge import Fact, FunctionValue, Instance, Metric, Update, UpdateType, flatten_goal
 from agile_cell.planning.pddl.model import Domain, Problem
 from agile_cell.planning.ros import convert
-from agile_cell.srv import GetAttributeService, KnowledgeQueryService, KnowledgeUpdateServiceArray
+from rosplan_knowledge_msgs.srv import (
+    GetAttributeService, KnowledgeQueryService, KnowledgeUpdateServiceArray)
 
 KB = "/rosplan_knowledge_base/"
 LOOP = "/rosplan_planning_loop/"

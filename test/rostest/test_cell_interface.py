@@ -24,10 +24,9 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from agile_cell.msg import (ConveyorBeltState, LogicalCameraImage, Order, Proximity,
-                            VacuumGripperState)
+from osrf_gear.msg import ConveyorBeltState, LogicalCameraImage, Order, Proximity, VacuumGripperState
 from agile_cell.cell import layout
-from agile_cell.srv import ConveyorBeltControl, DroneControl, VacuumGripperControl
+from osrf_gear.srv import ConveyorBeltControl, DroneControl, VacuumGripperControl
 
 PKG = "agile_cell"
 TIMEOUT_S = 30.0
@@ -39,31 +38,31 @@ CAMERAS = ([f"logical_camera_{name}" for name in layout.BIN_NAMES]
 EXPECTED_TOPICS: Dict[str, str] = {
     "/clock": "rosgraph_msgs/Clock",
     "/ariac/competition_state": "std_msgs/String",
-    "/ariac/orders": "agile_cell/Order",
+    "/ariac/orders": "osrf_gear/Order",
     "/ariac/arm/command": "trajectory_msgs/JointTrajectory",
     "/ariac/joint_states": "sensor_msgs/JointState",
-    "/ariac/gripper/state": "agile_cell/VacuumGripperState",
-    "/ariac/conveyor/state": "agile_cell/ConveyorBeltState",
-    "/ariac/quality_control_sensor_1": "agile_cell/LogicalCameraImage",
-    "/ariac/quality_control_sensor_2": "agile_cell/LogicalCameraImage",
+    "/ariac/gripper/state": "osrf_gear/VacuumGripperState",
+    "/ariac/conveyor/state": "osrf_gear/ConveyorBeltState",
+    "/ariac/quality_control_sensor_1": "osrf_gear/LogicalCameraImage",
+    "/ariac/quality_control_sensor_2": "osrf_gear/LogicalCameraImage",
     "/ariac/drone/state": "std_msgs/String",
-    "/ariac/shipping_boxes": "agile_cell/ShippingBoxContents",
+    "/ariac/shipping_boxes": "osrf_gear/ShippingBoxContents",
     "/ariac/current_score": "std_msgs/Float32",
     "/tf": "tf2_msgs/TFMessage",
     "/tf_static": "tf2_msgs/TFMessage",
 }
-EXPECTED_TOPICS.update({f"/ariac/{beam}": "agile_cell/Proximity" for beam in BEAMS})
-EXPECTED_TOPICS.update({f"/ariac/{beam}_change": "agile_cell/Proximity" for beam in BEAMS})
-EXPECTED_TOPICS.update({f"/ariac/{camera}": "agile_cell/LogicalCameraImage" for camera in CAMERAS})
+EXPECTED_TOPICS.update({f"/ariac/{beam}": "osrf_gear/Proximity" for beam in BEAMS})
+EXPECTED_TOPICS.update({f"/ariac/{beam}_change": "osrf_gear/Proximity" for beam in BEAMS})
+EXPECTED_TOPICS.update({f"/ariac/{camera}": "osrf_gear/LogicalCameraImage" for camera in CAMERAS})
 
 EXPECTED_SERVICES: Dict[str, str] = {
     "/ariac/start_competition": "std_srvs/Trigger",
     "/ariac/end_competition": "std_srvs/Trigger",
-    "/ariac/gripper/control": "agile_cell/VacuumGripperControl",
-    "/ariac/conveyor/control": "agile_cell/ConveyorBeltControl",
-    "/ariac/drone": "agile_cell/DroneControl",
-    "/ariac/submit_shipment": "agile_cell/SubmitShipment",
-    "/ariac/material_locations": "agile_cell/GetMaterialLocations",
+    "/ariac/gripper/control": "osrf_gear/VacuumGripperControl",
+    "/ariac/conveyor/control": "osrf_gear/ConveyorBeltControl",
+    "/ariac/drone": "osrf_gear/DroneControl",
+    "/ariac/submit_shipment": "osrf_gear/SubmitShipment",
+    "/ariac/material_locations": "osrf_gear/GetMaterialLocations",
 }
 
 

@@ -29,8 +29,8 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from agile_cell.kinematics import motion, ur10
 from agile_cell.kinematics.grasp import as_matrix
 from agile_cell.kinematics.trajectory import JointPath
-from agile_cell.msg import LogicalCameraImage, Order, Proximity, VacuumGripperState
-from agile_cell.srv import ConveyorBeltControl, DroneControl, VacuumGripperControl
+from osrf_gear.msg import LogicalCameraImage, Order, Proximity, VacuumGripperState
+from osrf_gear.srv import ConveyorBeltControl, DroneControl, VacuumGripperControl
 
 PKG = "agile_cell"
 TIMEOUT_S = 60.0

@@ -9,8 +9,10 @@ from typing import List, Optional
 import rospy
 import rostest
 
-from agile_cell.msg import ActionDispatch, ActionFeedback, PlanningCycle, VacuumGripperState
-from agile_cell.srv import VacuumGripperControl
+from agile_cell.msg import PlanningCycle
+from osrf_gear.msg import VacuumGripperState
+from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
+from osrf_gear.srv import VacuumGripperControl
 from test_demo_default import TRIAL_TIMEOUT_S, DemoWatcher, wait_for
 
 PKG = "agile_cell"

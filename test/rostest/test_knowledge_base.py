@@ -17,17 +17,14 @@ from diagnostic_msgs.msg import KeyValue
 from std_msgs.msg import String
 from std_srvs.srv import Empty
 
-from agile_cell.msg import DomainInequality, ExprBase, KnowledgeItem, StatusUpdate
+from rosplan_knowledge_msgs.msg import DomainInequality, ExprBase, KnowledgeItem, StatusUpdate
 from agile_cell.planning.knowledge import Fact, FormulaGoal, FunctionValue, Inequality
 from agile_cell.planning.pddl.model import Atom, Comparison, FluentRef, Num
 from agile_cell.planning.pddl.parser import load_domain, load_problem, parse_problem
 from agile_cell.planning.ros import convert
-from agile_cell.srv import (
-    GetAttributeService, GetDomainAttributeService, GetDomainNameService,
-    GetDomainOperatorDetailsService, GetDomainOperatorService, GetDomainPredicateDetailsService,
-    GetDomainTypeService, GetInstanceService, GetMetricService, KnowledgeQueryService,
-    KnowledgeUpdateService, KnowledgeUpdateServiceArray, KnowledgeUpdateServiceArrayRequest,
-    ProblemService, SetNamedBool)
+from rosplan_dispatch_msgs.srv import ProblemService
+from rosplan_knowledge_msgs.srv import (
+    GetAttributeService, GetDomainAttributeService, GetDomainNameService, GetDomainOperatorDetailsService, GetDomainOperatorService, GetDomainPredicateDetailsService, GetDomainTypeService, GetInstanceService, GetMetricService, KnowledgeQueryService, KnowledgeUpdateService, KnowledgeUpdateServiceArray, KnowledgeUpdateServiceArrayRequest, SetNamedBool)
 
 PKG = "agile_cell"
 KB = "/rosplan_knowledge_base/"

@@ -13,7 +13,7 @@ from diagnostic_msgs.msg import KeyValue
 from sensor_msgs.msg import Image
 from std_msgs.msg import String
 
-from agile_cell.msg import ActionDispatch, ActionFeedback, EsterelPlan, EsterelPlanNode
+from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback, EsterelPlan, EsterelPlanNode
 
 PKG = "agile_cell"
 TIMEOUT_S = 20.0

@@ -10,8 +10,8 @@ import rostest
 import yaml
 from std_msgs.msg import String
 
-from agile_cell.msg import EsterelPlan
-from agile_cell.srv import ParsingService, PlanningService
+from rosplan_dispatch_msgs.msg import EsterelPlan
+from rosplan_dispatch_msgs.srv import ParsingService, PlanningService
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from planning_test_support import Recorder, kb_goals_hold, wait_for  # noqa: E402

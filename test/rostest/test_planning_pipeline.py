@@ -11,12 +11,13 @@ import rostest
 from std_msgs.msg import String
 from std_srvs.srv import Empty, Trigger
 
-from agile_cell.msg import ActionDispatch, ActionFeedback, EsterelPlan
+from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback, EsterelPlan
 from agile_cell.planning.knowledge import Fact, Update, UpdateType
 from agile_cell.planning.pddl.parser import load_domain, load_problem
 from agile_cell.planning.pddl.validator import validate_plan
 from agile_cell.planning.plan import parse_plan_text
-from agile_cell.srv import DispatchService, GetAttributeService, ParsingService, PlanningService, ProblemService
+from rosplan_dispatch_msgs.srv import DispatchService, ParsingService, PlanningService, ProblemService
+from rosplan_knowledge_msgs.srv import GetAttributeService
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from planning_test_support import (DISPATCHER, KB, LOOP, Recorder, cycle_recorder, describe_cycles,  # noqa: E402

@@ -8,7 +8,7 @@ import rospy
 import rostest
 from std_srvs.srv import Trigger
 
-from agile_cell.msg import ActionFeedback
+from rosplan_dispatch_msgs.msg import ActionFeedback
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from planning_test_support import (LOOP, cycle_recorder, describe_cycles, feedback_recorder,  # noqa: E402

@@ -63,7 +63,7 @@ def test_a_missing_key_is_an_error_naming_it(paper):
 
 
 def test_an_empty_operator_cannot_be_grounded():
-    from agile_cell.msg import DomainOperator
+    from rosplan_knowledge_msgs.msg import DomainOperator
     with pytest.raises(GroundingError, match="does not know"):
         ground_operator(DomainOperator(), ())
 

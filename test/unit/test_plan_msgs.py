@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from agile_cell.msg import CompletePlan, EsterelPlan
+from rosplan_dispatch_msgs.msg import CompletePlan, EsterelPlan
 from agile_cell.planning.errors import PlanParseError
 from agile_cell.planning.esterel import PLAN_START, build_esterel_graph
 from agile_cell.planning.pddl.parser import load_domain

@@ -6,7 +6,7 @@ from pathlib import Path
 import genpy
 import pytest
 
-from agile_cell.msg import KnowledgeItem
+from rosplan_knowledge_msgs.msg import KnowledgeItem
 from agile_cell.planning.errors import PlanParseError
 from agile_cell.planning.pddl.model import Atom, Not
 from agile_cell.planning.pddl.parser import load_domain

@@ -7,7 +7,8 @@ import genpy
 import pytest
 from diagnostic_msgs.msg import KeyValue
 
-from agile_cell.msg import DomainAssignment, DomainInequality, ExprBase, ExprComposite, KnowledgeItem
+from rosplan_knowledge_msgs.msg import (
+    DomainAssignment, DomainInequality, ExprBase, ExprComposite, KnowledgeItem)
 from agile_cell.planning.errors import KnowledgeError
 from agile_cell.planning.knowledge import (
     Fact, FormulaGoal, FunctionValue, Inequality, Instance, Metric, TimedKnowledge, Update,
@@ -17,7 +18,7 @@ from agile_cell.planning.pddl.model import (
     TimedEffect)
 from agile_cell.planning.pddl.parser import load_domain
 from agile_cell.planning.ros import convert
-from agile_cell.srv import KnowledgeUpdateServiceArrayRequest
+from rosplan_knowledge_msgs.srv import KnowledgeUpdateServiceArrayRequest
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "kb_test"
 

@@ -28,8 +28,8 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from agile_cell.actions.messages import view_of_msg
 from agile_cell.actions.sensing import CameraView
 from agile_cell.cell.poses import Pose
-from agile_cell.msg import ConveyorBeltState, LogicalCameraImage, Proximity, VacuumGripperState
-from agile_cell.srv import ConveyorBeltControl, DroneControl, VacuumGripperControl
+from osrf_gear.msg import ConveyorBeltState, LogicalCameraImage, Proximity, VacuumGripperState
+from osrf_gear.srv import ConveyorBeltControl, DroneControl, VacuumGripperControl
 
 JOINT_NAMES: Tuple[str, ...] = (
     "linear_arm_actuator_joint", "shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",

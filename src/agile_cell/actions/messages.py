@@ -13,7 +13,8 @@ from agile_cell.actions.parts import PartRecord
 from agile_cell.actions.sensing import CameraView
 from agile_cell.actions.world_model import BoxInfo, WorldModel
 from agile_cell.cell.poses import Pose
-from agile_cell.msg import CellBox, CellModel, CellPart, CellSlot, LogicalCameraImage, Order
+from agile_cell.msg import CellBox, CellModel, CellPart, CellSlot
+from osrf_gear.msg import LogicalCameraImage, Order
 
 
 def pose_of_msg(pose) -> Pose:

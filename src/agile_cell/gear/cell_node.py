@@ -75,20 +75,20 @@ class CellNode:
         * **/clock** (rosgraph_msgs/Clock): sim time; the launch sets ``/use_sim_time``.
         * **/ariac/competition_state** (std_msgs/String, 10 Hz + on change): init, ready, go,
           end_game, done.
-        * **/ariac/orders** (agile_cell/Order, latched, queue 1000): each announced order or update.
+        * **/ariac/orders** (osrf_gear/Order, latched, queue 1000): each announced order or update.
         * **/ariac/joint_states** (sensor_msgs/JointState, 50 Hz): rail + UR10 joints and
           ARIAC's dummy ``vacuum_gripper_joint``.
-        * **/ariac/gripper/state** (agile_cell/VacuumGripperState, 500 Hz + on change).
-        * **/ariac/conveyor/state** (agile_cell/ConveyorBeltState, 10 Hz + on change).
-        * **/ariac/break_beam_<position>** (agile_cell/Proximity, 20 Hz) and
+        * **/ariac/gripper/state** (osrf_gear/VacuumGripperState, 500 Hz + on change).
+        * **/ariac/conveyor/state** (osrf_gear/ConveyorBeltState, 10 Hz + on change).
+        * **/ariac/break_beam_<position>** (osrf_gear/Proximity, 20 Hz) and
           **/ariac/break_beam_<position>_change** (latched, on change) for left_nomansland,
           bin1..bin5, right_nomansland.
-        * **/ariac/logical_camera_<name>** (agile_cell/LogicalCameraImage, 10 Hz) for bin1..5
+        * **/ariac/logical_camera_<name>** (osrf_gear/LogicalCameraImage, 10 Hz) for bin1..5
           and belt_<position>; **/ariac/quality_control_sensor_1**, **_2** (same type, faulty
           products only, type ``model``).
         * **/ariac/drone/state** (std_msgs/String, 10 Hz + on change).
         * **/tf_static**, **/tf** (tf2_msgs/TFMessage): see :mod:`agile_cell.gear.tf_frames`.
-        * Development mode: **/ariac/shipping_boxes** (agile_cell/ShippingBoxContents, 10 Hz,
+        * Development mode: **/ariac/shipping_boxes** (osrf_gear/ShippingBoxContents, 10 Hz,
           one message per box), **/ariac/current_score** (std_msgs/Float32, 10 Hz).
 
     ROS Subscribers:
@@ -99,14 +99,14 @@ class CellNode:
     ROS Services:
         * **/ariac/start_competition**, **/ariac/end_competition** (std_srvs/Trigger; ARIAC's
           messages).
-        * **/ariac/gripper/control** (agile_cell/VacuumGripperControl): always succeeds.
-        * **/ariac/conveyor/control** (agile_cell/ConveyorBeltControl): 0 or |power| in
+        * **/ariac/gripper/control** (osrf_gear/VacuumGripperControl): always succeeds.
+        * **/ariac/conveyor/control** (osrf_gear/ConveyorBeltControl): 0 or |power| in
           [50, 100], negative toward +y (the drone); refused before ``go``.
-        * **/ariac/drone** (agile_cell/DroneControl): collects the box waiting (belt stopped)
+        * **/ariac/drone** (osrf_gear/DroneControl): collects the box waiting (belt stopped)
           at right_nomansland as ``shipment_type``.
-        * **/ariac/submit_shipment** (agile_cell/SubmitShipment): development-mode cheat;
+        * **/ariac/submit_shipment** (osrf_gear/SubmitShipment): development-mode cheat;
           refuses in competition mode (ARIAC advertises it in both).
-        * Development mode: **/ariac/material_locations** (agile_cell/GetMaterialLocations).
+        * Development mode: **/ariac/material_locations** (osrf_gear/GetMaterialLocations).
 
     Threading: one thread (:meth:`run`, the main thread) owns the cell; callbacks queue jobs
     to it (see :mod:`agile_cell.gear.services`). SIGINT/SIGTERM stop the loop between two

@@ -25,8 +25,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 from trajectory_msgs.msg import JointTrajectory
 
-from agile_cell.msg import (DetectedProduct, LogicalCameraImage, Model, Order, Product, Proximity,
-                            Shipment, ShippingBoxContents, StorageUnit)
+from osrf_gear.msg import (
+    DetectedProduct, LogicalCameraImage, Model, Order, Product, Proximity, Shipment, ShippingBoxContents, StorageUnit)
 from agile_cell.sim.arm import TrajectoryPoint
 from agile_cell.cell.layout import BREAK_BEAM_MAX_RANGE_M
 from agile_cell.cell.poses import Pose as SimPose

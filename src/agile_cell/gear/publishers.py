@@ -34,8 +34,8 @@ from std_msgs.msg import Float32, String
 from agile_cell.gear import conversions
 from agile_cell.gear.config import CellNodeConfig
 from agile_cell.gear.timing import PeriodicSchedule
-from agile_cell.msg import (ConveyorBeltState, LogicalCameraImage, Order, Proximity,
-                            ShippingBoxContents, VacuumGripperState)
+from osrf_gear.msg import (
+    ConveyorBeltState, LogicalCameraImage, Order, Proximity, ShippingBoxContents, VacuumGripperState)
 from agile_cell.sim.cell import Cell
 from agile_cell.sim.sensors import CameraImage
 

@@ -21,10 +21,8 @@ from agile_cell.gear.errors import SimLoopUnavailable
 from agile_cell.gear.sim_queue import SimCommandQueue
 from agile_cell.sim.cell import Cell
 from agile_cell.sim.errors import SimError
-from agile_cell.srv import (ConveyorBeltControl, ConveyorBeltControlResponse, DroneControl,
-                            DroneControlResponse, GetMaterialLocations,
-                            GetMaterialLocationsResponse, SubmitShipment, SubmitShipmentResponse,
-                            VacuumGripperControl, VacuumGripperControlResponse)
+from osrf_gear.srv import (
+    ConveyorBeltControl, ConveyorBeltControlResponse, DroneControl, DroneControlResponse, GetMaterialLocations, GetMaterialLocationsResponse, SubmitShipment, SubmitShipmentResponse, VacuumGripperControl, VacuumGripperControlResponse)
 
 T = TypeVar("T")
 

@@ -16,7 +16,8 @@ import rospy
 from sensor_msgs.msg import Image
 from std_msgs.msg import String
 
-from agile_cell.msg import ActionDispatch, ActionFeedback, CompletePlan, EsterelPlan, EsterelPlanNode
+from rosplan_dispatch_msgs.msg import (
+    ActionDispatch, ActionFeedback, CompletePlan, EsterelPlan, EsterelPlanNode)
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.pddl.model import Domain, Problem
 from agile_cell.planning.pddl.parser import load_domain, load_problem
@@ -100,11 +101,11 @@ class PlanVizNode:
     faster than they are drawn, only the newest waiting one is kept. A new plan message starts over.
 
     ROS Subscribers:
-        ~plan_topic (agile_cell/EsterelPlan, or agile_cell/CompletePlan with ``~plan_type: complete``):
+        ~plan_topic (rosplan_dispatch_msgs/EsterelPlan, or rosplan_dispatch_msgs/CompletePlan with ``~plan_type: complete``):
             the plan; actions are the ACTION_START nodes' ActionDispatch (action_id, name,
             parameters, duration, dispatch_time).
-        ~action_dispatch_topic (agile_cell/ActionDispatch): an action becomes active -> redraw.
-        ~action_feedback_topic (agile_cell/ActionFeedback): status 2 (succeeded) or 10 (failed) ends
+        ~action_dispatch_topic (rosplan_dispatch_msgs/ActionDispatch): an action becomes active -> redraw.
+        ~action_feedback_topic (rosplan_dispatch_msgs/ActionFeedback): status 2 (succeeded) or 10 (failed) ends
             an action; when every action has ended the picture is redrawn and written.
         ~plan_graph_topic (std_msgs/String, DOT), only with ``~show_plan_graph``.
 

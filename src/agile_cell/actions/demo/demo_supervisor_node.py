@@ -21,7 +21,9 @@ from agile_cell.actions.errors import ActionsError, ConfigError
 from agile_cell.actions.demo.kpi import (ActionTiming, CycleRecord, KpiReport, max_score_of_orders,
                                          parse_score_report)
 from agile_cell.actions.messages import order_spec_of
-from agile_cell.msg import ActionDispatch, ActionFeedback, Order, PlanningCycle
+from agile_cell.msg import PlanningCycle
+from osrf_gear.msg import Order
+from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 
 GetParam = Callable[[str, Any], Any]
 ENDED_STATES = ("end_game", "done")

@@ -19,7 +19,7 @@ import numpy as np
 import rospy
 
 from agile_cell.cell.poses import Pose, distance, yaw_difference
-from agile_cell.msg import EsterelPlan
+from rosplan_dispatch_msgs.msg import EsterelPlan
 
 ARM_OPERATORS = ("ur_move", "ur_pick", "ur_place")
 Q_TOLERANCE = 0.01             # rad / m: the arm must start where the prefetched motion starts

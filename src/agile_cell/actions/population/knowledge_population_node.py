@@ -25,12 +25,13 @@ from agile_cell.actions.population.knowledge import (
     removal_updates, sensed_knowledge, sensed_updates, static_knowledge, total_time_metric, unsensed_kinds)
 from agile_cell.actions.sensing import box_products, filled_slots, world_products, bin_sightings
 from agile_cell.actions.world_model import CELL_MODEL_TOPIC, HELD_TYPE_TOPIC, BoxInfo, WorldModel
-from agile_cell.msg import CellModel, Order
+from agile_cell.msg import CellModel
+from osrf_gear.msg import Order
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.knowledge.items import Fact, FunctionValue, Instance, Update, UpdateType
 from agile_cell.planning.ros import convert
 from agile_cell.planning.ros.kb_client import DEFAULT_KNOWLEDGE_BASE, KbClient, KnowledgeBaseCallError
-from agile_cell.srv import GetAttributeService
+from rosplan_knowledge_msgs.srv import GetAttributeService
 
 GetParam = Callable[[str, Any], Any]
 CAMERA_TIMEOUT_S = 1.0
@@ -90,7 +91,7 @@ class KnowledgePopulationNode:
     registered parts' sensed world poses, the slots' poses in their boxes, the boxes' shipments
     and start positions, the belt offsets (see :mod:`agile_cell.actions.world_model`).
 
-    ROS Subscribers: **/ariac/orders** (agile_cell/Order), **/cell_actions/held_type**
+    ROS Subscribers: **/ariac/orders** (osrf_gear/Order), **/cell_actions/held_type**
     (std_msgs/String, latched: the type the gripper holds, '' for none), and the sensors of
     :class:`~agile_cell.actions.cell_io.CellIO` (bin and belt logical cameras, joint and gripper
     states, conveyor and drone states, TF).

@@ -10,7 +10,8 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Set, Tuple, Ty
 import rospy
 from diagnostic_msgs.msg import KeyValue
 
-from agile_cell.msg import ActionDispatch, ActionFeedback, DomainOperator
+from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
+from rosplan_knowledge_msgs.msg import DomainOperator
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.knowledge import Fact, Update
 from agile_cell.planning.outcomes import ActionStatus
@@ -177,10 +178,10 @@ class ActionInterface:
         * **~action_feedback_topic** (str, "/rosplan_plan_dispatcher/action_feedback")
 
     ROS Subscribers:
-        * **<action_dispatch_topic>** (agile_cell/ActionDispatch): dispatches and ``cancel_action``.
+        * **<action_dispatch_topic>** (rosplan_dispatch_msgs/ActionDispatch): dispatches and ``cancel_action``.
 
     ROS Publishers:
-        * **<action_feedback_topic>** (agile_cell/ActionFeedback): ENABLED, SUCCEEDED, FAILED.
+        * **<action_feedback_topic>** (rosplan_dispatch_msgs/ActionFeedback): ENABLED, SUCCEEDED, FAILED.
 
     Services used: ``/<kb>/domain/operator_details``, ``domain/predicate_details``, ``state/functions``,
     ``query_state``, ``update_array`` (and ``domain/operators`` when serving every operator).

@@ -26,8 +26,8 @@ from typing import List, Mapping, Optional, Sequence, Set, Tuple
 import genpy
 from diagnostic_msgs.msg import KeyValue
 
-from agile_cell.msg import (DomainAssignment, DomainFormula, DomainInequality, DomainOperator,
-                            ExprBase, ExprComposite, KnowledgeItem)
+from rosplan_knowledge_msgs.msg import (
+    DomainAssignment, DomainFormula, DomainInequality, DomainOperator, ExprBase, ExprComposite, KnowledgeItem)
 from agile_cell.planning.errors import KnowledgeError
 from agile_cell.planning.knowledge.items import (
     ASSIGN_OPS, Fact, FormulaGoal, FunctionValue, Inequality, Instance, Knowledge, Metric,
@@ -35,7 +35,7 @@ from agile_cell.planning.knowledge.items import (
 from agile_cell.planning.pddl.model import (
     Action, And, Assign, Atom, BinOp, Comparison, Domain, Expr, FluentRef, Formula, Function, Neg,
     Not, Num, Predicate, Special, TimedCondition, TimedEffect, TypedList)
-from agile_cell.srv import KnowledgeUpdateServiceArrayRequest, KnowledgeUpdateServiceRequest
+from rosplan_knowledge_msgs.srv import KnowledgeUpdateServiceArrayRequest, KnowledgeUpdateServiceRequest
 
 _log = logging.getLogger(__name__)
 

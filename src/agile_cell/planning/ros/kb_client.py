@@ -5,15 +5,14 @@ from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 
 import rospy
 
-from agile_cell.msg import DomainOperator, KnowledgeItem
+from rosplan_knowledge_msgs.msg import DomainOperator, KnowledgeItem
 from agile_cell.planning.errors import KnowledgeError, PlanningError
 from agile_cell.planning.knowledge import Knowledge, Update
 from agile_cell.planning.pddl.model import FluentRef
 from agile_cell.planning.ros import convert
 from agile_cell.planning.ros.operator_grounding import describe_knowledge
-from agile_cell.srv import (
-    GetAttributeService, GetDomainOperatorDetailsService, GetDomainOperatorService,
-    GetDomainPredicateDetailsService, KnowledgeQueryService, KnowledgeUpdateServiceArray)
+from rosplan_knowledge_msgs.srv import (
+    GetAttributeService, GetDomainOperatorDetailsService, GetDomainOperatorService, GetDomainPredicateDetailsService, KnowledgeQueryService, KnowledgeUpdateServiceArray)
 
 DEFAULT_KNOWLEDGE_BASE = "rosplan_knowledge_base"
 

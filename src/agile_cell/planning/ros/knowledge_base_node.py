@@ -10,21 +10,13 @@ from typing import Any, Callable, List
 import rospy
 from std_srvs.srv import Empty, EmptyResponse
 
-from agile_cell.msg import DomainOperator, StatusUpdate
+from rosplan_knowledge_msgs.msg import DomainOperator, StatusUpdate
 from agile_cell.planning.errors import KnowledgeError, PlanningError
 from agile_cell.planning.knowledge import KnowledgeStore, Update
 from agile_cell.planning.pddl.parser import load_domain, load_problem
 from agile_cell.planning.ros import convert
-from agile_cell.srv import (
-    GetAttributeService, GetAttributeServiceResponse, GetDomainAttributeService,
-    GetDomainAttributeServiceResponse, GetDomainNameService, GetDomainNameServiceResponse,
-    GetDomainOperatorDetailsService, GetDomainOperatorDetailsServiceResponse,
-    GetDomainOperatorService, GetDomainOperatorServiceResponse, GetDomainPredicateDetailsService,
-    GetDomainPredicateDetailsServiceResponse, GetDomainTypeService, GetDomainTypeServiceResponse,
-    GetInstanceService, GetInstanceServiceResponse, GetMetricService, GetMetricServiceResponse,
-    KnowledgeQueryService, KnowledgeQueryServiceResponse, KnowledgeUpdateService,
-    KnowledgeUpdateServiceArray, KnowledgeUpdateServiceArrayResponse,
-    KnowledgeUpdateServiceResponse, SetNamedBool, SetNamedBoolResponse)
+from rosplan_knowledge_msgs.srv import (
+    GetAttributeService, GetAttributeServiceResponse, GetDomainAttributeService, GetDomainAttributeServiceResponse, GetDomainNameService, GetDomainNameServiceResponse, GetDomainOperatorDetailsService, GetDomainOperatorDetailsServiceResponse, GetDomainOperatorService, GetDomainOperatorServiceResponse, GetDomainPredicateDetailsService, GetDomainPredicateDetailsServiceResponse, GetDomainTypeService, GetDomainTypeServiceResponse, GetInstanceService, GetInstanceServiceResponse, GetMetricService, GetMetricServiceResponse, KnowledgeQueryService, KnowledgeQueryServiceResponse, KnowledgeUpdateService, KnowledgeUpdateServiceArray, KnowledgeUpdateServiceArrayResponse, KnowledgeUpdateServiceResponse, SetNamedBool, SetNamedBoolResponse)
 
 GetParam = Callable[[str, Any], Any]
 
@@ -82,7 +74,7 @@ class KnowledgeBaseNode:
         * **~kb_rate** (float, 10): rate (Hz) at which due timed initial literals are applied.
 
     ROS Publishers:
-        * **~status/update** (agile_cell/StatusUpdate): after every change (single ``update``,
+        * **~status/update** (rosplan_knowledge_msgs/StatusUpdate): after every change (single ``update``,
           ``update_array``, ``clear`` and applied timed literals), with the caller id.
 
     ROS Services:

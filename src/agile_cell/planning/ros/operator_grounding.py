@@ -14,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Collection, Dict, Iterable, List, Mapping, Optional, Sequence, Set, Tuple
 
-from agile_cell.msg import DomainOperator
+from rosplan_knowledge_msgs.msg import DomainOperator
 from agile_cell.planning.errors import PddlError, PlanningError, ValidationError
 from agile_cell.planning.knowledge import Fact, FunctionValue, Inequality, Knowledge, Update, UpdateType
 from agile_cell.planning.knowledge.problem_writer import formula_to_pddl

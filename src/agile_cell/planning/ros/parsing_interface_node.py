@@ -11,7 +11,8 @@ import rospy
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
-from agile_cell.msg import CompletePlan, EsterelPlan, KnowledgeItem
+from rosplan_dispatch_msgs.msg import CompletePlan, EsterelPlan
+from rosplan_knowledge_msgs.msg import KnowledgeItem
 from agile_cell.planning.errors import KnowledgeError, PlanningError, PlanParseError
 from agile_cell.planning.esterel import build_esterel_graph
 from agile_cell.planning.knowledge import Fact
@@ -21,7 +22,7 @@ from agile_cell.planning.plan import Plan, parse_plan_text_strict
 from agile_cell.planning.ros import convert
 from agile_cell.planning.ros.kb_client import DEFAULT_KNOWLEDGE_BASE, KbClient, KnowledgeBaseCallError
 from agile_cell.planning.ros.plan_msgs import complete_plan_msg, esterel_plan_msg
-from agile_cell.srv import ParsingService, ParsingServiceResponse
+from rosplan_dispatch_msgs.srv import ParsingService, ParsingServiceResponse
 
 GetParam = Callable[[str, Any], Any]
 PLAN_TYPES = ("esterel", "simple")
@@ -124,11 +125,11 @@ class ParsingInterfaceNode:
         * **<planner_topic>** (std_msgs/String): plan texts (the latest is kept).
 
     ROS Publishers:
-        * **~complete_plan** (agile_cell/EsterelPlan or agile_cell/CompletePlan, latched)
+        * **~complete_plan** (rosplan_dispatch_msgs/EsterelPlan or rosplan_dispatch_msgs/CompletePlan, latched)
 
     ROS Services:
         * **~parse_plan** (std_srvs/Empty): parse the latest planner output (a failure is logged).
-        * **~parse_plan_from_file** (agile_cell/ParsingService): parse ``plan_path``; ``plan_parsed`` is
+        * **~parse_plan_from_file** (rosplan_dispatch_msgs/ParsingService): parse ``plan_path``; ``plan_parsed`` is
           false for a missing, unreadable, binary or unparsable file, text without any plan line (an
           empty or comment-only text is the empty plan) or a plan that does not fit the domain.
     """

@@ -12,7 +12,7 @@ from diagnostic_msgs.msg import KeyValue
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
-from agile_cell.msg import ActionDispatch, ActionFeedback, CompletePlan, EsterelPlan
+from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback, CompletePlan, EsterelPlan
 from agile_cell.planning.dispatch import (ACTION_FAILED, ACTION_PRECONDITION_FALSE, ACTION_SUCCEEDED_TO_GOAL_STATE,
                                           DispatchResult, EsterelDispatcher, SimpleDispatcher, dispatch_deadline_s)
 from agile_cell.planning.errors import PlanningError
@@ -24,7 +24,7 @@ from agile_cell.planning.ros.kb_client import (DEFAULT_KNOWLEDGE_BASE, KbClient,
 from agile_cell.planning.ros.operator_grounding import (GroundingError, bind_arguments, describe_knowledge,
                                                         dispatch_conditions, ground_operator)
 from agile_cell.planning.ros.plan_msgs import cancel_msg, graph_from_esterel_msg, plan_from_complete_plan
-from agile_cell.srv import DispatchService, DispatchServiceResponse
+from rosplan_dispatch_msgs.srv import DispatchService, DispatchServiceResponse
 
 GetParam = Callable[[str, Any], Any]
 PLAN_TYPES = ("esterel", "simple")
@@ -139,7 +139,7 @@ class PlanDispatcherNode:
     ROS Parameters:
         * **~knowledge_base** (str, "rosplan_knowledge_base")
         * **~plan_topic** (str, "/rosplan_parsing_interface/complete_plan"); **~plan_type** (str, "esterel"
-          for agile_cell/EsterelPlan, "simple" for agile_cell/CompletePlan)
+          for rosplan_dispatch_msgs/EsterelPlan, "simple" for rosplan_dispatch_msgs/CompletePlan)
         * **~action_dispatch_topic** (str, "action_dispatch"), **~action_feedback_topic** (str,
           "action_feedback"), **~plan_graph_topic** (str, "plan_graph"): private names.
         * **~timeout_actions** (bool, true); **~action_timeout_factor** (float, 2) or
@@ -152,18 +152,18 @@ class PlanDispatcherNode:
           subscribe to action_dispatch before the first dispatch; **~display_edge_type** (bool, false).
 
     ROS Publishers:
-        * **~action_dispatch** (agile_cell/ActionDispatch): actions, and ``cancel_action`` for running ones.
-        * **~action_feedback** (agile_cell/ActionFeedback): the dispatcher's own events
+        * **~action_dispatch** (rosplan_dispatch_msgs/ActionDispatch): actions, and ``cancel_action`` for running ones.
+        * **~action_feedback** (rosplan_dispatch_msgs/ActionFeedback): the dispatcher's own events
           (PRECONDITION_FALSE, FAILED on timeout).
         * **~plan_graph** (std_msgs/String, latched): the esterel graph as DOT, nodes coloured by state,
           republished on every change.
 
     ROS Subscribers:
-        * **<plan_topic>** (per ~plan_type); **~action_feedback** (agile_cell/ActionFeedback): from the
+        * **<plan_topic>** (per ~plan_type); **~action_feedback** (rosplan_dispatch_msgs/ActionFeedback): from the
           action interfaces.
 
     ROS Services:
-        * **~dispatch_plan** (agile_cell/DispatchService): blocking; ``success``, ``goal_achieved``. Busy
+        * **~dispatch_plan** (rosplan_dispatch_msgs/DispatchService): blocking; ``success``, ``goal_achieved``. Busy
           (a dispatch is running), no plan or a malformed plan (a cycle, a NaN or negative duration or
           bound): ``success=false``, not a service error. With ``~timeout_actions`` the call has a deadline
           (``dispatch.dispatch_deadline_s``: latest start + every action's timeout and precondition wait).

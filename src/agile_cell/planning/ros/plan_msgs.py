@@ -17,7 +17,8 @@ from typing import Callable, Dict, List, Sequence, Tuple
 
 from diagnostic_msgs.msg import KeyValue
 
-from agile_cell.msg import ActionDispatch, CompletePlan, EsterelPlan, EsterelPlanEdge, EsterelPlanNode
+from rosplan_dispatch_msgs.msg import (
+    ActionDispatch, CompletePlan, EsterelPlan, EsterelPlanEdge, EsterelPlanNode)
 from agile_cell.planning.errors import PlanParseError
 from agile_cell.planning.esterel import ACTION_END, ACTION_START, PLAN_START, EsterelEdge, EsterelGraph, EsterelNode
 from agile_cell.planning.plan import Plan, PlannedAction

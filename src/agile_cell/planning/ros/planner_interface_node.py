@@ -23,7 +23,7 @@ from agile_cell.planning.plan import Plan, format_plan_text
 from agile_cell.planning.planner.anytime import AnytimeResult, make_checked_planner
 from agile_cell.planning.planner.command import template_placeholders
 from agile_cell.planning.planner.lpg import ANYTIME_LPG_COMMAND
-from agile_cell.srv import PlanningService, PlanningServiceResponse
+from rosplan_dispatch_msgs.srv import PlanningService, PlanningServiceResponse
 
 GetParam = Callable[[str, Any], Any]
 DEFAULT_PROBLEM_TOPIC = "/rosplan_problem_interface/problem_instance"
@@ -149,7 +149,7 @@ class PlannerInterfaceNode:
     ROS Services:
         * **~planning_server** (std_srvs/Empty): plan with the parameters. No plan is not a service
           error: the call returns and the reason is logged (and sent on ~planning_status).
-        * **~planning_server_params** (agile_cell/PlanningService): plan with the request's fields (an
+        * **~planning_server_params** (rosplan_dispatch_msgs/PlanningService): plan with the request's fields (an
           empty field takes the parameter) and answer ``plan_found``.
     """
 

@@ -14,7 +14,9 @@ import rospy
 from std_msgs.msg import String
 from std_srvs.srv import Empty, Trigger, TriggerResponse
 
-from agile_cell.msg import ActionFeedback, PlanningCycle, StatusUpdate
+from agile_cell.msg import PlanningCycle
+from rosplan_dispatch_msgs.msg import ActionFeedback
+from rosplan_knowledge_msgs.msg import StatusUpdate
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.pddl.parser import load_domain, load_problem
 from agile_cell.planning.plan import parse_plan_text
@@ -22,7 +24,7 @@ from agile_cell.planning.reachability import diagnose_unreachable
 from agile_cell.planning.planning_loop import (CycleReport, DispatchOutcome, LoopStepError, PeerLostError,
                                                PlanningLoop, PlanOutcome, RunOutcome, node_of_service)
 from agile_cell.planning.ros.kb_client import DEFAULT_KNOWLEDGE_BASE, KbClient, KnowledgeBaseCallError
-from agile_cell.srv import DispatchService, ParsingService, PlanningService, ProblemService
+from rosplan_dispatch_msgs.srv import DispatchService, ParsingService, PlanningService, ProblemService
 
 GetParam = Callable[[str, Any], Any]
 SERVICE_PROBE_S = 0.5  # wall s: a failed call's service that does not answer within this is gone
@@ -272,10 +274,10 @@ class PlanningLoopNode:
           ``gave_up``), also logged.
 
     ROS Subscribers:
-        * **/<knowledge_base>/status/update** (agile_cell/StatusUpdate): goal changes.
+        * **/<knowledge_base>/status/update** (rosplan_knowledge_msgs/StatusUpdate): goal changes.
         * **/<planner_interface>/planner_output** (std_msgs/String): plan texts (``~use_planning_params``
           false).
-        * **/<plan_dispatcher>/action_feedback** (agile_cell/ActionFeedback): why a dispatch failed.
+        * **/<plan_dispatcher>/action_feedback** (rosplan_dispatch_msgs/ActionFeedback): why a dispatch failed.
 
     ROS Services:
         * **~start** (std_srvs/Trigger): start a run; ``success=false`` if one is running.

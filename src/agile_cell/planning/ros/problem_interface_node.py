@@ -14,9 +14,9 @@ from std_srvs.srv import Empty, EmptyResponse
 from agile_cell.planning.errors import KnowledgeError
 from agile_cell.planning.knowledge import Instance, ProblemSnapshot, write_problem_text
 from agile_cell.planning.ros import convert
-from agile_cell.srv import (
-    GetAttributeService, GetDomainNameService, GetDomainTypeService, GetInstanceService,
-    GetMetricService, ProblemService, ProblemServiceResponse)
+from rosplan_dispatch_msgs.srv import ProblemService, ProblemServiceResponse
+from rosplan_knowledge_msgs.srv import (
+    GetAttributeService, GetDomainNameService, GetDomainTypeService, GetInstanceService, GetMetricService)
 
 GetParam = Callable[[str, Any], Any]
 SETUP_TIMEOUT_S = 30.0

@@ -1,0 +1,2 @@
+# State of the object population (ARIAC 2018): is it running?
+bool enabled
