@@ -18,7 +18,6 @@ import rospy
 import rostest
 
 import rostest_support
-from agile_cell.msg import EsterelPlan, EsterelPlanEdge
 from agile_cell.planning.esterel import CONDITION_EDGE, build_esterel_graph
 from agile_cell.planning.knowledge import (FormulaGoal, FunctionValue, Inequality, Instance, Update,
                                            UpdateType)
@@ -27,8 +26,10 @@ from agile_cell.planning.pddl.parser import load_domain
 from agile_cell.planning.plan import parse_plan_text
 from agile_cell.planning.ros import convert
 from agile_cell.planning.ros.plan_msgs import esterel_plan_msg
-from agile_cell.srv import (DispatchService, GetAttributeService, GetInstanceService, GetMetricService,
-                            KnowledgeUpdateService, KnowledgeUpdateServiceArray, ParsingService, PlanningService)
+from rosplan_dispatch_msgs.msg import EsterelPlan, EsterelPlanEdge
+from rosplan_dispatch_msgs.srv import DispatchService, ParsingService, PlanningService
+from rosplan_knowledge_msgs.srv import (GetAttributeService, GetInstanceService, GetMetricService,
+                                        KnowledgeUpdateService, KnowledgeUpdateServiceArray)
 
 PKG = "agile_cell"
 KB = "/rosplan_knowledge_base/"

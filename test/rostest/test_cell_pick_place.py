@@ -29,8 +29,8 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from agile_cell.kinematics import motion, ur10
 from agile_cell.kinematics.grasp import as_matrix
 from agile_cell.kinematics.trajectory import JointPath
-from agile_cell.msg import LogicalCameraImage, Order, Proximity, VacuumGripperState
-from agile_cell.srv import ConveyorBeltControl, DroneControl, VacuumGripperControl
+from osrf_gear.msg import LogicalCameraImage, Order, Proximity, VacuumGripperState
+from osrf_gear.srv import ConveyorBeltControl, DroneControl, VacuumGripperControl
 
 PKG = "agile_cell"
 TIMEOUT_S = 60.0
@@ -78,7 +78,7 @@ class InterfaceClient:
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         assert wait_for(lambda: self.joints.message is not None and self.state.message is not None
-                        and self.arm.get_num_connections() > 0, TIMEOUT_S)
+                        and self.gripper_state.message is not None and self.arm.get_num_connections() > 0, TIMEOUT_S)
 
     # -- arm --
     def joint_positions(self) -> np.ndarray:

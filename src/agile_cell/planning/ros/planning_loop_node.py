@@ -13,7 +13,9 @@ import rospy
 from std_msgs.msg import String
 from std_srvs.srv import Empty, Trigger, TriggerResponse
 
-from agile_cell.msg import ActionFeedback, PlanningCycle, StatusUpdate
+from agile_cell.msg import PlanningCycle
+from rosplan_dispatch_msgs.msg import ActionFeedback
+from rosplan_knowledge_msgs.msg import StatusUpdate
 from agile_cell.params import GetParam, ParamError, flag, integer, read_params, seconds, text
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.pddl.parser import load_domain, load_problem
@@ -22,7 +24,7 @@ from agile_cell.planning.reachability import diagnose_unreachable
 from agile_cell.planning.planning_loop import (CycleReport, DispatchOutcome, LoopStepError, PeerLostError,
                                                PlanningLoop, PlanOutcome, RunOutcome, node_of_service)
 from agile_cell.planning.ros.kb_client import DEFAULT_KNOWLEDGE_BASE, KbClient, KnowledgeBaseCallError
-from agile_cell.srv import DispatchService, ParsingService, PlanningService, ProblemService
+from rosplan_dispatch_msgs.srv import DispatchService, ParsingService, PlanningService, ProblemService
 
 SERVICE_PROBE_S = 0.5  # wall s: a failed call's service that does not answer within this is gone
 
@@ -234,10 +236,10 @@ class PlanningLoopNode:
           ``gave_up``), also logged.
 
     ROS Subscribers:
-        * **/<knowledge_base>/status/update** (agile_cell/StatusUpdate): goal changes.
+        * **/<knowledge_base>/status/update** (rosplan_knowledge_msgs/StatusUpdate): goal changes.
         * **/<planner_interface>/planner_output** (std_msgs/String): plan texts (``~use_planning_params``
           false).
-        * **/<plan_dispatcher>/action_feedback** (agile_cell/ActionFeedback): why a dispatch failed.
+        * **/<plan_dispatcher>/action_feedback** (rosplan_dispatch_msgs/ActionFeedback): why a dispatch failed.
 
     ROS Services:
         * **~start** (std_srvs/Trigger): start a run; ``success=false`` if one is running.
@@ -349,7 +351,8 @@ class PlanningLoopNode:
         try:
             return frozenset(self.kb.goal_items())
         except KnowledgeBaseCallError as error:
-            rospy.logwarn("%s: cannot read the goals: %s", rospy.get_name(), error)
+            if not (self._stop.is_set() or rospy.is_shutdown()):
+                rospy.logwarn("%s: cannot read the goals: %s", rospy.get_name(), error)
             return None
 
     def begin_cycle(self) -> None:
@@ -394,7 +397,8 @@ class PlanningLoopNode:
             plan_makespan_s=report.plan_makespan_s, planning_time_s=report.planning_time_s,
             dispatch_success=report.dispatch_success, goal_achieved=report.goal_achieved, message=report.message,
             replanning=report.replanning, gave_up=report.gave_up))
-        log = rospy.logwarn if report.phase == "failed" else rospy.loginfo
+        stopping = self._stop.is_set() or rospy.is_shutdown()
+        log = rospy.logwarn if report.phase == "failed" and not stopping else rospy.loginfo
         details = ""
         if report.plan_found:
             details = f" (plan makespan {report.plan_makespan_s:.3f} s, planned in {report.planning_time_s:.2f} s)"
@@ -434,7 +438,7 @@ class PlanningLoopNode:
                     self._running = False
                     self._cycle_goals = None
             self._last_run_goals = self._goal_set() or frozenset()
-            log = rospy.loginfo if outcome.goal_achieved else rospy.logwarn
+            log = rospy.loginfo if outcome.goal_achieved or outcome.stopped else rospy.logwarn
             log("%s: run ended after %d cycle(s), %d replan(s): %s", rospy.get_name(), outcome.cycles,
                 outcome.replans, "goal achieved" if outcome.goal_achieved else outcome.message)
 
