@@ -80,8 +80,9 @@ done
 stamp="$WS/.build_stamp"
 need_build=1
 if [ -f "$stamp" ] && [ -f "$WS/devel/setup.bash" ]; then
+  # -print -quit, not "| head -n 1": under pipefail, find's SIGPIPE would end the bootstrap (exit 141)
   newer="$(find "$ROOT/package.xml" "$ROOT/CMakeLists.txt" "$ROOT/setup.py" "$ROOT/msg" "$ROOT/msgs" \
-           "$ROOT/scripts" "$ROOT/test/rostest" -newer "$stamp" 2>/dev/null | head -n 1)"
+           "$ROOT/scripts" "$ROOT/test/rostest" -newer "$stamp" -print -quit 2>/dev/null)"
   [ -z "$newer" ] && need_build=0
 fi
 if [ "$need_build" -eq 1 ]; then

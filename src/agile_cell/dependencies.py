@@ -14,6 +14,7 @@ Standard library only: it runs before anything else of the project is known to w
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import importlib
 import os
 import shutil
@@ -79,6 +80,7 @@ def _quiet_stdout() -> Iterator[None]:
             yield
     finally:
         sys.stdout.flush()
+        ctypes.CDLL(None).fflush(None)  # C stdio buffers (a pipe is fully buffered) go to /dev/null too
         os.dup2(saved, 1)
         os.close(saved)
 

@@ -91,8 +91,8 @@ def text_sources() -> Iterator[Tuple[Path, str]]:
     paths = sorted(REPO.glob("scripts/*.sh")) + sorted(REPO.glob("launch/*.launch")) + \
         sorted(REPO.glob("test/rostest/*.test")) + [REPO / "Makefile", REPO / ".ci" / "run", REPO / "setup.bash"]
     for path in paths:
-        yield path, "\n".join(line for line in path.read_text(encoding="utf-8").splitlines()
-                              if not line.lstrip().startswith("#"))
+        text = re.sub(r"<!--.*?-->", "", path.read_text(encoding="utf-8"), flags=re.S)  # XML comments
+        yield path, "\n".join(line for line in text.splitlines() if not line.lstrip().startswith("#"))
     readme = (REPO / "README.md").read_text(encoding="utf-8")
     yield REPO / "README.md", "\n".join(re.findall(r"```(?:bash|sh)?\n(.*?)```", readme, flags=re.S))
 
