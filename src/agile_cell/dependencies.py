@@ -70,19 +70,23 @@ def read_manifest(path: Path) -> List[Dependency]:
 
 
 @contextlib.contextmanager
-def _quiet_stdout() -> Iterator[None]:
-    """Silence file descriptor 1 (pybullet prints its build time from C on import)."""
+def _quiet_output() -> Iterator[None]:
+    """Silence file descriptors 1 and 2 (pybullet prints its build time from C on import)."""
     sys.stdout.flush()
-    saved = os.dup(1)
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
     try:
         with open(os.devnull, "w", encoding="utf-8") as devnull:
             os.dup2(devnull.fileno(), 1)
+            os.dup2(devnull.fileno(), 2)
             yield
     finally:
         sys.stdout.flush()
+        sys.stderr.flush()
         ctypes.CDLL(None).fflush(None)  # C stdio buffers (a pipe is fully buffered) go to /dev/null too
-        os.dup2(saved, 1)
-        os.close(saved)
+        for fd, copy in ((1, saved[0]), (2, saved[1])):
+            os.dup2(copy, fd)
+            os.close(copy)
 
 
 def _prefixes() -> List[Path]:
@@ -104,7 +108,7 @@ def gap_of(dep: Dependency) -> Optional[str]:
     """One line saying what is missing and which package provides it, or None when present."""
     if dep.kind == "python":
         try:
-            with _quiet_stdout():
+            with _quiet_output():
                 importlib.import_module(dep.name)
         except Exception as error:  # an import may fail with any error, not only ImportError
             return (f"missing python module {dep.name} ({type(error).__name__}: {error}); "
