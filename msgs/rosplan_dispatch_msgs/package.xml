@@ -13,6 +13,7 @@
   <build_depend>message_generation</build_depend>
   <build_export_depend>message_runtime</build_export_depend>
   <exec_depend>message_runtime</exec_depend>
+  <depend>actionlib_msgs</depend>
   <depend>std_msgs</depend>
   <depend>diagnostic_msgs</depend>
 </package>

@@ -1,6 +1,6 @@
 """ARIAC's and ROSPlan's message packages are drop-ins: every message and service of GEAR 2.1.7's
 osrf_gear (ariac_2018 branch) and of ROSPlan master's rosplan_knowledge_msgs / rosplan_dispatch_msgs
-exists under its original package and name, with the MD5 sum of the original definition. ROS 1
+(actions included) exists under its original package and name, with the MD5 sum of the original definition. ROS 1
 compares type name and MD5 when a topic or service connects, so an ARIAC or ROSPlan client built
 against the originals talks to this cell and this planning system unchanged.
 
@@ -72,6 +72,21 @@ ORIGINAL_MD5 = {
     "rosplan_knowledge_msgs/SetFloat": "47e426851263ec40954663841ebdb36b",
     "rosplan_knowledge_msgs/SetInt": "bc437afb45673379bdb9f299f9cbbc9e",
     "rosplan_knowledge_msgs/SetNamedBool": "c7f243f8c6655aded1b4e1f571c7cee3",
+    # ROSPlan's two actions, as actionlib_msgs' genaction expands them
+    "rosplan_dispatch_msgs/NonBlockingDispatchAction": "2b19b905d937c7f85dffd06ae1609586",
+    "rosplan_dispatch_msgs/NonBlockingDispatchActionFeedback": "921db2a2208639b9e4023cde00df0f98",
+    "rosplan_dispatch_msgs/NonBlockingDispatchActionGoal": "a60dfc14b207ac75b14e883f79f64a44",
+    "rosplan_dispatch_msgs/NonBlockingDispatchActionResult": "28adc64a33bb912694894eb99f48ad5b",
+    "rosplan_dispatch_msgs/NonBlockingDispatchFeedback": "b0e54af8f023d5f87ea17158522ba89a",
+    "rosplan_dispatch_msgs/NonBlockingDispatchGoal": "e470da16a00a40cddd225949002a7485",
+    "rosplan_dispatch_msgs/NonBlockingDispatchResult": "7e14a3412cb82ba736fcf0fad2853ed3",
+    "rosplan_dispatch_msgs/PlanAction": "d66266e3421d67a76aefe7a42bc8853a",
+    "rosplan_dispatch_msgs/PlanActionFeedback": "f06ec5fbcc6a7668724052a6ea109f75",
+    "rosplan_dispatch_msgs/PlanActionGoal": "021acace174dad0740f723d15cd7717f",
+    "rosplan_dispatch_msgs/PlanActionResult": "76b9f4272133e5928a8d54e9ce17a32a",
+    "rosplan_dispatch_msgs/PlanFeedback": "791f3441963c8bf65c82e3e2bc873576",
+    "rosplan_dispatch_msgs/PlanGoal": "ec56e034bdab5d47c02286cf335fd906",
+    "rosplan_dispatch_msgs/PlanResult": "313411de2c1c77ce96678865cae2f3a7",
 }
 
 
@@ -94,4 +109,4 @@ def test_each_type_has_its_original_name_and_md5(type_name):
 def test_every_original_package_is_complete():
     packages = {name.split("/")[0] for name in ORIGINAL_MD5}
     assert packages == {"osrf_gear", "rosplan_knowledge_msgs", "rosplan_dispatch_msgs"}
-    assert len(ORIGINAL_MD5) == 60
+    assert len(ORIGINAL_MD5) == 74  # 60 messages and services, 2 actions of 7 messages each
