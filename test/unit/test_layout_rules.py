@@ -13,6 +13,8 @@ SRC = ROOT / "src"
 MAX_LINES = 600
 LONG_FILE_REASON = "# Over 600 lines: "
 ROSPLAN_PREFIX = "rosplan_"   # ROSPlan's nodes keep ROSPlan's names: script X runs node rosplan_X
+#: rostest nodes written as outside clients would be (no project code, not even the test helpers), and why
+STANDALONE_CLIENTS = {"test_ariac_client.py": "an ARIAC 2018 team's client: rospy and ARIAC's messages only"}
 #: nodes whose name is computed, and why
 COMPUTED_NODE_NAMES = {"simulated_action": "rosplan_interface_<action> per operator, ROSPlan's name"}
 
@@ -77,8 +79,9 @@ def test_launch_files_name_nodes_after_their_script():
 
 
 def test_rostests_share_one_wait_for():
+    own = {"rostest_support.py", *STANDALONE_CLIENTS}
     copies = [path.name for path in sorted((ROOT / "test" / "rostest").glob("*.py"))
-              if path.name != "rostest_support.py" and re.search(r"^\s*def wait_for\(", path.read_text(), re.M)]
+              if path.name not in own and re.search(r"^\s*def wait_for\(", path.read_text(), re.M)]
     assert copies == []
 
 
