@@ -32,6 +32,9 @@
   <exec_depend>roslaunch</exec_depend>
   <exec_depend>python3-rospkg</exec_depend>
   <exec_depend>image_view</exec_depend>
+  <exec_depend>visualization_msgs</exec_depend>
+  <exec_depend>robot_state_publisher</exec_depend>
+  <exec_depend>rviz</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <test_depend>rostest</test_depend>

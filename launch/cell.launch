@@ -9,6 +9,8 @@
   <arg name="exit_on_done" default="false" doc="stop the node (and, required, the launch) at 'done'"/>
   <arg name="development_mode" default="true" doc="offer ARIAC's development-mode extras"/>
   <arg name="seed" default="0" doc="seed of the sensor noise"/>
+  <arg name="rviz" default="false" doc="open RViz (config/cell.rviz; needs a display)"/>
+  <arg name="robot_state" default="$(arg rviz)" doc="robot_state_publisher: the arm's links in TF"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -22,4 +24,14 @@
     <param name="development_mode" value="$(arg development_mode)"/>
     <param name="seed" value="$(arg seed)"/>
   </node>
+
+  <!-- RViz: the UR10 from robot_description (the URDF the cell generates) through
+       robot_state_publisher on /ariac/joint_states, the scene on /ariac/cell/markers. -->
+  <group if="$(arg robot_state)">
+    <param name="robot_description" textfile="$(find agile_cell)/src/agile_cell/sim/urdf/ur10_rail.urdf"/>
+    <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">
+      <remap from="joint_states" to="/ariac/joint_states"/>
+    </node>
+  </group>
+  <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" args="-d $(find agile_cell)/config/cell.rviz"/>
 </launch>

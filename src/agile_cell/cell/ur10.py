@@ -48,3 +48,4 @@ TOOL0_TO_SUCTION_FACE_M = SUCTION_CUP_LENGTH_M
 BASE_YAW_RAD = 0.0
 # World position of base_link with the rail at 0 (the cell's rail centre).
 RAIL_ORIGIN_XYZ: Vec3 = (layout.RAIL_X_M, layout.RAIL_Y_CENTER_M, layout.RAIL_Z_M)
+RAIL_ROOT_LINK = "linear_arm_actuator"   # the root link of the robot's URDF (sim/urdf/ur10_rail.urdf)

@@ -16,6 +16,7 @@ sim time (rates below), plus some topics at once when their value changes:
 ``/ariac/orders`` (latched)            when an order or update is announced
 ``/ariac/shipping_boxes``,             10 Hz, development mode only
 ``/ariac/current_score``
+``/ariac/cell/markers`` (latched)      5 Hz while subscribed: bins, belt, boxes, parts for RViz
 =====================================  ===============================================
 
 During a sensor blackout the break beams, logical cameras and QC sensors publish nothing
@@ -30,8 +31,9 @@ import rospy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float32, String
+from visualization_msgs.msg import MarkerArray
 
-from agile_cell.gear import conversions
+from agile_cell.gear import conversions, markers
 from agile_cell.gear.config import CellNodeConfig
 from agile_cell.gear.timing import PeriodicSchedule
 from osrf_gear.msg import (
@@ -42,6 +44,7 @@ from agile_cell.sim.sensors import CameraImage
 JOINT_STATES_PERIOD_S = 0.02          # 50 Hz (ARIAC's joint_state_controller)
 STATE_PERIOD_S = 0.1                  # 10 Hz: competition, drone and belt states, score, boxes
 CAMERA_PERIOD_S = 0.1                 # 10 Hz (ARIAC's logical camera update rate)
+MARKERS_PERIOD_S = 0.2                # 5 Hz sim time (RViz markers)
 ORDERS_QUEUE_SIZE = 1000              # ARIAC's
 
 Images = Dict[str, Tuple[CameraImage, bool]]     # sensor name -> (image, anonymous models)
@@ -80,6 +83,9 @@ class CellPublishers:
             self.shipping_boxes = rospy.Publisher("/ariac/shipping_boxes", ShippingBoxContents,
                                                   queue_size=10)
             self.current_score = rospy.Publisher("/ariac/current_score", Float32, queue_size=10)
+        # RViz: the scene as markers (~markers), built only while someone subscribes
+        self.markers = rospy.Publisher("~markers", MarkerArray, queue_size=2, latch=True)
+        self._markers_due = PeriodicSchedule(MARKERS_PERIOD_S)
         self._clock_due = PeriodicSchedule(config.clock_period_s)
         self._gripper_due = PeriodicSchedule(config.gripper_state_period_s)
         self._joints_due = PeriodicSchedule(JOINT_STATES_PERIOD_S)
@@ -111,6 +117,8 @@ class CellPublishers:
         if cell.break_beams_stamp_s != self._last_beam_stamp_s:
             self._publish_beams()
         self._publish_states(force=self._states_due.due(now_s))
+        if self._markers_due.due(now_s) and self.markers.get_num_connections() > 0:
+            self._publish_markers(now_s)
         if self._cameras_due.due(now_s):
             return self._publish_images(want_images)
         return {}
@@ -121,6 +129,13 @@ class CellPublishers:
         self._publish_states(force=False)
 
     # ---- pieces -----------------------------------------------------------------------------
+    def _publish_markers(self, now_s: float) -> None:
+        cell = self.cell
+        types = cell.part_types()
+        parts = {name: (types[name], pose) for name, pose in cell.part_poses().items() if name in types}
+        specs = markers.cell_markers(cell.bin_poses(), cell.belt_pose(), cell.box_poses(), parts)
+        self.markers.publish(markers.marker_array_msg(specs, now_s, lifetime_s=4 * MARKERS_PERIOD_S))
+
     def _publish_gripper(self, now_s: float) -> None:
         state = self.cell.gripper_state()
         if self._gripper_due.due(now_s) or state != self._last_gripper:

@@ -1,8 +1,9 @@
 """The cell's TF frames (tf2_ros broadcasters), fed by the simulation thread.
 
 Static (``/tf_static``, sent once, all in one message since a latched static message replaces
-the previous one): ``world`` -> ``bin1_frame``..``bin5_frame``, ``belt_frame`` and every
-``<sensor>_frame`` (break beams, logical cameras, QC sensors).
+the previous one): ``world`` -> ``bin1_frame``..``bin5_frame``, ``belt_frame``, every
+``<sensor>_frame`` (break beams, logical cameras, QC sensors) and ``linear_arm_actuator`` (the
+root link of ``robot_description``: robot_state_publisher adds the arm's links under it).
 
 Dynamic (``/tf``, stamp = sim time): ``world`` -> ``shipping_box_<k>_frame`` (the box frame:
 centre of the base's top surface) for each box still in the cell at ``BOX_FRAMES_PERIOD_S``
@@ -19,6 +20,7 @@ from geometry_msgs.msg import TransformStamped
 from agile_cell.gear.conversions import (WORLD_FRAME, camera_model_transforms, frame_name,
                                          transform_msg)
 from agile_cell.gear.publishers import Images
+from agile_cell.cell import ur10
 from agile_cell.gear.timing import PeriodicSchedule
 from agile_cell.sim.cell import Cell
 
@@ -36,12 +38,15 @@ class CellTf:
         self.static_broadcaster.sendTransform(self.static_transforms(cell.sim_time_s))
 
     def static_transforms(self, stamp_s: float) -> List[TransformStamped]:
-        """Bins, belt and sensors."""
+        """Bins, belt, sensors, and the rail (root of the robot's URDF, for robot_state_publisher)."""
         poses = dict(self.cell.bin_poses())
         poses["belt"] = self.cell.belt_pose()
         poses.update(self.cell.sensor_poses())
-        return [transform_msg(WORLD_FRAME, frame_name(name), xyz, quat, stamp_s)
-                for name, (xyz, quat) in poses.items()]
+        transforms = [transform_msg(WORLD_FRAME, frame_name(name), xyz, quat, stamp_s)
+                      for name, (xyz, quat) in poses.items()]
+        transforms.append(transform_msg(WORLD_FRAME, ur10.RAIL_ROOT_LINK, ur10.RAIL_ORIGIN_XYZ,
+                                        (0.0, 0.0, 0.0, 1.0), stamp_s))
+        return transforms
 
     @property
     def has_listeners(self) -> bool:

@@ -499,6 +499,10 @@ class Cell:
         """World pose of ``belt_frame``."""
         return belt_pose()
 
+    def part_types(self) -> Dict[str, str]:
+        """Ground truth: the type of every part in the cell (for visualisation)."""
+        return {name: part.type for name, part in self.world.parts.items()}
+
     def part_poses(self) -> Dict[str, Pose]:
         """Ground truth: world pose of every part frame (for tests and visualisation)."""
         return {name: self.world.part_pose(name) for name in self.world.parts}
