@@ -258,25 +258,20 @@ ORDER_HEAD = ("orders:\n"
 
 @pytest.mark.parametrize("text, key", [
     ("colour: red\n", "colour"),
-    ("models_to_spawn: {}\n", "models_to_spawn"),
+    (ORDER_HEAD + "    products: {p1: {type: gear_part, pose: {xyz: [0, 0]}}}\n",
+     "orders.order_0.products.p1.pose.xyz"),
+    (ORDER_HEAD + "    products: {}\n", "orders.order_0.products"),
     ("time_limit: 0\n", "time_limit"),
     ("time_limit: fast\n", "time_limit"),
     ("random_seed: -1\n", "random_seed"),
     ("options: {insert_models_over_bins: 1}\n", "options.insert_models_over_bins"),
     ("options: {teleport_parts: true}\n", "options.teleport_parts"),
     (ORDER_HEAD + "    products: {p1: {type: sprocket_part, pose: {}}}\n", "orders.order_0.products.p1.type"),
-    (ORDER_HEAD + "    products: {p1: {type: gear_part, pose: {xyz: [0, 0]}}}\n",
-     "orders.order_0.products.p1.pose.xyz"),
     (ORDER_HEAD + "    products: {p1: {type: gear_part, pose: {rpy: [0, 0, 'pi/x']}}}\n",
      "orders.order_0.products.p1.pose.rpy[2]"),
-    (ORDER_HEAD + "    products: {p1: {type: gear_part, pose: {xyz: [0.3, 0, 0]}}}\n",
-     "orders.order_0.products.p1.pose.xyz"),
-    (ORDER_HEAD + "    products: {p1: {type: gear_part, pose: {}}, p2: {type: gear_part, pose: {}}}\n",
-     "orders.order_0.products"),
     (ORDER_HEAD + "    shipment_count: -2\n    products: {p1: {type: gear_part, pose: {}}}\n",
      "orders.order_0.shipment_count"),
     (ORDER_HEAD + "    colour: red\n    products: {p1: {type: gear_part, pose: {}}}\n", "orders.order_0.colour"),
-    (ORDER_HEAD + "    products: {}\n", "orders.order_0.products"),
     (ORDER_HEAD.replace("time\n", "eventually\n") + "    products: {p1: {type: gear_part, pose: {}}}\n",
      "orders.order_0.announcement_condition"),
     ("orders: {order_0: {announcement_condition: time, products: {p: {type: gear_part, pose: {}}}}}\n",
@@ -289,12 +284,6 @@ ORDER_HEAD = ("orders:\n"
      "models_over_bins.bin1.models.disk_part.num_models_x"),
     ("models_over_bins: {bin1: {models: {disk_part: {xyz_start: [0.25, 0.13, 0], xyz_end: [0.25, 0.49, 0],"
      " rpy: [0, 0, 0], num_models_y: 3}}}}\n", "models_over_bins.bin1.models.disk_part.num_models_x"),
-    ("models_over_bins: {bin1: {models: {disk_part: {xyz_start: [0.25, 0.13, 0], xyz_end: [0.25, 0.19, 0],"
-     " rpy: [0, 0, 0], num_models_x: 1, num_models_y: 2}}}}\n", "models_over_bins.bin1"),
-    ("models_over_bins: {bin1: {models: {disk_part: {xyz_start: [0.02, 0.13, 0], xyz_end: [0.02, 0.13, 0],"
-     " rpy: [0, 0, 0], num_models_x: 1, num_models_y: 1}}}}\n", "models_over_bins.bin1.models.disk_part"),
-    ("models_over_bins: {bin1: {extra_models: {x: {type: disk_part, pose: {xyz: [0.25, 0.7, 0]}}}}}\n",
-     "models_over_bins.bin1.extra_models.x"),
     ("models_over_bins: {bin1: {xyz: [0, 0, 0], models: {}}}\n", "models_over_bins.bin1.xyz"),
     ("shipping_boxes: [{name: shipping_box_0, position: bin1}, {name: shipping_box_1, position: bin8}]\n",
      "shipping_boxes[1].position"),
@@ -303,7 +292,6 @@ ORDER_HEAD = ("orders:\n"
     ("shipping_boxes: [{name: crate, position: bin1}]\n", "shipping_boxes[0]"),
     ("shipping_boxes: 2\n", "shipping_boxes"),
     ("faulty_products: disk_part_1\n", "faulty_products"),
-    (MINIMAL + "faulty_products: [disk_part_9]\n", "faulty_products[0]"),
     (MINIMAL + "faulty_products: [widget_3]\n", "faulty_products[0]"),
     ("sensor_blackout: {product_count: 0, duration: 10}\n", "sensor_blackout.product_count"),
     ("sensor_blackout: {product_count: 1}\n", "sensor_blackout.duration"),
@@ -317,6 +305,26 @@ def test_invalid_trials_raise_trial_error_with_the_dotted_key(text, key):
     assert caught.value.key == key
     assert caught.value.path == "trial.yaml"
     assert str(caught.value).startswith(f"trial.yaml: key '{key}': ")
+
+# ARIAC runs these (it never rejects a layout or a key it knows): loaded, with a warning naming the key.
+@pytest.mark.parametrize("text, key", [
+    ("models_to_spawn: {}\n", "models_to_spawn"),
+    (ORDER_HEAD + "    products: {p1: {type: gear_part, pose: {xyz: [0.3, 0, 0]}}}\n",
+     "orders.order_0.products.p1.pose.xyz"),
+    (ORDER_HEAD + "    products: {p1: {type: gear_part, pose: {}}, p2: {type: gear_part, pose: {}}}\n",
+     "orders.order_0.products"),
+    ("models_over_bins: {bin1: {models: {disk_part: {xyz_start: [0.25, 0.13, 0], xyz_end: [0.25, 0.19, 0],"
+     " rpy: [0, 0, 0], num_models_x: 1, num_models_y: 2}}}}\n", "models_over_bins.bin1"),
+    ("models_over_bins: {bin1: {models: {disk_part: {xyz_start: [0.02, 0.13, 0], xyz_end: [0.02, 0.13, 0],"
+     " rpy: [0, 0, 0], num_models_x: 1, num_models_y: 1}}}}\n", "models_over_bins.bin1.models.disk_part"),
+    ("models_over_bins: {bin1: {extra_models: {x: {type: disk_part, pose: {xyz: [0.25, 0.7, 0]}}}}}\n",
+     "models_over_bins.bin1.extra_models.x"),
+    (MINIMAL + "faulty_products: [disk_part_9]\n", "faulty_products[0]"),
+])
+def test_layouts_ariac_runs_load_with_a_warning_naming_the_key(text, key):
+    trial = load_trial_text(text, "t.yaml")
+    assert any(warning.startswith(key + ":") for warning in trial.warnings), trial.warnings
+
 
 
 def test_yaml_syntax_error_is_a_trial_error_with_the_line():

@@ -213,7 +213,10 @@ def main(argv: Optional[list] = None) -> None:
     stop.install()
     try:
         config = CellNodeConfig.from_params(rospy.get_param, default_trial_path())
-        node = CellNode(config, load_trial(config.trial_path))
+        trial = load_trial(config.trial_path)
+        for warning in trial.warnings:
+            rospy.logwarn("%s: trial %s: %s", rospy.get_name(), config.trial_path, warning)
+        node = CellNode(config, trial)
     except (GearError, SimError) as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
         sys.exit(1)

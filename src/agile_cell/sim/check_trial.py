@@ -20,7 +20,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     except TrialError as error:
         print(f"trial error: {error}", file=sys.stderr)
         return 1
-    problems = trial.satisfiability_problems()
+    problems = list(trial.warnings) + trial.satisfiability_problems()
     for problem in problems:
         print(f"trial warning: {args[0]}: {problem}", file=sys.stderr)
     return 0

@@ -51,6 +51,7 @@ from agile_cell.cell.layout import (
 from agile_cell.cell.parts import PART_SHAPES, PART_TYPES
 from agile_cell.cell.poses import Quat, Vec3, rpy_to_quat
 from agile_cell.sim.errors import TrialError
+from agile_cell.sim.footprints import footprint, outside_by_m, overlap_depth_m
 from agile_cell.sim.expression import evaluate_expression
 
 PRODUCT_TYPES: Tuple[str, ...] = PART_TYPES
@@ -60,8 +61,6 @@ UPDATE_MARKER = "_update"
 
 # Validation-only footprints (``PartShape.check_radius_m``): radius of the circle (m) around
 # a part's origin that its outline stays inside, seen from above.
-PRODUCT_FOOTPRINT_RADIUS_M: Dict[str, float] = {
-    name: shape.check_radius_m for name, shape in PART_SHAPES.items()}
 BIN_WALL_MARGIN_M = 0.02                  # the bins' wall thickness
 BOX_WALL_MARGIN_M = 0.03
 BOX_INNER_HALF_X_M = SHIPPING_BOX_OUTER_M[0] / 2.0 - BOX_WALL_MARGIN_M   # 0.22
@@ -223,6 +222,7 @@ class Trial:
     shipping_boxes: Tuple[BoxStart, ...]
     random_seed: Optional[int]
     belt_models: Tuple[BeltModel, ...] = field(default=())
+    warnings: Tuple[str, ...] = field(default=())
 
     @property
     def has_time_limit(self) -> bool:
@@ -368,6 +368,11 @@ class _TrialParser:
     def __init__(self, path: str) -> None:
         self.path = path
         self.aliases: Dict[str, str] = {}
+        self.warnings: List[str] = []
+
+    def warn(self, key: str, problem: str) -> None:
+        """Something ARIAC runs although it looks wrong (a layout): noted, not refused."""
+        self.warnings.append(f"{key}: {problem}")
 
     # -- generic checks --
 
@@ -456,10 +461,10 @@ class _TrialParser:
 
     def parse(self, document: Any) -> Trial:
         root = self.mapping(document, "<root>", allow_none=True)
-        for name in root:
+        for name in list(root):
             if name in _UNSUPPORTED_ARIAC_KEYS:
-                raise self.fail(str(name), "ARIAC key not supported by this cell: "
-                                + _UNSUPPORTED_ARIAC_KEYS[name])
+                self.warn(str(name), "ARIAC key ignored by this cell: " + _UNSUPPORTED_ARIAC_KEYS[name])
+        root = {name: value for name, value in root.items() if name not in _UNSUPPORTED_ARIAC_KEYS}
         self.check_keys(root, "", self.TOP_LEVEL_KEYS)
         options = self.parse_options(root.get("options"))
         self.aliases = dict(options.model_type_aliases)
@@ -483,6 +488,7 @@ class _TrialParser:
             shipping_boxes=self.parse_shipping_boxes(root, options),
             random_seed=random_seed,
             belt_models=belt_models,
+            warnings=tuple(self.warnings),
         )
 
     def parse_time_limit(self, value: Any) -> float:
@@ -557,7 +563,7 @@ class _TrialParser:
             raise self.fail(products_key, "an order needs at least one product")
         products = tuple(self.parse_product(self.name_key(name, products_key), product, products_key)
                          for name, product in products_map.items())
-        self.check_no_overlap([(p.name, p.type, p.xyz) for p in products], products_key,
+        self.check_no_overlap([(p.name, p.type, p.xyz, p.rpy) for p in products], products_key,
                               "in the shipping box")
         return OrderSpec(order_id, condition, condition_value, shipment_count, products)
 
@@ -567,11 +573,12 @@ class _TrialParser:
         self.check_keys(product, key, ("type", "pose"), required=("type", "pose"))
         product_type = self.product_type(product["type"], _join(key, "type"))
         xyz, rpy = self.pose(product["pose"], _join(key, "pose"))
-        radius = PRODUCT_FOOTPRINT_RADIUS_M[product_type]
-        if abs(xyz[0]) + radius > BOX_INNER_HALF_X_M + 1e-9 or abs(xyz[1]) + radius > BOX_INNER_HALF_Y_M + 1e-9:
-            raise self.fail(_join(key, "pose.xyz"), (
-                f"a {product_type} (radius {radius} m) at ({xyz[0]:g}, {xyz[1]:g}) does not fit in the "
-                f"box's inner area |x| <= {BOX_INNER_HALF_X_M:g}, |y| <= {BOX_INNER_HALF_Y_M:g}"))
+        outline = footprint(product_type, xyz[0], xyz[1], rpy[2])
+        past = outside_by_m(outline, BOX_INNER_HALF_X_M, BOX_INNER_HALF_Y_M)
+        if past > 1e-9:
+            self.warn(_join(key, "pose.xyz"), (
+                f"a {product_type} at ({xyz[0]:g}, {xyz[1]:g}) reaches {past:.3f} m past the box's inner "
+                f"area |x| <= {BOX_INNER_HALF_X_M:g}, |y| <= {BOX_INNER_HALF_Y_M:g}"))
         return ProductSpec(name, product_type, xyz, rpy)
 
     def parse_models_over_bins(self, value: Any, random_seed: Optional[int]) -> Tuple[PartPlacement, ...]:
@@ -605,10 +612,10 @@ class _TrialParser:
         names = self.model_names([entry[1] for entry in pending], random_seed)
         parts = []
         for (bin_name, product_type, xyz, rpy, key), name in zip(pending, names):
-            self.check_in_bin(name, product_type, xyz, key)
+            self.check_in_bin(name, product_type, xyz, rpy, key)
             parts.append(PartPlacement(name, product_type, bin_name, xyz, rpy))
         for bin_name in BIN_NAMES:
-            self.check_no_overlap([(p.name, p.type, p.xyz_in_bin) for p in parts if p.bin == bin_name],
+            self.check_no_overlap([(p.name, p.type, p.xyz_in_bin, p.rpy) for p in parts if p.bin == bin_name],
                                   _join("models_over_bins", bin_name), f"in {bin_name}")
         return tuple(parts)
 
@@ -647,26 +654,24 @@ class _TrialParser:
                 names.append(f"{product_type}_{ids_by_type[product_type][index]}")
         return names
 
-    def check_in_bin(self, name: str, product_type: str, xyz: Vec3, key: str) -> None:
-        radius = PRODUCT_FOOTPRINT_RADIUS_M[product_type]
+    def check_in_bin(self, name: str, product_type: str, xyz: Vec3, rpy: Vec3, key: str) -> None:
+        """A part whose real footprint reaches past the bin's inner walls: a warning (ARIAC runs it)."""
         half_x = BIN_DEPTH_M / 2.0 - BIN_WALL_MARGIN_M
         half_y = BIN_WIDTH_M / 2.0 - BIN_WALL_MARGIN_M
-        if abs(xyz[0]) + radius > half_x + 1e-9 or abs(xyz[1]) + radius > half_y + 1e-9:
+        past = outside_by_m(footprint(product_type, xyz[0], xyz[1], rpy[2]), half_x, half_y)
+        if past > 1e-9:
             corner_x, corner_y = xyz[0] - BIN_GRID_ORIGIN_XY[0], xyz[1] - BIN_GRID_ORIGIN_XY[1]
-            raise self.fail(key, (
-                f"{name} at ({corner_x:g}, {corner_y:g}) from the bin corner does not fit in the bin: "
-                f"a {product_type} (radius {radius} m) needs "
-                f"{BIN_DEPTH_M / 2 - half_x + radius:g} <= x <= {BIN_DEPTH_M / 2 + half_x - radius:g} and "
-                f"{BIN_WIDTH_M / 2 - half_y + radius:g} <= y <= {BIN_WIDTH_M / 2 + half_y - radius:g}"))
+            self.warn(key, f"{name} ({product_type}) at ({corner_x:g}, {corner_y:g}) from the bin corner "
+                           f"reaches {past:.3f} m into the bin's wall")
 
-    def check_no_overlap(self, items: Sequence[Tuple[str, str, Vec3]], key: str, where: str) -> None:
-        for index, (name_a, type_a, xyz_a) in enumerate(items):
-            for name_b, type_b, xyz_b in items[index + 1:]:
-                distance = math.hypot(xyz_a[0] - xyz_b[0], xyz_a[1] - xyz_b[1])
-                needed = PRODUCT_FOOTPRINT_RADIUS_M[type_a] + PRODUCT_FOOTPRINT_RADIUS_M[type_b]
-                if distance < needed - 1e-9:
-                    raise self.fail(key, f"{name_a} and {name_b} overlap {where}: centres "
-                                         f"{distance:.3f} m apart, need >= {needed:.3f} m")
+    def check_no_overlap(self, items: Sequence[Tuple[str, str, Vec3, Vec3]], key: str, where: str) -> None:
+        """Parts whose real footprints overlap: a warning (ARIAC runs it; the physics separates them)."""
+        outlines = [(name, footprint(kind, xyz[0], xyz[1], rpy[2])) for name, kind, xyz, rpy in items]
+        for index, (name_a, outline_a) in enumerate(outlines):
+            for name_b, outline_b in outlines[index + 1:]:
+                depth = overlap_depth_m(outline_a, outline_b)
+                if depth > 1e-9:
+                    self.warn(key, f"{name_a} and {name_b} overlap {where} by {depth:.3f} m")
 
     def parse_belt_models(self, value: Any) -> Tuple[BeltModel, ...]:
         belt = self.mapping(value, "belt_models", allow_none=True)
@@ -705,7 +710,8 @@ class _TrialParser:
                 raise self.fail(key, f"'{name}' is not a model name like disk_part_3 "
                                      f"(a product type, '_', an id)")
             if bins_inserted and name not in bin_names and match.group("type") not in belt_types:
-                raise self.fail(key, f"'{name}' names no part of models_over_bins")
+                # ARIAC runs it: a faulty name that matches no spawned part simply marks nothing
+                self.warn(key, f"'{name}' names no part of models_over_bins (it marks nothing)")
             if name in names:
                 raise self.fail(key, f"'{name}' is listed twice")
             names.append(name)
