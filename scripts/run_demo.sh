@@ -14,8 +14,27 @@ gui=false; [ "$GUI" = "1" ] && gui=true
 mkdir -p "$OUT"
 rm -f "$OUT/kpi.json" "$OUT/score.log" "$OUT/problem.pddl" "$OUT/plan.pddl"
 export ROS_LOG_DIR="$OUT/ros_log"
+# Our own ROS master: the usual one (ROS_MASTER_URI, default port 11311) unless something already
+# listens there (another demo, a user's roscore): then a free port, so two runs never share nodes.
+port="$(python3 - <<'PY'
+import os, socket, urllib.parse
+uri = urllib.parse.urlparse(os.environ.get("ROS_MASTER_URI", "http://localhost:11311"))
+port = uri.port or 11311
+probe = socket.socket()
+busy = probe.connect_ex(("127.0.0.1", port)) == 0
+probe.close()
+if busy:
+    free = socket.socket()
+    free.bind(("127.0.0.1", 0))
+    port = free.getsockname()[1]
+    free.close()
+print(port)
+PY
+)"
+export ROS_MASTER_URI="http://localhost:$port"
+echo "run_demo: ROS master $ROS_MASTER_URI (export ROS_MASTER_URI=$ROS_MASTER_URI to inspect the run)"
 start=$(date +%s)
-roslaunch agile_cell demo.launch trial:="$TRIAL" output_dir:="$OUT" gui:="$gui" viz:="$VIZ" \
+roslaunch -p "$port" agile_cell demo.launch trial:="$TRIAL" output_dir:="$OUT" gui:="$gui" viz:="$VIZ" \
     real_time_factor:="$RTF"
 status=$?
 wall=$(( $(date +%s) - start ))
