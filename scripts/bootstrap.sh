@@ -89,6 +89,9 @@ if [ "$need_build" -eq 1 ]; then
   # The virtualenv's python is Debian's /usr/bin/python3 with the PyPI packages on top; catkin
   # writes it into the devel-space relays of scripts/, so rosrun/roslaunch nodes see pybullet.
   say "catkin build in $WS"
+  # Built on the system's ROS only: a workspace sourced in this shell (another checkout's
+  # setup.bash) must not become this one's underlay, or its nodes would run instead of ours.
+  unset CMAKE_PREFIX_PATH ROS_PACKAGE_PATH PYTHONPATH LD_LIBRARY_PATH PKG_CONFIG_PATH ROSLISP_PACKAGE_DIRECTORIES
   set +u
   # shellcheck disable=SC1091
   source /opt/ros/*/setup.bash 2>/dev/null || true
