@@ -14,16 +14,18 @@ gui=false; [ "$GUI" = "1" ] && gui=true
 mkdir -p "$OUT"
 rm -f "$OUT/kpi.json" "$OUT/score.log" "$OUT/problem.pddl" "$OUT/plan.pddl"
 export ROS_LOG_DIR="$OUT/ros_log"
-# Our own ROS master: the usual one (ROS_MASTER_URI, default port 11311) unless something already
-# listens there (another demo, a user's roscore): then a free port, so two runs never share nodes.
+# Our own ROS master: the port of ROS_MASTER_URI if the user set it and nothing listens there,
+# otherwise a free port, so two runs on one machine (users, CI jobs) never share a master.
 port="$(python3 - <<'PY'
 import os, socket, urllib.parse
-uri = urllib.parse.urlparse(os.environ.get("ROS_MASTER_URI", "http://localhost:11311"))
-port = uri.port or 11311
-probe = socket.socket()
-busy = probe.connect_ex(("127.0.0.1", port)) == 0
-probe.close()
-if busy:
+configured = os.environ.get("ROS_MASTER_URI")
+port = urllib.parse.urlparse(configured).port if configured else None
+if port:
+    probe = socket.socket()
+    if probe.connect_ex(("127.0.0.1", port)) == 0:
+        port = None
+    probe.close()
+if not port:
     free = socket.socket()
     free.bind(("127.0.0.1", 0))
     port = free.getsockname()[1]

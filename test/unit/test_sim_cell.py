@@ -229,8 +229,12 @@ def test_drop_challenge_drops_a_held_part_once_per_type_at_its_destination():
         gripper.attached_body = world.parts["disk_part_2"].body_id
         drops.update()
         assert gripper.detached == 1 and drops.drops == [("disk_part_1", "over_box")]
+        # ARIAC runs a region in a frame that never exists (a box this trial lacks): it never fires
         nowhere = DropRegion("r", "nowhere", (0, 0, 0), (1, 1, 1), (0, 0, 0), (0, 0, 0), "disk_part")
-        with pytest.raises(SimError):
-            DropChallenge([nowhere], world, gripper)
+        inactive = DropChallenge([nowhere], world, gripper)
+        assert inactive.inactive_regions == ["r"]
+        gripper.attached_body = world.parts["disk_part_2"].body_id
+        inactive.update()
+        assert inactive.drops == []
     finally:
         p.disconnect(physicsClientId=client)

@@ -130,6 +130,9 @@ class CellNode:
         self.tf = CellTf(self.cell)
         self.services = CellServices(self.cell, self.queue, config)
         self._score_reported = False
+        for region in self.cell.drop_challenge.inactive_regions:
+            rospy.logwarn("%s: drop region '%s' names a frame this cell never has: it will not fire",
+                          rospy.get_name(), region)
         rospy.loginfo("%s: trial %s, real-time factor %s, %s mode", rospy.get_name(),
                       config.trial_path, config.real_time_factor or "unlimited",
                       "development" if config.development_mode else "competition")

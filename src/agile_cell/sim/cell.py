@@ -122,10 +122,10 @@ class DropChallenge:
         self.gripper = gripper
         self.dropped_types: List[str] = []
         self.drops: List[Tuple[str, str]] = []      # (part name, region name)
-        for region in self.regions:
-            if not self._frame_known(region.frame):
-                raise SimError(f"drop region '{region.name}': unknown frame '{region.frame}' "
-                               f"(use world, binN or shipping_box_K[::box_base])")
+        # ARIAC runs a region whose frame never exists (e.g. a box this trial does not have): it
+        # never fires. Named here so the node can say so.
+        self.inactive_regions: List[str] = [region.name for region in self.regions
+                                             if not self._frame_known(region.frame)]
 
     def _frame_known(self, frame: str) -> bool:
         name = frame.split("::", 1)[0]
