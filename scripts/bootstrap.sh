@@ -75,7 +75,10 @@ mkdir -p "$WS/src"
 # for packages inside another package's folder, so each gets its link in the workspace.
 for pkg_dir in "$ROOT"/msgs/*/; do
   pkg="$(basename "$pkg_dir")"
-  [ -L "$WS/src/$pkg" ] || ln -sfn "${pkg_dir%/}" "$WS/src/$pkg"
+  if [ ! -L "$WS/src/$pkg" ]; then
+    ln -sfn "${pkg_dir%/}" "$WS/src/$pkg"
+    rm -f "$WS/.build_stamp"          # a package new to the workspace: build again
+  fi
 done
 stamp="$WS/.build_stamp"
 need_build=1
