@@ -7,6 +7,7 @@ such path can also be given as an argument. rospkg is imported on use (it needs 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Optional, Tuple
 
 PACKAGE = "agile_cell"
 
@@ -29,3 +30,10 @@ def package_root() -> Path:
 def package_file(*parts: str) -> str:
     """A path inside the package (not checked for existence: a default, which the user may replace)."""
     return str(package_root().joinpath(*parts))
+
+
+def paper_problem_paths(domain: Optional[str], problem: Optional[str]) -> Tuple[str, str]:
+    """``domain``/``problem`` as given, else the seed paper's files in the package
+    (raises PackageNotFound when one is needed and agile_cell is not found)."""
+    return (domain or package_file("pddl", "paper", "domain.pddl"),
+            problem or package_file("pddl", "paper", "problem.pddl"))

@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Dict, List, Optional, Sequence, TextIO
 
-from agile_cell.package_paths import PackageNotFound, package_file
+from agile_cell.package_paths import PackageNotFound, paper_problem_paths
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.pddl.parser import load_domain, load_problem
 from agile_cell.planning.plan import Plan
@@ -436,8 +436,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
     args = parser().parse_args(ros_free_argv(sys.argv[1:] if argv is None else argv))
     try:
-        args.domain = args.domain or package_file("pddl", "paper", "domain.pddl")
-        args.problem = args.problem or package_file("pddl", "paper", "problem.pddl")
+        args.domain, args.problem = paper_problem_paths(args.domain, args.problem)
     except PackageNotFound as error:
         print(f"planner_convergence: {error}", file=sys.stderr)
         return 2

@@ -14,7 +14,7 @@ import os
 import resource
 import sys
 
-from agile_cell.package_paths import PackageNotFound, package_file
+from agile_cell.package_paths import PackageNotFound, paper_problem_paths
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.pddl.parser import load_domain, load_problem
 from agile_cell.planning.planner.anytime import make_checked_planner
@@ -72,8 +72,7 @@ def main() -> int:
     parser.add_argument("--quick", action="store_true", help="one short budget (2 s)")
     args = parser.parse_args()
     try:
-        args.domain = args.domain or package_file("pddl", "paper", "domain.pddl")
-        args.problem = args.problem or package_file("pddl", "paper", "problem.pddl")
+        args.domain, args.problem = paper_problem_paths(args.domain, args.problem)
     except PackageNotFound as error:
         print(f"bench_planner: {error}", file=sys.stderr)
         return 2
