@@ -54,7 +54,9 @@ class TestPlanningPipeline(unittest.TestCase):
         cls.first_start = start()
         cls.second_start = start()
         cls.busy_answer = None
-        if wait_for(lambda: any(m.phase == "dispatching" for m in cls.cycles.messages), RUN_TIMEOUT_S):
+        # the loop's own dispatch_plan is running once the dispatcher has sent an action (the phase
+        # "dispatching" is reported just before the loop calls it: probing then could win the race)
+        if wait_for(lambda: bool(cls.dispatches.messages), RUN_TIMEOUT_S):
             cls.busy_answer = rospy.ServiceProxy(DISPATCHER + "dispatch_plan", DispatchService)()
         cls.finished = wait_for(lambda: run_finished(cls.cycles) is not None, RUN_TIMEOUT_S)
         cls.goals_held = cls.finished and kb_goals_hold()
