@@ -47,7 +47,10 @@ def test_the_four_required_trials_exist():
 def test_every_shipped_trial_loads_and_is_satisfiable(path):
     trial = load_trial(path)
     assert trial.orders, "a shipped trial should have orders"
-    assert trial.satisfiability_problems() == []
+    if os.path.basename(path).startswith("insufficient"):
+        assert trial.satisfiability_problems() != []   # the case it exercises: too few good parts
+    else:
+        assert trial.satisfiability_problems() == []
     assert len(trial.bin_parts) <= 15
     assert sum(len(o.products) * o.shipment_count for o in trial.base_orders()) <= 12
 

@@ -9,7 +9,7 @@ settling), times the calibrated factor of its action kind (config/duration_model
 """
 from __future__ import annotations
 
-from typing import Dict, Tuple
+from typing import Dict, Optional, Tuple
 
 from agile_cell.cell import naming
 from agile_cell.actions.duration_model import DurationModel
@@ -68,3 +68,16 @@ def layout_only() -> CellLayout:
     """The layout without reachability (for the action interfaces: stations and positions)."""
     return CellLayout(tuple(cell_layout.BIN_NAMES), station_rails(), tuple(cell_layout.BELT_POSITIONS),
                       dict(cell_layout.BELT_POSITION_Y_M), frozenset(), frozenset(), cell_layout.DRONE_POSITION)
+
+
+def pick_problem(bin_name: str, part_pose_world: tuple, part_type: str) -> Optional[str]:
+    """Why the arm cannot pick a part lying in ``bin_name`` at ``part_pose_world`` (xyz, quat)
+    from that bin's station by any grasp or rail shift (``motion.plan_pick`` with
+    ``PICK_RAIL_SHIFTS_M``, from the arm folded toward the belt), or None when it can."""
+    rail = motion.ARM_STATIONS[bin_name]
+    start = motion.folded_pose(rail, motion.FACING_BELT)
+    try:
+        motion.plan_pick(start, part_pose_world, part_type, rail_shifts_m=motion.PICK_RAIL_SHIFTS_M)
+    except motion.MotionError as error:
+        return str(error)
+    return None

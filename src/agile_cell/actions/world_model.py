@@ -20,6 +20,9 @@ from agile_cell.actions.parts import PartRecord
 
 CELL_MODEL_TOPIC = "/knowledge_population/cell_model"
 HELD_TYPE_TOPIC = "/cell_actions/held_type"
+#: Parts the action interfaces found unreachable by any means (latched std_msgs/String: the names,
+#: space separated, every one so far); the population keeps them out of ``in_bin``.
+EXCLUDED_PARTS_TOPIC = "/cell_actions/excluded_parts"
 
 
 @dataclass(frozen=True)

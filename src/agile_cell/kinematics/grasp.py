@@ -20,6 +20,7 @@ import numpy as np
 
 from agile_cell.cell.parts import PartShape, UnknownPartType, part_shape
 from agile_cell.cell.poses import Quat
+from agile_cell.cell.ur10 import SUCTION_CUP_RADIUS_M
 
 Pose = Tuple[Sequence[float], Sequence[float]]
 PoseLike = Union[np.ndarray, Pose]
@@ -162,22 +163,42 @@ def grasp_from_poses(face_pose_world: PoseLike, part_pose_world: PoseLike, part_
 
 
 def grasp_face_pose(part_pose_world: PoseLike, part_type: str, height_above_top_m: float,
-                    yaw_about_axis_rad: float = 0.0) -> np.ndarray:
-    """World pose of the suction face above a part's top-face centre, suction axis along -part z.
+                    yaw_about_axis_rad: float = 0.0,
+                    shift_xy_m: Tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+    """World pose of the suction face above a part's top face, suction axis along -part z.
 
     ``height_above_top_m`` is measured along the part's axis (negative: pressed into the part);
-    ``yaw_about_axis_rad`` turns the face about the suction axis (free for a round cup).
+    ``yaw_about_axis_rad`` turns the face about the suction axis (free for a round cup);
+    ``shift_xy_m`` moves the face off the top-face centre (part frame x, y; see
+    :func:`max_grasp_shift_m` for how far the cup stays wholly on the part).
     """
     height = part_size(part_type).height_m
-    return (as_matrix(part_pose_world) @ translation((0.0, 0.0, height + height_above_top_m))
+    return (as_matrix(part_pose_world) @ translation((shift_xy_m[0], shift_xy_m[1], height + height_above_top_m))
             @ FLIP_ABOUT_X @ rotation_about_z(yaw_about_axis_rad))
 
 
+#: An off-centre grasp keeps the cup's rim at least this far inside the part's top face.
+GRASP_RIM_MARGIN_M = 0.004
+
+
+def max_grasp_shift_m(part_type: str) -> Tuple[float, float]:
+    """How far (part frame x, y; m) the cup's centre may move off the top-face centre with the
+    whole cup face still on the part (a round part: the same both ways)."""
+    size = part_size(part_type)
+    if size.radius_m is not None:
+        reach = max(size.radius_m - SUCTION_CUP_RADIUS_M - GRASP_RIM_MARGIN_M, 0.0)
+        return reach, reach
+    side_x, side_y = size.size_xy_m
+    return (max(side_x / 2.0 - SUCTION_CUP_RADIUS_M - GRASP_RIM_MARGIN_M, 0.0),
+            max(side_y / 2.0 - SUCTION_CUP_RADIUS_M - GRASP_RIM_MARGIN_M, 0.0))
+
+
 def nominal_grasp(part_type: str, yaw_about_axis_rad: float = 0.0,
-                  press_depth_m: float = 0.0) -> GraspOffset:
-    """The grasp a pick plans for: face centred on the top face, flat, ``press_depth_m`` deep."""
+                  press_depth_m: float = 0.0, shift_xy_m: Tuple[float, float] = (0.0, 0.0)) -> GraspOffset:
+    """The grasp a pick plans for: face on the top face (centred unless ``shift_xy_m``), flat,
+    ``press_depth_m`` deep."""
     identity = np.eye(4)
-    face = grasp_face_pose(identity, part_type, -press_depth_m, yaw_about_axis_rad)
+    face = grasp_face_pose(identity, part_type, -press_depth_m, yaw_about_axis_rad, shift_xy_m)
     return GraspOffset(part_type, invert(face))
 
 

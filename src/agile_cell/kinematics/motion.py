@@ -39,15 +39,15 @@ from agile_cell.kinematics import ur10
 from agile_cell.kinematics.clearance import CellClearance, bin_frame, box_frame_at, dh_frames, dh_frames_batch
 from agile_cell.kinematics.grasp import (PRE_GRASP_HEIGHT_M, PRESS_DEPTH_M, RELEASE_HEIGHT_M, GraspOffset,
                                          MotionError, PoseLike, as_matrix, grasp_face_pose, grasp_from_poses,
-                                         nominal_grasp, part_size, translation)
+                                         max_grasp_shift_m, nominal_grasp, part_size, translation)
 from agile_cell.kinematics.trajectory import JointPath, MotionLimits, PathPoint, Piece, build_path
 from agile_cell.cell import layout
 
 __all__ = [
     "ARM_STATIONS", "DurationEstimates", "FACING_BELT", "FACING_BINS", "GraspOffset", "JointPath", "MotionError",
-    "MotionLimits", "PathPoint", "PickMotion", "PlaceMotion", "RELEASE_DWELL_S", "StationReach", "estimate_durations",
-    "grasp_from_poses", "plan_move_rail", "plan_pick", "plan_place", "reachable_places", "station_rail_position",
-    "transport_pose",
+    "MotionLimits", "PICK_RAIL_SHIFTS_M", "PathPoint", "PickMotion", "PlaceMotion", "RELEASE_DWELL_S",
+    "StationReach", "estimate_durations", "folded_pose", "grasp_from_poses", "grasp_shifts", "plan_move_rail",
+    "plan_pick", "plan_place", "reachable_places", "station_rail_position", "transport_pose",
 ]
 
 # Rail stops: station <bin> puts base_link beside that bin and belt position <bin>, this far along
@@ -476,14 +476,23 @@ def plan_move_rail(q_now7: Sequence[float], rail_target_m: float, facing: Option
     raise MotionError(f"no clear rail move from rail {q_now[0]:.3f} m to {rail_target_m:.3f} m")
 
 
+#: Rail shifts (m, from where the arm stands) a pick may take to reach a part near a bin wall
+#: (``plan_pick(..., rail_shifts_m=PICK_RAIL_SHIFTS_M)``); the lift returns to where it started.
+PICK_RAIL_SHIFTS_M: Tuple[float, ...] = (0.0, -0.2, 0.2, -0.35, 0.35)
+
+
 def plan_pick(q_now7: Sequence[float], part_pose_world: PoseLike, part_type: str,
               box_poses_world: Optional[Sequence[PoseLike]] = None,
-              limits: MotionLimits = MotionLimits()) -> PickMotion:
+              limits: MotionLimits = MotionLimits(),
+              rail_shifts_m: Sequence[float] = (0.0,)) -> PickMotion:
     """Plan a suction pick of the part whose bottom-centre frame is at ``part_pose_world``.
 
-    The rail stays where it is. The suction axis is aligned with the part's axis (the bins are
-    tilted 0.19 rad), so the part is held flat against the cup; the cup turns about its axis so
-    that wrist 3 does not move (unless it is beyond +-pi: then it turns back by up to pi/2).
+    The grasp is tried in turn: centred on the top face, off-centre toward the bin's centre,
+    with the cup tilted a little toward it (ARIAC's gripper takes contacts within 18 deg), and
+    with the rail shifted by each of ``rail_shifts_m`` during the approach (the lift brings it
+    back, so the arm ends where it started; default: the rail stays). The suction axis is
+    aligned with the part's axis (the bins are tilted 0.19 rad), so the part is held flat
+    against the cup; the cup turns about its axis so that wrist 3 does not move (unless it is beyond +-pi: then it turns back by up to pi/2).
     ``box_poses_world``: shipping boxes to keep clear of (default none). Raises MotionError for
     a flipped / steep part, an unknown type, or when no clear, reachable motion exists.
     """
@@ -494,28 +503,133 @@ def plan_pick(q_now7: Sequence[float], part_pose_world: PoseLike, part_type: str
         tilt_deg = math.degrees(math.acos(max(-1.0, min(1.0, float(part[2, 2])))))
         raise MotionError(f"the {part_type}'s axis is tilted {tilt_deg:.0f} deg from vertical (flipped?); "
                           f"only parts lying right way up are picked")
-    rail = float(q_now[0])
+    home_rail = float(q_now[0])
     checker = _Checker(_clearance_for(box_poses_world), limits)
-    # Turn the cup about its axis so that wrist 3 stays where it is (its yaw is free).
-    grasp_pose0 = grasp_face_pose(part, part_type, -PRESS_DEPTH_M)
-    first = ik_candidates(grasp_pose0, rail, q_now)
-    if not first:
-        raise MotionError(f"{part_type} at {np.round(part[:3, 3], 3).tolist()} is out of reach "
-                          f"from rail {rail:.3f} m")
-    failures = []
     wrist_3 = _pick_wrist_3(float(q_now[6]))
-    for candidate in first:
-        yaw = float(wrist_3 - candidate[6])
-        grasp_pose = grasp_face_pose(part, part_type, -PRESS_DEPTH_M, yaw)
-        pre_pose = grasp_face_pose(part, part_type, PRE_GRASP_HEIGHT_M, yaw)
-        q_grasp = candidate.copy()
-        q_grasp[6] = wrist_3
-        motion = _pick_from(checker, q_now, q_grasp, grasp_pose, pre_pose, part_type, yaw)
-        if motion is not None:
-            return motion
-        failures.append(checker.clearance.nearest_obstacle(q_grasp))
-    raise MotionError(f"no clear pick of the {part_type} at {np.round(part[:3, 3], 3).tolist()} from rail {rail:.3f} m"
-                      f" (closest obstacles: {', '.join(sorted(set(failures)))})")
+    # per rail shift: every grasp in the order they are preferred; their grasp configurations are
+    # checked in one batch, then only the clear ones are planned in full
+    tried: List[np.ndarray] = []
+    for rail_shift in rail_shifts_m:
+        rail = home_rail + float(rail_shift)
+        if not ur10.LOWER_LIMITS[0] <= rail <= ur10.UPPER_LIMITS[0]:
+            continue
+        options: List[Tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+        for shift, tilt_rad, direction in _pick_grasps(part, part_type):
+            for candidate in ik_candidates(_grasp_pose(part, part_type, 0.0, shift, tilt_rad, direction), rail, q_now):
+                q_grasp = candidate.copy()
+                q_grasp[6] = wrist_3
+                # the cup turns so that wrist 3 stays where it is (its yaw is free)
+                grasp_pose = _grasp_pose(part, part_type, float(wrist_3 - candidate[6]), shift, tilt_rad, direction)
+                options.append((q_grasp, grasp_pose,
+                                _shifted_along_axis(grasp_pose, PRE_GRASP_HEIGHT_M + PRESS_DEPTH_M)))
+        if not options:
+            continue
+        tried += [q for q, _, _ in options]
+        clear = checker.clearance.clearances(np.array([q for q, _, _ in options]), None) >= 0.0
+        for (q_grasp, grasp_pose, pre_pose), ok in zip(options, clear):
+            if not ok:
+                continue
+            motion = _pick_from(checker, q_now, q_grasp, grasp_pose, pre_pose, part_type,
+                                grasp_from_poses(grasp_pose, part, part_type), home_rail)
+            if motion is not None:
+                return motion
+    if not tried:
+        raise MotionError(f"{part_type} at {np.round(part[:3, 3], 3).tolist()} is out of reach "
+                          f"from rail {home_rail:.3f} m")
+    closest = sorted({checker.clearance.nearest_obstacle(q) for q in tried[:2]})
+    raise MotionError(f"no clear pick of the {part_type} at {np.round(part[:3, 3], 3).tolist()} from rail "
+                      f"{home_rail:.3f} m ({len(tried)} grasps tried; closest obstacles: {', '.join(closest)})")
+
+
+#: Off-centre grasps tried after the centred one: fractions of the largest shift, and how many
+#: directions (the ones pointing most toward the bin's centre first) at each.
+GRASP_SHIFT_FRACTIONS: Tuple[float, ...] = (1.0, 0.5)
+GRASP_SHIFT_DIRECTIONS = 8
+GRASP_SHIFT_TRIES: Tuple[int, ...] = (5, 3)
+#: Cup tilts tried last (the wrist leans toward the bin's centre). ARIAC's vacuum gripper takes a
+#: contact within ~18 deg of the suction axis (sim.gripper: dot > 0.95); these stay inside it.
+GRASP_TILTS_RAD: Tuple[float, ...] = (math.radians(8.0), math.radians(14.0), math.radians(17.0))
+
+
+def _inward_directions(part_pose: np.ndarray) -> List[np.ndarray]:
+    """Unit world vectors (in the part's top plane) away from the walls of the part's bin: toward
+    its centre, then straight away from the nearer x wall and from the nearer y wall."""
+    frame = min((bin_frame(name) for name in layout.BIN_NAMES),
+                key=lambda f: float(np.linalg.norm(f[:2, 3] - part_pose[:2, 3])))
+    axis = part_pose[:3, 2]
+    to_centre = frame[:3, 3] - part_pose[:3, 3]
+    local = frame[:3, :3].T @ to_centre
+    found: List[np.ndarray] = []
+    for vector in (to_centre, frame[:3, 0] * local[0], frame[:3, 1] * local[1]):
+        vector = vector - float(np.dot(vector, axis)) * axis
+        norm = float(np.linalg.norm(vector))
+        if norm > 1e-3:
+            found.append(vector / norm)
+    return found
+
+
+def _inward(part_pose: np.ndarray) -> np.ndarray:
+    """Unit world vector (in the part's top plane) from the part toward its bin's centre."""
+    found = _inward_directions(part_pose)
+    return found[0] if found else np.zeros(3)
+
+
+def grasp_shifts(part_pose: np.ndarray, part_type: str) -> List[Tuple[float, float]]:
+    """Where on the part's top face (part frame x, y; m) the cup may go, in the order a pick tries
+    them: the centre, then off-centre points toward the centre of the bin the part lies in (a
+    part against a bin wall is taken by its far side, so the wrist clears the wall)."""
+    max_x, max_y = max_grasp_shift_m(part_type)
+    shifts: List[Tuple[float, float]] = [(0.0, 0.0)]
+    if max_x <= 0.0 and max_y <= 0.0:
+        return shifts
+    inward = part_pose[:3, :3].T @ _inward(part_pose)
+    directions = [(math.cos(a), math.sin(a)) for a in
+                  np.linspace(0.0, 2.0 * math.pi, GRASP_SHIFT_DIRECTIONS, endpoint=False)]
+    directions.sort(key=lambda d: -(d[0] * inward[0] + d[1] * inward[1]))
+    for fraction, tries in zip(GRASP_SHIFT_FRACTIONS, GRASP_SHIFT_TRIES):
+        for dx, dy in directions[:tries]:
+            shift = (round(fraction * max_x * dx, 4), round(fraction * max_y * dy, 4))
+            if shift not in shifts and math.hypot(*shift) > 1e-3:
+                shifts.append(shift)
+    return shifts
+
+
+def _pick_grasps(part: np.ndarray, part_type: str) -> List[Tuple[Tuple[float, float], float, int]]:
+    """(shift on the top face, cup tilt, tilt direction: index into ``_inward_directions``) in the
+    order a pick tries them."""
+    shifts = grasp_shifts(part, part_type)
+    grasps: List[Tuple[Tuple[float, float], float, int]] = [(shift, 0.0, 0) for shift in shifts]
+    directions = len(_inward_directions(part))
+    grasps += [(shift, tilt, k) for k in range(directions) for tilt in GRASP_TILTS_RAD for shift in shifts[:4]]
+    return grasps
+
+
+def _grasp_pose(part: np.ndarray, part_type: str, yaw: float, shift: Tuple[float, float],
+                tilt_rad: float, direction: int = 0) -> np.ndarray:
+    """The suction face at a grasp: on the top face at ``shift``, pressed PRESS_DEPTH_M in at its
+    lowest rim point, its axis leaning ``tilt_rad`` so that the wrist moves away from the bin's
+    walls (``direction``: which of ``_inward_directions``)."""
+    if tilt_rad == 0.0:
+        return grasp_face_pose(part, part_type, -PRESS_DEPTH_M, yaw, shift)
+    lift = ur10.SUCTION_CUP_RADIUS_M * math.sin(tilt_rad)
+    pose = grasp_face_pose(part, part_type, lift - PRESS_DEPTH_M, yaw, shift)
+    up = -pose[:3, 2]
+    directions = _inward_directions(part)
+    if direction >= len(directions):
+        return pose
+    axis = np.cross(up, directions[direction])
+    norm = float(np.linalg.norm(axis))
+    if norm < 1e-6:
+        return pose
+    tilted = pose.copy()
+    tilted[:3, :3] = _axis_rotation(axis / norm, tilt_rad) @ pose[:3, :3]
+    return tilted
+
+
+def _axis_rotation(axis: np.ndarray, angle_rad: float) -> np.ndarray:
+    """3x3 rotation by ``angle_rad`` about the unit ``axis`` (Rodrigues)."""
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    return np.eye(3) + math.sin(angle_rad) * k + (1.0 - math.cos(angle_rad)) * (k @ k)
 
 
 def _pick_wrist_3(wrist_3_now: float) -> float:
@@ -527,7 +641,8 @@ def _pick_wrist_3(wrist_3_now: float) -> float:
 
 
 def _pick_from(checker: _Checker, q_now: np.ndarray, q_grasp: np.ndarray, grasp_pose: np.ndarray,
-               pre_pose: np.ndarray, part_type: str, yaw: float) -> Optional[PickMotion]:
+               pre_pose: np.ndarray, part_type: str, held: GraspOffset,
+               home_rail: Optional[float] = None) -> Optional[PickMotion]:
     if not checker.is_clear(q_grasp, None):
         return None
     descend_piece = _cartesian_piece_into(q_grasp, pre_pose, grasp_pose, DESCEND_SPEED_MPS,
@@ -541,7 +656,6 @@ def _pick_from(checker: _Checker, q_now: np.ndarray, q_grasp: np.ndarray, grasp_
     approach = _connect(checker, q_now, q_pre, _shifted_along_axis(pre_pose, VIA_RISE_M), None)
     if approach is None:
         return None
-    held = nominal_grasp(part_type, yaw, PRESS_DEPTH_M)
     off_floor = _shifted_along_axis(grasp_pose, LIFT_UNCHECKED_M)
     lifted = _shifted_along_axis(grasp_pose, LIFT_HEIGHT_M)
     first = _cartesian_piece(q_grasp, grasp_pose, off_floor, LIFT_SPEED_MPS, LIFT_ACCELERATION_MPS2, "lift-off", False)
@@ -550,7 +664,7 @@ def _pick_from(checker: _Checker, q_now: np.ndarray, q_grasp: np.ndarray, grasp_
     second = _cartesian_piece(first.end, off_floor, lifted, LIFT_SPEED_MPS, LIFT_ACCELERATION_MPS2, "lift-up")
     if second is None:
         return None
-    home = transport_pose(float(q_grasp[0]), _side_of(grasp_pose), second.end)
+    home = transport_pose(float(q_grasp[0]) if home_rail is None else home_rail, _side_of(grasp_pose), second.end)
     lift = _connect_from_pieces(checker, q_grasp, [first, second], home, held)
     if lift is None:
         return None
@@ -663,6 +777,12 @@ class StationReach:
 def _reach_seed(rail_m: float) -> np.ndarray:
     seed = np.array([rail_m, 0.0, -1.2, 1.9, -2.3, -math.pi / 2, 0.0])
     return transport_pose(rail_m, FACING_BINS, seed)
+
+
+def folded_pose(rail_m: float, facing: str = FACING_BELT) -> np.ndarray:
+    """The arm folded in the transport pose at ``rail_m`` facing ``facing`` (as after a place)."""
+    seed = _reach_seed(rail_m)
+    return seed if facing == FACING_BINS else transport_pose(rail_m, facing, seed)
 
 
 def _pick_sample_reachable(checker: _Checker, part_pose: np.ndarray, rail_m: float, seed: np.ndarray) -> bool:

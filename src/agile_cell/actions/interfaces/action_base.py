@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import threading
 from dataclasses import dataclass
-from typing import Callable, Dict, Optional
+from typing import Callable, Dict, List, Optional
 
 import rospy
 from std_msgs.msg import String
@@ -22,7 +22,7 @@ from agile_cell.actions.errors import ActionCancelled, ActionFailure
 from agile_cell.actions.interfaces.motion_executor import MotionExecutor
 from agile_cell.actions.interfaces.prefetch import PlanFollower, Prefetcher
 from agile_cell.actions.interfaces.world_listener import WorldModelListener
-from agile_cell.actions.world_model import HELD_TYPE_TOPIC
+from agile_cell.actions.world_model import EXCLUDED_PARTS_TOPIC, HELD_TYPE_TOPIC
 from agile_cell.planning.ros.action_interface import DispatchedAction
 
 StopFn = Callable[[], bool]
@@ -53,6 +53,8 @@ class SharedCell:
         self._lookahead: Optional[Lookahead] = None
         self._lock = threading.Lock()
         self._held: Optional[HeldPart] = None
+        self._excluded_pub = rospy.Publisher(EXCLUDED_PARTS_TOPIC, String, queue_size=1, latch=True)
+        self._excluded: List[str] = []
 
     def set_lookahead(self, lookahead: Optional["Lookahead"]) -> None:
         """What plans the next arm action's motion in the background (see ``lookahead``); None: nothing."""
@@ -73,6 +75,15 @@ class SharedCell:
         with self._lock:
             self._held = held
         self._held_pub.publish(String(data=held.type if held else ""))
+
+    def exclude_part(self, part: str) -> None:
+        """``part`` cannot be picked by any means: publish every excluded part so far (latched
+        ``/cell_actions/excluded_parts``), so the population leaves it out of the next problems."""
+        with self._lock:
+            if part not in self._excluded:
+                self._excluded.append(part)
+            names = " ".join(self._excluded)
+        self._excluded_pub.publish(String(data=names))
 
     def box_poses(self, exclude: str = "") -> Dict[str, tuple]:
         """World poses of the boxes still on the belt (from TF), optionally without one."""

@@ -81,7 +81,10 @@ class CellActionsNode(ActionInterface):
     registered parts, the slots' poses in their boxes, the boxes' shipments.
 
     ROS Publishers: **/cell_actions/held_type** (std_msgs/String, latched): the type the gripper
-    holds after a confirmed pick, '' for none (the population reads it when it re-senses).
+    holds after a confirmed pick, '' for none (the population reads it when it re-senses);
+    **/cell_actions/excluded_parts** (std_msgs/String, latched): the names (space separated) of
+    every part a ur_pick found unreachable by any grasp or rail position (the population leaves
+    them out of ``in_bin``, so a pick that failed for a geometric reason is never planned again).
     """
 
     PDDL_ACTION_NAMES = OPERATORS

@@ -9,7 +9,7 @@ from agile_cell.actions.errors import ActionFailure
 from agile_cell.actions.interfaces import ur_pick, ur_place
 from agile_cell.actions.interfaces.action_base import Lookahead, SharedCell
 from agile_cell.actions.interfaces.prefetch import Prefetched
-from agile_cell.kinematics.motion import plan_pick, plan_place
+from agile_cell.kinematics.motion import PICK_RAIL_SHIFTS_M, plan_pick, plan_place
 from agile_cell.planning.ros.action_interface import DispatchedAction
 
 IDLE_POWER = 0.0
@@ -31,7 +31,8 @@ def next_arm_action_planner(cell: SharedCell) -> Lookahead:
             def pick_job() -> Optional[Prefetched]:
                 record = ur_pick.part_record(cell, part, part_type, bin_name)
                 target = ur_pick.sense_part(cell, record, bin_name, wait=False)
-                motion = plan_pick(q_start, target, part_type, box_poses_world=list(cell.box_poses().values()))
+                motion = plan_pick(q_start, target, part_type, box_poses_world=list(cell.box_poses().values()),
+                                   rail_shifts_m=PICK_RAIL_SHIFTS_M)
                 return Prefetched(q_start, target, motion)
 
             cell.prefetcher.submit(step.action_id, pick_job)

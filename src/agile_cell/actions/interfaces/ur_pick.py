@@ -2,6 +2,10 @@
 
 The part is where the bin's logical camera sees it now (the detection of type ``?k`` nearest
 the registered pose of ``?p``: the plan follows the sensed world, not the nominal layout).
+The motion tries the centred grasp, then off-centre and slightly tilted grasps and rail shifts
+(``kinematics.motion.plan_pick``); when none is clear the part is unreachable by any means: it is
+excluded (``SharedCell.exclude_part``, the population then drops its ``in_bin``), so the next
+problem uses another part instead of dispatching the same pick again.
 Steps: approach above it, enable suction, descend; ``attached`` must come by the end of the
 descent (else: suction off, back out, fail); lift, watching ``attached`` (it going false means
 the part was lost: fail); then the arm holds it in the transport pose facing the bins.
@@ -17,7 +21,7 @@ from agile_cell.actions.parts import PartRecord, nearest_sighting
 from agile_cell.actions.sensing import bin_sightings
 from agile_cell.kinematics import ur10
 from agile_cell.kinematics.grasp import MotionError, grasp_from_poses
-from agile_cell.kinematics.motion import plan_pick
+from agile_cell.kinematics.motion import PICK_RAIL_SHIFTS_M, plan_pick
 from agile_cell.planning.ros.action_interface import DispatchedAction
 
 MAX_SIGHTING_DISTANCE_M = 0.15       # the part must be within this of its registered pose
@@ -80,9 +84,13 @@ class UrPick(ActionHandler):
             motion, how = ready.motion, "prefetched"
         else:
             try:
-                motion = plan_pick(q_now, target, part_type, box_poses_world=list(self.cell.box_poses().values()))
+                motion = plan_pick(q_now, target, part_type, box_poses_world=list(self.cell.box_poses().values()),
+                                   rail_shifts_m=PICK_RAIL_SHIFTS_M)
             except MotionError as error:
-                raise ActionFailure(f"no pick of {part} in {bin_name}: {error}") from None
+                # geometric: no grasp, tilt or rail shift reaches it; the same pick would fail again
+                self.cell.exclude_part(part)
+                raise ActionFailure(f"no pick of {part} in {bin_name}: {error}; {part} is excluded from "
+                                    f"the next problems (unreachable by any grasp or rail position)") from None
             how = "planned"
         offset_mm = 1000.0 * float(np.linalg.norm(np.subtract(target[0], record.xyz)))
         self.say(action, f"{part} seen at {np.round(target[0], 3).tolist()} ({offset_mm:.0f} mm from its "

@@ -315,3 +315,32 @@ def sensed_updates(current_facts: Iterable[Fact], sensed: Sensed) -> List[Update
 def removal_updates(instances: Iterable[Instance]) -> List[Update]:
     """REMOVE_KNOWLEDGE of objects (the store also drops their facts, fluents and goals)."""
     return [Update(UpdateType.REMOVE_KNOWLEDGE, instance) for instance in instances]
+
+
+# ---- insufficient products ------------------------------------------------------------------------
+
+def short_slots(slots: Sequence[Slot], filled: Iterable[str], supply_by_type: Mapping[str, int],
+                ship_order: Sequence[str], shipped: Iterable[str] = ()) -> List[Slot]:
+    """Slots no good part is left for (ARIAC's insufficient-products case), to give up so that the
+    boxes ship as complete as possible instead of the planner finding no plan.
+
+    ``supply_by_type``: good parts of each type still available (in bins and not excluded, plus
+    the one held). For every type whose open slots (not ``filled``, box not ``shipped``) outnumber
+    its supply, the surplus is given up from the box the drone takes last (``ship_order``: first
+    shipped first), last slot first, so the earlier shipments stay complete.
+    """
+    done = set(filled)
+    gone = set(shipped)
+    rank = {box: index for index, box in enumerate(ship_order)}
+    open_by_type: Dict[str, List[Slot]] = {}
+    for slot in slots:
+        if slot.name not in done and slot.box not in gone:
+            open_by_type.setdefault(slot.type, []).append(slot)
+    short: List[Slot] = []
+    for part_type, open_slots in sorted(open_by_type.items()):
+        surplus = len(open_slots) - max(int(supply_by_type.get(part_type, 0)), 0)
+        if surplus <= 0:
+            continue
+        ordered = sorted(enumerate(open_slots), key=lambda item: (rank.get(item[1].box, len(rank)), item[0]))
+        short += [slot for _, slot in ordered[-surplus:]]
+    return short

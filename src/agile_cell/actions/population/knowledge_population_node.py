@@ -5,7 +5,7 @@ import sys
 import threading
 import time
 from dataclasses import dataclass
-from typing import Any, Callable, Dict, List, Optional, Sequence
+from typing import Any, Callable, Dict, List, Optional, Sequence, Set
 
 import rospy
 from std_msgs.msg import String
@@ -17,14 +17,16 @@ from agile_cell.actions.cell_io import CellIO, now_s
 from agile_cell.actions.cell_model import BeltModel, CellLayout, Durations
 from agile_cell.actions.errors import ActionsError, ConfigError, PopulationError
 from agile_cell.actions.messages import cell_model_msg, order_spec_of
-from agile_cell.actions.model_source import build_cell_model
+from agile_cell.actions.model_source import build_cell_model, pick_problem
 from agile_cell.actions.orders import OrderBook, OrderSpec, Slot
 from agile_cell.actions.parts import PartRegistry, PartSighting
 from agile_cell.actions.population.knowledge import (
     DYNAMIC_PREDICATES, KnowledgeSet, WorldState, add_updates, order_knowledge, part_knowledge,
-    removal_updates, sensed_knowledge, sensed_updates, static_knowledge, total_time_metric, unsensed_kinds)
+    removal_updates, sensed_knowledge, sensed_updates, short_slots, static_knowledge, total_time_metric,
+    unsensed_kinds)
 from agile_cell.actions.sensing import box_products, filled_slots, world_products, bin_sightings
-from agile_cell.actions.world_model import CELL_MODEL_TOPIC, HELD_TYPE_TOPIC, BoxInfo, WorldModel
+from agile_cell.actions.world_model import (CELL_MODEL_TOPIC, EXCLUDED_PARTS_TOPIC, HELD_TYPE_TOPIC, BoxInfo,
+                                            WorldModel)
 from agile_cell.msg import CellModel, Order
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.knowledge.items import Fact, FunctionValue, Instance, Update, UpdateType
@@ -91,7 +93,9 @@ class KnowledgePopulationNode:
     and start positions, the belt offsets (see :mod:`agile_cell.actions.world_model`).
 
     ROS Subscribers: **/ariac/orders** (agile_cell/Order), **/cell_actions/held_type**
-    (std_msgs/String, latched: the type the gripper holds, '' for none), and the sensors of
+    (std_msgs/String, latched: the type the gripper holds, '' for none),
+    **/cell_actions/excluded_parts** (std_msgs/String, latched: parts unreachable by any means,
+    space separated; they never get ``in_bin`` again, each is reported once), and the sensors of
     :class:`~agile_cell.actions.cell_io.CellIO` (bin and belt logical cameras, joint and gripper
     states, conveyor and drone states, TF).
 
@@ -108,6 +112,11 @@ class KnowledgePopulationNode:
     never fights the effects of a running action. ``drone_ready`` is always sensed true: a
     ``ship_box`` waits for the drone itself, and false would make every shipping goal
     unreachable for the planner. The arm is at the station nearest its rail position.
+
+    Insufficient products (ARIAC): when the good parts of a type left (in bins, not excluded, or
+    held) are fewer than the open slots of that type, the surplus slots are given up (removed with
+    their goals, the box's ``unfilled`` lowered), from the box the drone takes last, and reported
+    once each: the boxes ship as complete as possible instead of the planner finding no plan.
     """
 
     def __init__(self, config: KnowledgePopulationConfig, layout: CellLayout, durations: Durations) -> None:
@@ -132,6 +141,9 @@ class KnowledgePopulationNode:
         self._model_pub = rospy.Publisher(CELL_MODEL_TOPIC, CellModel, queue_size=1, latch=True)
         self._held_type = ""
         self._held_sub = rospy.Subscriber(HELD_TYPE_TOPIC, String, self._on_held_type, queue_size=1)
+        self._excluded: Set[str] = set()
+        self._given_up: Dict[str, Slot] = {}
+        self._excluded_sub = rospy.Subscriber(EXCLUDED_PARTS_TOPIC, String, self._on_excluded, queue_size=10)
 
     # ---- lifecycle -----------------------------------------------------------------------
 
@@ -206,6 +218,7 @@ class KnowledgePopulationNode:
         if sightings is None:
             raise PopulationError("the bin cameras report nothing")
         self.registry.update(sightings, bins_seen=self.layout.bins)
+        self._check_pickable(self.registry.records)
         self._publish_model()
         knowledge = (static_knowledge(self.layout, self.belt, self.durations, self.registry.types())
                      + part_knowledge(self.registry.records.values()))
@@ -254,6 +267,7 @@ class KnowledgePopulationNode:
             sensed_bins = frozenset(self.layout.bins)
             if new:
                 rospy.loginfo("%s: new parts sensed: %s", rospy.get_name(), ", ".join(new))
+                self._check_pickable(new)
                 self.kb.update(add_updates(part_knowledge(self.registry.get(n) for n in new)))
             self._publish_model()
         box_poses = self.io.box_frames(self.boxes, BOX_FRAME_MAX_AGE_S)
@@ -271,7 +285,8 @@ class KnowledgePopulationNode:
                     filled.update({s.name: s.name in full for s in slots})
         return WorldState(
             station=station, gripper_attached=attached, held_type=held_type,
-            parts_in_bin=self.registry.in_bin(), sensed_bins=sensed_bins,
+            parts_in_bin={part: bin_name for part, bin_name in self.registry.in_bin().items()
+                          if part not in self._excluded}, sensed_bins=sensed_bins,
             registered_parts={n: r.bin for n, r in self.registry.records.items()},
             offset=offset, belt_moving=None if power is None else power != 0.0,
             boxes_on_belt=frozenset(box_poses), filled_slots=filled, drone_ready=True)
@@ -291,7 +306,7 @@ class KnowledgePopulationNode:
     def _sync(self, shipped_before: Sequence[str], state: Optional[WorldState] = None) -> bool:
         """Make the KB's dynamic facts say what the sensors say (lock held)."""
         state = state if state is not None else self._world_state(now_s())
-        sensed = sensed_knowledge(state, self.belt, self.book.slots(), self.boxes, shipped_before)
+        sensed = sensed_knowledge(state, self.belt, self._active_slots(), self.boxes, shipped_before)
         updates = sensed_updates(self._current_facts(), sensed)
         removed = [str(u.item) for u in updates if u.update_type == UpdateType.REMOVE_KNOWLEDGE]
         added = [str(u.item) for u in updates if u.update_type == UpdateType.ADD_KNOWLEDGE
@@ -301,7 +316,61 @@ class KnowledgePopulationNode:
             rospy.loginfo("%s: sensed: %s%s", rospy.get_name(),
                           "removed " + " ".join(removed) + "; " if removed else "",
                           "added " + " ".join(added) if added else "")
-        return ok
+        return self._give_up_short_slots() and ok
+
+    def _active_slots(self) -> List[Slot]:
+        """The orders' slots that are not given up (lock held)."""
+        return [slot for slot in self.book.slots() if slot.name not in self._given_up]
+
+    def _give_up_short_slots(self) -> bool:
+        """Give up the slots no good part is left for (see the class docstring; lock held)."""
+        # Errs toward keeping slots: the supply counts the parts last sensed in bins (a part picked
+        # since still counts) and the held one; open slots are those known empty (a place under
+        # way is not). Shortly after a re-sense both are exact.
+        facts = self._current_facts()
+        supply: Dict[str, int] = {}
+        for name, record in self.registry.records.items():
+            if record.in_bin and name not in self._excluded:
+                supply[record.type] = supply.get(record.type, 0) + 1
+        for fact in facts:
+            if fact.predicate == "holding":
+                supply[fact.args[1]] = supply.get(fact.args[1], 0) + 1
+        empty = {fact.args[0] for fact in facts if fact.predicate == "slot_empty"}
+        filled = {slot.name for slot in self._active_slots() if slot.name not in empty}
+        shipped = {fact.args[0] for fact in facts if fact.predicate == "shipped"}
+        short = short_slots(self._active_slots(), filled, supply, self.belt.boxes_right_to_left(), shipped)
+        if not short:
+            return True
+        for slot in short:
+            self._given_up[slot.name] = slot
+            rospy.logwarn("%s: insufficient products: no good %s left for %s (%s, %s): given up, the box "
+                          "ships without it", rospy.get_name(), slot.type, slot.name, slot.shipment_type, slot.box)
+        updates = removal_updates(Instance("slot", slot.name) for slot in short)
+        for box in sorted({slot.box for slot in short}):
+            still_open = sum(1 for s in self._active_slots() if s.box == box and s.name not in filled)
+            updates.append(Update(UpdateType.ADD_KNOWLEDGE, FunctionValue("unfilled", (box,), float(still_open))))
+        return self.kb.update(updates)
+
+    def _check_pickable(self, names: Sequence[str]) -> None:
+        """Exclude the parts no grasp or rail shift of their bin's station reaches (reported once)."""
+        for name in names:
+            record = self.registry.get(name)
+            if record is None or name in self._excluded:
+                continue
+            problem = pick_problem(record.bin, (record.xyz, record.quat), record.type)
+            if problem is not None:
+                self._excluded.add(name)
+                rospy.logwarn("%s: %s cannot be picked by any grasp or rail position (%s): left out of every "
+                              "problem, another part of its type is used", rospy.get_name(), name, problem)
+
+    def _on_excluded(self, msg: String) -> None:
+        names = set(msg.data.split())
+        with self._lock:
+            new = sorted(names - self._excluded)
+            self._excluded |= names
+        for name in new:
+            rospy.logwarn("%s: %s cannot be picked by any grasp or rail position: left out of every next "
+                          "problem (another part of its type is used)", rospy.get_name(), name)
 
     def _on_resense(self, _request: Any) -> TriggerResponse:
         try:
@@ -370,13 +439,15 @@ class KnowledgePopulationNode:
         if not self.kb.update(updates):
             raise PopulationError("the knowledge base rejected the slots (see its log)")
         state = WorldState(filled_slots={s.name: False for s in added})
-        sensed = sensed_knowledge(state, self.belt, self.book.slots(), self.boxes)
+        sensed = sensed_knowledge(state, self.belt, self._active_slots(), self.boxes)
         boxes = {s.box for s in added} | {s.box for s in removed}
         updates = [u for u in sensed_updates(self._current_facts(), sensed)
                    if not isinstance(u.item, FunctionValue) or (u.item.args and u.item.args[0] in boxes)]
         updates += [Update(UpdateType.ADD_GOAL, goal) for goal in knowledge.goals]
         if not self.kb.update(updates):
             raise PopulationError("the knowledge base rejected the orders' goals (see its log)")
+        if not self._give_up_short_slots():
+            raise PopulationError("the knowledge base rejected giving up slots (see its log)")
         rospy.loginfo("%s: %d slot(s) and %d goal(s) added for %s (boxes: %s)", rospy.get_name(), len(added),
                       len(knowledge.goals), ", ".join(o.order_id for o in orders),
                       ", ".join(f"{b} <- {s}" for s, b in self.book.box_of_shipment.items()))

@@ -1,0 +1,90 @@
+"""How much of a bin the arm can pick from: a sweep over positions and yaws per part type (pure).
+
+``python -m agile_cell.kinematics.pick_sweep [--bins bin3 bin5] [--grid 5]`` prints the success
+rate per bin and type. Positions span what the trial loader accepts (the part's check radius
+inside the 2 cm walls, the corners included), yaws are spread over a turn; each pose is planned
+with :func:`agile_cell.kinematics.motion.plan_pick` from the bin's station folded toward the belt,
+with every grasp and ``PICK_RAIL_SHIFTS_M``, as the action interface does.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+from dataclasses import dataclass
+from typing import List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from agile_cell.cell import layout
+from agile_cell.cell.parts import PART_TYPES, part_shape
+from agile_cell.kinematics import motion
+from agile_cell.kinematics.clearance import bin_frame
+from agile_cell.kinematics.grasp import MotionError, rotation_about_z, translation
+
+#: Half the inner bin floor (m) from its centre: a part's footprint must stay inside (the loader's rule).
+INNER_HALF_X_M = layout.BIN_DEPTH_M / 2.0 - layout.BIN_WALL_THICKNESS_M
+INNER_HALF_Y_M = layout.BIN_WIDTH_M / 2.0 - layout.BIN_WALL_THICKNESS_M
+DEFAULT_YAWS_RAD: Tuple[float, ...] = (0.0, 0.7, 1.6, 2.5, -2.2)
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """Picks tried and succeeded for one bin and type; the (x, y) in the bin frame of each failure."""
+
+    bin: str
+    part_type: str
+    tried: int
+    succeeded: int
+    failed_xy: Tuple[Tuple[float, float], ...]
+
+    @property
+    def rate(self) -> float:
+        """Fraction of the poses that are pickable."""
+        return self.succeeded / self.tried if self.tried else 1.0
+
+
+def sweep_positions(part_type: str, grid: int) -> List[Tuple[float, float]]:
+    """``grid`` x ``grid`` positions (bin frame, m) from wall to wall for ``part_type``."""
+    radius = part_shape(part_type).check_radius_m
+    xs = np.linspace(-(INNER_HALF_X_M - radius), INNER_HALF_X_M - radius, grid)
+    ys = np.linspace(-(INNER_HALF_Y_M - radius), INNER_HALF_Y_M - radius, grid)
+    return [(round(float(x), 4), round(float(y), 4)) for x in xs for y in ys]
+
+
+def sweep_bin(bin_name: str, part_type: str, grid: int = 5,
+              yaws_rad: Sequence[float] = DEFAULT_YAWS_RAD) -> SweepResult:
+    """Plan a pick of ``part_type`` at every sweep pose in ``bin_name``."""
+    rail = motion.ARM_STATIONS[bin_name]
+    start = motion.folded_pose(rail, motion.FACING_BELT)
+    tried = succeeded = 0
+    failed: List[Tuple[float, float]] = []
+    for x, y in sweep_positions(part_type, grid):
+        for yaw in yaws_rad:
+            pose = bin_frame(bin_name) @ translation((x, y, 0.0)) @ rotation_about_z(yaw)
+            tried += 1
+            try:
+                motion.plan_pick(start, pose, part_type, rail_shifts_m=motion.PICK_RAIL_SHIFTS_M)
+                succeeded += 1
+            except MotionError:
+                if (x, y) not in failed:
+                    failed.append((x, y))
+    return SweepResult(bin_name, part_type, tried, succeeded, tuple(failed))
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Print the sweep's success rate per bin and type."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--bins", nargs="+", default=["bin3", "bin5"], choices=list(layout.BIN_NAMES))
+    parser.add_argument("--types", nargs="+", default=list(PART_TYPES), choices=list(PART_TYPES))
+    parser.add_argument("--grid", type=int, default=5)
+    args = parser.parse_args(argv)
+    for bin_name in args.bins:
+        for part_type in args.types:
+            result = sweep_bin(bin_name, part_type, args.grid)
+            print(f"{bin_name} {part_type:16s} {result.succeeded:4d}/{result.tried:<4d} "
+                  f"{100.0 * result.rate:5.1f} %  failed at {list(result.failed_xy)}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

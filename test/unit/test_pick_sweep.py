@@ -1,0 +1,63 @@
+"""Agility: parts anywhere in a bin are pickable (plain numpy).
+
+Poses at the trial loader's limits (the footprint touching a wall) at odd yaws, for all five part
+types, planned from the bin's station folded toward the belt (as after a place) with the grasps
+and rail shifts the action interface uses.
+"""
+import math
+
+import pytest
+
+from agile_cell.cell.parts import PART_TYPES, part_shape
+from agile_cell.kinematics import motion, pick_sweep
+from agile_cell.kinematics.grasp import rotation_about_z
+
+#: Per type, poses against each wall at an odd yaw (bin frame x, y as a fraction of the loader's
+#: limit). The full grid sweep (positions x yaws, every bin) is ``python -m
+#: agile_cell.kinematics.pick_sweep``; its rates are in the note.
+WALL_POSES = ((0.0, 1.0), (-1.0, 0.0), (1.0, -1.0))
+
+
+@pytest.mark.parametrize("part_type", PART_TYPES)
+def test_parts_against_every_wall_at_odd_yaws_are_pickable(part_type):
+    rail = motion.ARM_STATIONS["bin3"]
+    limit_x, limit_y = (half - part_shape(part_type).check_radius_m
+                        for half in (pick_sweep.INNER_HALF_X_M, pick_sweep.INNER_HALF_Y_M))
+    failed = []
+    for (fx, fy), yaw in zip(WALL_POSES, (0.7, 2.5, -2.2)):
+        part = (motion.bin_frame("bin3") @ motion.translation((fx * limit_x, fy * limit_y, 0.0))
+                @ rotation_about_z(yaw))
+        try:
+            motion.plan_pick(motion.folded_pose(rail), part, part_type, rail_shifts_m=motion.PICK_RAIL_SHIFTS_M)
+        except motion.MotionError as error:
+            failed.append((fx, fy, str(error)))
+    assert failed == []
+
+
+def test_the_sweep_reports_the_rate_and_where_it_failed():
+    result = pick_sweep.sweep_bin("bin3", "disk_part", grid=2, yaws_rad=(0.3,))
+    assert (result.tried, result.succeeded, result.failed_xy, result.rate) == (4, 4, (), 1.0)
+    assert len(pick_sweep.sweep_positions("gear_part", 3)) == 9
+
+
+def test_off_centre_grasps_lead_toward_the_bin_centre_and_keep_the_cup_on_the_part():
+    part = motion.bin_frame("bin3") @ motion.translation((0.0, 0.25, 0.0))
+    shifts = motion.grasp_shifts(part, "gear_part")
+    assert shifts[0] == (0.0, 0.0)
+    assert shifts[1][1] < 0.0 and abs(shifts[1][0]) < 1e-6      # first away from the +y wall
+    reach = motion.max_grasp_shift_m("gear_part")[0]
+    assert all(math.hypot(*s) <= reach + 1e-6 for s in shifts)
+    assert motion.grasp_shifts(part, "piston_rod_part")[1:] and all(
+        abs(s[1]) < 1e-9 for s in motion.grasp_shifts(part, "piston_rod_part"))   # a rod is too narrow across
+
+
+def test_a_part_near_a_wall_is_picked_off_centre_and_the_lift_returns_to_the_station():
+    rail = motion.ARM_STATIONS["bin3"]
+    part = motion.bin_frame("bin3") @ motion.translation((0.0, -0.251, 0.0))
+    pick = motion.plan_pick(motion.folded_pose(rail), part, "gear_part", rail_shifts_m=motion.PICK_RAIL_SHIFTS_M)
+    face_in_part = pick.nominal_grasp.part_to_face
+    off_axis = math.hypot(float(face_in_part[0, 3]), float(face_in_part[1, 3]))
+    tilt = math.acos(min(1.0, abs(float(face_in_part[2, 2]))))
+    assert off_axis > 0.005 or tilt > math.radians(5.0)     # not the centred grasp (its wrist hits the wall)
+    assert tilt < math.radians(18.0)                          # ARIAC's gripper takes it
+    assert abs(float(pick.lift.end[0]) - rail) < 1e-6        # the arm ends where it started
