@@ -47,7 +47,7 @@ def test_the_four_required_trials_exist():
 def test_every_shipped_trial_loads_and_is_satisfiable(path):
     trial = load_trial(path)
     assert trial.orders, "a shipped trial should have orders"
-    if os.path.basename(path).startswith("insufficient"):
+    if os.path.basename(path) == "insufficient_products.yaml":
         assert trial.satisfiability_problems() != []   # the case it exercises: too few good parts
     else:
         assert trial.satisfiability_problems() == []

@@ -476,8 +476,9 @@ def plan_move_rail(q_now7: Sequence[float], rail_target_m: float, facing: Option
     raise MotionError(f"no clear rail move from rail {q_now[0]:.3f} m to {rail_target_m:.3f} m")
 
 
-#: Rail shifts (m, from where the arm stands) a pick may take to reach a part near a bin wall
-#: (``plan_pick(..., rail_shifts_m=PICK_RAIL_SHIFTS_M)``); the lift returns to where it started.
+#: Rail shifts (m, from where the arm stands) a pick may take to reach a part near a bin wall, and a
+#: place of a part held off-centre or tilted (``rail_shifts_m=PICK_RAIL_SHIFTS_M``); the lift or
+#: retreat returns to where it started.
 PICK_RAIL_SHIFTS_M: Tuple[float, ...] = (0.0, -0.2, 0.2, -0.35, 0.35)
 
 
@@ -506,15 +507,19 @@ def plan_pick(q_now7: Sequence[float], part_pose_world: PoseLike, part_type: str
     home_rail = float(q_now[0])
     checker = _Checker(_clearance_for(box_poses_world), limits)
     wrist_3 = _pick_wrist_3(float(q_now[6]))
-    # per rail shift: every grasp in the order they are preferred; their grasp configurations are
-    # checked in one batch, then only the clear ones are planned in full
+    # in stages (the centred grasp without a rail shift, the other grasps, then each rail shift):
+    # a stage's grasp configurations are checked in one batch, then only the clear ones are
+    # planned in full; the usual pick is planned as quickly as with the centred grasp alone
     tried: List[np.ndarray] = []
-    for rail_shift in rail_shifts_m:
-        rail = home_rail + float(rail_shift)
+    grasps = _pick_grasps(part, part_type)
+    stages = [(0.0, grasps[:1]), (0.0, grasps[1:])] if 0.0 in rail_shifts_m else []
+    stages += [(float(shift), grasps) for shift in rail_shifts_m if float(shift) != 0.0]
+    for rail_shift, stage in stages:
+        rail = home_rail + rail_shift
         if not ur10.LOWER_LIMITS[0] <= rail <= ur10.UPPER_LIMITS[0]:
             continue
         options: List[Tuple[np.ndarray, np.ndarray, np.ndarray]] = []
-        for shift, tilt_rad, direction in _pick_grasps(part, part_type):
+        for shift, tilt_rad, direction in stage:
             for candidate in ik_candidates(_grasp_pose(part, part_type, 0.0, shift, tilt_rad, direction), rail, q_now):
                 q_grasp = candidate.copy()
                 q_grasp[6] = wrist_3
@@ -688,10 +693,13 @@ def _connect_from_pieces(checker: _Checker, start: np.ndarray, head: Sequence[Pi
 
 def plan_place(q_now7: Sequence[float], target_part_pose_world: PoseLike, grasp: GraspOffset,
                box_poses_world: Optional[Sequence[PoseLike]] = None,
-               limits: MotionLimits = MotionLimits()) -> PlaceMotion:
+               limits: MotionLimits = MotionLimits(),
+               rail_shifts_m: Sequence[float] = (0.0,)) -> PlaceMotion:
     """Plan putting the held part (``grasp``) down with its bottom-centre frame at ``target_part_pose_world``.
 
-    The target is e.g. box frame pose x order product pose (z on the box floor). The rail stays.
+    The target is e.g. box frame pose x order product pose (z on the box floor). The rail stays
+    unless the place needs one of ``rail_shifts_m`` (a part held off-centre or tilted, see
+    :func:`plan_pick`); the retreat then brings it back, so the arm ends where it started.
     ``box_poses_world``: the shipping boxes to keep clear of, the target box included (default
     None: one box centred at the logical belt position nearest the target; ``[]``: no box, e.g.
     to put a part back into a bin). The part is released ``RELEASE_HEIGHT_M`` above the target,
@@ -706,21 +714,25 @@ def plan_place(q_now7: Sequence[float], target_part_pose_world: PoseLike, grasp:
     else:
         boxes = list(box_poses_world)
     checker = _Checker(_clearance_for(boxes), limits)
-    rail = float(q_now[0])
-    for release_height in RELEASE_HEIGHTS_M:
-        release_pose = grasp.face_pose_for(translation((0.0, 0.0, release_height)) @ target)
-        for q_release in ik_candidates(release_pose, rail, q_now):
-            if not checker.is_clear(q_release, grasp):
-                continue
-            motion = _place_from(checker, q_now, q_release, release_pose, release_height, grasp)
-            if motion is not None:
-                return motion
+    home_rail = float(q_now[0])
+    for rail_shift in rail_shifts_m:
+        rail = home_rail + float(rail_shift)
+        if not ur10.LOWER_LIMITS[0] <= rail <= ur10.UPPER_LIMITS[0]:
+            continue
+        for release_height in RELEASE_HEIGHTS_M:
+            release_pose = grasp.face_pose_for(translation((0.0, 0.0, release_height)) @ target)
+            for q_release in ik_candidates(release_pose, rail, q_now):
+                if not checker.is_clear(q_release, grasp):
+                    continue
+                motion = _place_from(checker, q_now, q_release, release_pose, release_height, grasp, home_rail)
+                if motion is not None:
+                    return motion
     raise MotionError(f"no clear place of the {grasp.part_type} at {np.round(target[:3, 3], 3).tolist()} "
-                      f"from rail {rail:.3f} m")
+                      f"from rail {home_rail:.3f} m")
 
 
 def _place_from(checker: _Checker, q_now: np.ndarray, q_release: np.ndarray, release_pose: np.ndarray,
-                release_height: float, grasp: GraspOffset) -> Optional[PlaceMotion]:
+                release_height: float, grasp: GraspOffset, home_rail: Optional[float] = None) -> Optional[PlaceMotion]:
     pre_pose = _raised(release_pose, PLACE_APPROACH_HEIGHT_M)
     descend_piece = _cartesian_piece_into(q_release, pre_pose, release_pose, DESCEND_SPEED_MPS,
                                           DESCEND_ACCELERATION_MPS2, "descend")
@@ -737,7 +749,7 @@ def _place_from(checker: _Checker, q_now: np.ndarray, q_release: np.ndarray, rel
     rise = _cartesian_piece(q_release, release_pose, retreat_top, LIFT_SPEED_MPS, LIFT_ACCELERATION_MPS2, "retreat-up")
     if rise is None:
         return None
-    home = transport_pose(float(q_release[0]), _side_of(release_pose), rise.end)
+    home = transport_pose(float(q_release[0]) if home_rail is None else home_rail, _side_of(release_pose), rise.end)
     retreat = _connect_from_pieces(checker, q_release, [rise], home, None)
     if retreat is None:
         return None

@@ -71,6 +71,18 @@ def sweep_bin(bin_name: str, part_type: str, grid: int = 5,
     return SweepResult(bin_name, part_type, tried, succeeded, tuple(failed))
 
 
+def pickable_in_bin(bin_name: str, part_type: str, xyz_in_bin: Sequence[float], yaw_rad: float) -> bool:
+    """True if a part lying right way up at ``xyz_in_bin`` (bin frame, from the floor's centre) with
+    ``yaw_rad`` can be picked from the bin's station (any grasp, ``PICK_RAIL_SHIFTS_M``)."""
+    pose = bin_frame(bin_name) @ translation((xyz_in_bin[0], xyz_in_bin[1], 0.0)) @ rotation_about_z(yaw_rad)
+    try:
+        motion.plan_pick(motion.folded_pose(motion.ARM_STATIONS[bin_name]), pose, part_type,
+                         rail_shifts_m=motion.PICK_RAIL_SHIFTS_M)
+    except MotionError:
+        return False
+    return True
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Print the sweep's success rate per bin and type."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])

@@ -46,7 +46,7 @@ def next_arm_action_planner(cell: SharedCell) -> Lookahead:
                     target, boxes = ur_place.place_target(cell, slot, box, part_type)
                 except ActionFailure:
                     return None
-                motion = plan_place(q_start, target, grasp, box_poses_world=boxes)
+                motion = plan_place(q_start, target, grasp, box_poses_world=boxes, rail_shifts_m=PICK_RAIL_SHIFTS_M)
                 return Prefetched(q_start, target, motion, (grasp,))
 
             cell.prefetcher.submit(step.action_id, place_job)

@@ -19,7 +19,7 @@ from agile_cell.actions.errors import ActionFailure
 from agile_cell.cell.poses import Pose, compose, planar_distance, relative
 from agile_cell.actions.sensing import SLOT_POSITION_TOLERANCE_M, world_products
 from agile_cell.kinematics.grasp import MotionError
-from agile_cell.kinematics.motion import RELEASE_DWELL_S, plan_place
+from agile_cell.kinematics.motion import PICK_RAIL_SHIFTS_M, RELEASE_DWELL_S, plan_place
 from agile_cell.planning.ros.action_interface import DispatchedAction
 from agile_cell.cell.poses import rpy_to_quat
 
@@ -68,7 +68,7 @@ class UrPlace(ActionHandler):
             motion, how = ready.motion, "prefetched"
         else:
             try:
-                motion = plan_place(q_now, target, held.grasp, box_poses_world=boxes)
+                motion = plan_place(q_now, target, held.grasp, box_poses_world=boxes, rail_shifts_m=PICK_RAIL_SHIFTS_M)
             except MotionError as error:
                 raise ActionFailure(f"no place into {slot} of {box}: {error}") from None
             how = "planned"
