@@ -9,7 +9,9 @@ catkin_python_setup()
 
 # agile_cell's own messages (msg/). ARIAC's and ROSPlan's types are in their own packages with
 # their original names (msgs/osrf_gear, msgs/rosplan_knowledge_msgs, msgs/rosplan_dispatch_msgs).
-add_message_files(DIRECTORY msg)
+# Listed, not globbed: a new message file then changes this file, and CMake runs again.
+add_message_files(DIRECTORY msg FILES
+  CellBox.msg CellModel.msg CellPart.msg CellSlot.msg CellStray.msg PlanningCycle.msg)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs sensor_msgs trajectory_msgs diagnostic_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime rospy std_msgs std_srvs geometry_msgs

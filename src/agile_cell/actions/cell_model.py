@@ -82,6 +82,10 @@ class Durations:
         place_s: (station, belt position of the box) -> s.
         belt_s: number of positions moved (1, 2, ...) -> s.
         ship_s: the drone's whole cycle (call, collect, return) in s.
+        take_s: (station, belt position of the box) -> s to take a product out of a box there
+            (``ur_take_out`` / ``ur_clear_slot``); every can_place pair needs one.
+        discard_s: station -> s to drop the held part at that station's discard point.
+        check_s: s for a quality-control reading of a box at rest under a sensor.
     """
 
     move_s: Mapping[Tuple[str, str], float]
@@ -89,6 +93,9 @@ class Durations:
     place_s: Mapping[StationBin, float]
     belt_s: Mapping[int, float]
     ship_s: float
+    take_s: Mapping[StationBin, float] = field(default_factory=dict)
+    discard_s: Mapping[str, float] = field(default_factory=dict)
+    check_s: float = 1.0
 
 
 @dataclass(frozen=True)

@@ -8,12 +8,13 @@ from __future__ import annotations
 from geometry_msgs.msg import Point, Quaternion
 from geometry_msgs.msg import Pose as PoseMsg
 
+from agile_cell.actions.box_contents import Stray
 from agile_cell.actions.orders import OrderSpec, ProductSpec, ShipmentSpec, Slot
 from agile_cell.actions.parts import PartRecord
 from agile_cell.actions.sensing import CameraView
 from agile_cell.actions.world_model import BoxInfo, WorldModel
 from agile_cell.cell.poses import Pose
-from agile_cell.msg import CellBox, CellModel, CellPart, CellSlot
+from agile_cell.msg import CellBox, CellModel, CellPart, CellSlot, CellStray
 from osrf_gear.msg import LogicalCameraImage, Order
 
 
@@ -54,6 +55,8 @@ def cell_model_msg(model: WorldModel) -> CellModel:
                         pose=pose_msg(s.xyz, s.quat)) for _, s in sorted(model.slots.items())],
         boxes=[CellBox(name=b.name, shipment_type=b.shipment_type, start_position=b.start_position)
                for _, b in sorted(model.boxes.items())],
+        strays=[CellStray(name=r.name, box=r.box, type=r.type, faulty=r.faulty, blocks=r.blocks,
+                          pose=pose_msg(r.xyz, r.quat)) for _, r in sorted(model.strays.items())],
         belt_offsets=list(model.belt_offsets))
 
 
@@ -68,4 +71,8 @@ def world_model_of(msg: CellModel) -> WorldModel:
         xyz, quat = pose_of_msg(slot.pose)
         slots[slot.name] = Slot(slot.name, slot.box, slot.shipment_type, slot.type, xyz, quat)
     boxes = {box.name: BoxInfo(box.name, box.shipment_type, box.start_position) for box in msg.boxes}
-    return WorldModel(parts, slots, boxes, tuple(msg.belt_offsets))
+    strays = {}
+    for stray in msg.strays:
+        xyz, quat = pose_of_msg(stray.pose)
+        strays[stray.name] = Stray(stray.name, stray.box, stray.type, bool(stray.faulty), stray.blocks, xyz, quat)
+    return WorldModel(parts, slots, boxes, tuple(msg.belt_offsets), strays)

@@ -15,6 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Mapping, Optional, Tuple
 
+from agile_cell.actions.box_contents import Stray
 from agile_cell.actions.orders import Slot
 from agile_cell.actions.parts import PartRecord
 
@@ -23,6 +24,10 @@ HELD_TYPE_TOPIC = "/cell_actions/held_type"
 #: Parts the action interfaces found unreachable by any means (latched std_msgs/String: the names,
 #: space separated, every one so far); the population keeps them out of ``in_bin``.
 EXCLUDED_PARTS_TOPIC = "/cell_actions/excluded_parts"
+#: Places the action interfaces found impossible with the part the gripper holds now (latched
+#: std_msgs/String: one ``station box offset`` per line, '' once the gripper holds another part or
+#: none); the population removes those ``can_place`` facts meanwhile.
+EXCLUDED_PLACES_TOPIC = "/cell_actions/excluded_places"
 
 
 @dataclass(frozen=True)
@@ -42,6 +47,7 @@ class WorldModel:
     slots: Mapping[str, Slot] = field(default_factory=dict)
     boxes: Mapping[str, BoxInfo] = field(default_factory=dict)
     belt_offsets: Tuple[str, ...] = ()
+    strays: Mapping[str, Stray] = field(default_factory=dict)
 
     def part(self, name: str) -> Optional[PartRecord]:
         """The registered part ``name`` (None if not registered)."""
@@ -50,6 +56,10 @@ class WorldModel:
     def slot(self, name: str) -> Optional[Slot]:
         """The slot ``name`` (None if no order has it)."""
         return self.slots.get(name)
+
+    def stray(self, name: str) -> Optional[Stray]:
+        """The stray ``name`` (None if no box holds it now)."""
+        return self.strays.get(name)
 
     def shipment_of(self, box: str) -> str:
         """The shipment assigned to ``box`` ('' if none)."""

@@ -61,3 +61,8 @@ BREAK_BEAM_Z_M = BELT_TOP_Z_M + 0.05
 BREAK_BEAM_MAX_RANGE_M = 1.0
 
 DRONE_POSITION = "right_nomansland"
+
+# Quality control (ARIAC's quality_control_sensor_1/_2): over these belt positions, in sensor
+# order. Every box passes the last one on its way to the drone (it lies between every start
+# position and DRONE_POSITION), so every box can be checked before it ships.
+QUALITY_CONTROL_POSITIONS: Tuple[str, ...] = ("bin3", "bin5")

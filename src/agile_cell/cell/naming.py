@@ -6,7 +6,8 @@ bin); bins ``bin1``..``bin5``; boxes ``shipping_box_<n>`` (ARIAC's names); belt 
 logical belt positions every box has moved toward +y since the start); part types are ARIAC
 type names; sensed parts ``<type>_<bin>_<i>``; slots ``<shipment_type>_p<i>`` (the i-th
 product of a shipment, as the Order message lists them; the message carries no product
-names).
+names); strays (products in a box that fill no slot) ``stray_<i>``; ``faulty`` is the ptype of
+a product quality control found faulty.
 """
 from __future__ import annotations
 
@@ -14,6 +15,10 @@ import re
 from typing import Optional
 
 ARM = "ur10"
+#: The ptype of a product known to be faulty (quality control saw it): no slot takes it, so a
+#: held faulty product can only be discarded.
+FAULTY_KIND = "faulty"
+STRAY_PREFIX = "stray_"
 STATION_PREFIX = "station_"
 OFFSET_PREFIX = "belt_offset_"
 
@@ -62,6 +67,12 @@ def part_type_of(part: str) -> Optional[str]:
 def slot_name(shipment_type: str, product_index: int) -> str:
     """``order_0_shipment_0_p3``: the ``product_index``-th product of a shipment, lowercased."""
     return pddl_name(f"{shipment_type}_p{product_index}")
+
+
+def stray_name(index: int) -> str:
+    """``stray_3``: the ``index``-th product sensed in a box that fills no slot (misplaced,
+    unwanted or faulty)."""
+    return f"{STRAY_PREFIX}{index}"
 
 
 def pddl_name(text: str) -> str:

@@ -62,7 +62,7 @@ QC_FAR_M = 0.78
 QC_HFOV_RAD = 0.7
 QC_ASPECT = 0.35
 QC_HEIGHT_ABOVE_BOX_BASE_M = 0.755   # box base top in the middle of [near, far]
-QC_POSITIONS: Tuple[str, ...] = ("bin3", "bin5")
+QC_POSITIONS: Tuple[str, ...] = layout.QUALITY_CONTROL_POSITIONS
 QC_MODEL_TYPE = "model"
 
 PART_TYPES_SEEN: Tuple[str, ...] = ("disk_part", "gear_part", "pulley_part", "piston_rod_part",
