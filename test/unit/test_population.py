@@ -41,7 +41,8 @@ def durations(layout):
     move = {(a, b): 0.5 + abs(layout.stations[a] - layout.stations[b])
             for a in layout.stations for b in layout.stations if a != b}
     return Durations(move, {k: 3.0 for k in layout.can_pick}, {k: 3.5 for k in layout.can_place},
-                     {n: 4.05 * n + 0.2 for n in range(1, 8)}, 10.5)
+                     {n: 4.05 * n + 0.2 for n in range(1, 8)}, 10.5,
+                     {k: 3.8 for k in layout.can_place}, {s: 2.0 for s in layout.stations}, 0.6)
 
 
 def disk_sightings(bins=BINS):
@@ -125,11 +126,11 @@ def test_static_knowledge_of_the_paper_cell():
     assert Fact("can_place", ("station_bin1", "shipping_box_0", "belt_offset_0")) in facts
     assert Fact("can_place", ("station_bin3", "shipping_box_0", "belt_offset_0")) not in facts
     assert Fact("can_place", ("station_bin3", "shipping_box_0", "belt_offset_2")) in facts
-    assert Fact("belt_forward", ("belt_offset_m1", "belt_offset_5")) in facts
-    assert Fact("belt_forward", ("belt_offset_2", "belt_offset_1")) not in facts
+    assert Fact("belt_can_move", ("belt_offset_m1", "belt_offset_5")) in facts
+    assert Fact("belt_can_move", ("belt_offset_2", "belt_offset_1")) not in facts   # only for repairs
     functions = {(f.function, f.args): f.value for f in knowledge.functions}
     assert functions[("belt_duration", ("belt_offset_0", "belt_offset_2"))] == pytest.approx(8.3)
-    assert ("belt_duration", ("belt_offset_2", "belt_offset_0")) not in functions
+    assert functions[("belt_duration", ("belt_offset_2", "belt_offset_0"))] == pytest.approx(8.3)
     assert functions[("offset_value", ("belt_offset_m1",))] == -1
     assert functions[("ship_gain", ("shipping_box_1",))] == 1
     assert functions[("ship_duration", ())] == 10.5

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from typing import Dict, FrozenSet, List, Mapping, Optional, Sequence, Tuple
 
 from agile_cell.actions.errors import PopulationError
+from agile_cell.cell import layout as cell_layout
 
 StationBin = Tuple[str, str]
 
@@ -32,6 +33,7 @@ class CellLayout:
         can_pick: (station, bin) pairs from which the arm reaches into the bin.
         can_place: (station, belt position) pairs from which the arm reaches a box there.
         drone_position: the belt position where the drone collects.
+        quality_control_positions: the belt positions under a quality-control sensor.
     """
 
     bins: Tuple[str, ...]
@@ -41,6 +43,7 @@ class CellLayout:
     can_pick: FrozenSet[StationBin]
     can_place: FrozenSet[StationBin]
     drone_position: str = "right_nomansland"
+    quality_control_positions: Tuple[str, ...] = cell_layout.QUALITY_CONTROL_POSITIONS
 
     def __post_init__(self) -> None:
         if self.drone_position not in self.belt_positions:
@@ -48,6 +51,9 @@ class CellLayout:
         for station, place in self.can_place:
             if station not in self.stations or place not in self.belt_positions:
                 raise PopulationError(f"can_place ({station}, {place}): unknown station or position")
+        for position in self.quality_control_positions:
+            if position not in self.belt_positions:
+                raise PopulationError(f"quality-control position '{position}' is not a belt position")
         for station, bin_name in self.can_pick:
             if station not in self.stations or bin_name not in self.bins:
                 raise PopulationError(f"can_pick ({station}, {bin_name}): unknown station or bin")

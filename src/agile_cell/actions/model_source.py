@@ -60,7 +60,11 @@ def build_cell_model(model: DurationModel) -> Tuple[CellLayout, Durations]:
     layout = CellLayout(tuple(cell_layout.BIN_NAMES), rails, tuple(cell_layout.BELT_POSITIONS),
                         dict(cell_layout.BELT_POSITION_Y_M), frozenset(pick_s), frozenset(place_s),
                         cell_layout.DRONE_POSITION)
-    durations = Durations(move_s, pick_s, place_s, belt_s, model.factor("ship_box") * (DRONE_CYCLE_S + SHIP_OVERHEAD_S))
+    # provisional (integration stub): take-out like a place plus a pick's overhead, a fixed discard
+    take_s = {key: value + PICK_OVERHEAD_S for key, value in place_s.items()}
+    discard_s = {station: 3.0 for station in rails}
+    durations = Durations(move_s, pick_s, place_s, belt_s, model.factor("ship_box") * (DRONE_CYCLE_S + SHIP_OVERHEAD_S),
+                          take_s, discard_s, 1.0)
     return layout, durations
 
 

@@ -25,17 +25,15 @@ shipment score followed by an empty line, as the code does).
 """
 from __future__ import annotations
 
-import math
 from collections import Counter
 from dataclasses import dataclass, replace
 from typing import Dict, List, Optional, Sequence, Tuple
 
-from agile_cell.cell.poses import Quat, Vec3, quat_dot, quat_normalize, yaw_of_quat
+from agile_cell.cell.poses import Quat, Vec3
 from agile_cell.sim.trial import OrderSpec, ProductSpec
 
-DISTANCE_THRESHOLD_M = 0.03
-QUATERNION_DOT_THRESHOLD = 0.95          # ARIAC: 1 - quaternionDiffThresh (0.05)
-YAW_THRESHOLD_RAD = 0.1
+from agile_cell.cell.pose_rules import (DISTANCE_THRESHOLD_M, QUATERNION_DOT_THRESHOLD,  # noqa: F401 (re-exported)
+                                        YAW_THRESHOLD_RAD, orientation_ok, position_ok, yaw_difference_ok)
 PRODUCT_PRESENCE_POINTS = 1.0
 PRODUCT_POSITION_POINTS = 0.0
 PRODUCT_ORIENTATION_POINTS = 1.0
@@ -129,25 +127,14 @@ def model_type(name: str) -> str:
     return result[:clone] if clone >= 0 else result
 
 
-def yaw_difference_ok(yaw_a: float, yaw_b: float, threshold_rad: float = YAW_THRESHOLD_RAD) -> bool:
-    """ARIAC's yaw check: |a - b| <= threshold, or within it after a 2 pi wrap."""
-    difference = abs(yaw_a - yaw_b)
-    return difference <= threshold_rad or abs(difference - 2.0 * math.pi) <= threshold_rad
-
-
 def position_matches(product: BoxProduct, target: ProductSpec) -> bool:
     """ARIAC's position check: xy distance in the box frame within 0.03 m; z is ignored."""
-    return math.hypot(product.xyz[0] - target.xyz[0],
-                      product.xyz[1] - target.xyz[1]) <= DISTANCE_THRESHOLD_M
+    return position_ok(product.xyz, target.xyz)
 
 
 def orientation_matches(product: BoxProduct, target: ProductSpec) -> bool:
     """ARIAC's orientation checks: |q . q_target| >= 0.95 (no flip), then yaw within 0.1 rad."""
-    actual = quat_normalize(product.quat_xyzw)
-    wanted = quat_normalize(target.quat_xyzw)
-    if abs(quat_dot(actual, wanted)) < QUATERNION_DOT_THRESHOLD:
-        return False
-    return yaw_difference_ok(yaw_of_quat(actual), yaw_of_quat(wanted))
+    return orientation_ok(product.quat_xyzw, target.quat_xyzw)
 
 
 def pose_matches(product: BoxProduct, target: ProductSpec) -> bool:

@@ -2,13 +2,15 @@
 
 Three kinds of knowledge, each a :class:`KnowledgeSet` of knowledge-base items:
 
-* :func:`static_knowledge`: objects (arm, stations, bins, boxes, belt offsets, part types)
-  and facts/fluents that never change: ``can_pick``, ``can_place``, ``can_ship``,
-  ``belt_forward`` (every pair of offsets toward the drone), the duration fluents,
-  ``offset_value`` and ``ship_gain``.
-* :func:`part_knowledge` and :func:`order_knowledge`: a part or slot object with its static
-  facts (``is_type``; ``slot_of``, ``slot_type``) and the goals (``filled`` per slot,
-  ``shipped`` per box with a shipment).
+* :func:`static_knowledge`: objects (arm, stations, bins, boxes, belt offsets, part types and
+  the ptype ``faulty``) and facts/fluents that never change: ``can_pick``, ``can_place``,
+  ``can_ship``, ``can_check`` (a box under a quality-control sensor), ``can_discard``,
+  ``belt_can_move`` (every pair of offsets toward the drone; :func:`backward_moves` are added
+  only while a repair needs them), the duration fluents, ``offset_value`` and ``ship_gain``.
+* :func:`part_knowledge`, :func:`order_knowledge` and :func:`stray_knowledge`: a part, slot or
+  stray object with its static facts (``is_type``; ``slot_of``, ``slot_type``; ``stray_kind``,
+  ``stray_loose`` or ``stray_blocks``) and the goals (``filled`` per slot, ``shipped`` per box
+  with a shipment).
 * :func:`sensed_knowledge`: the dynamic facts and fluents as the sensors report them
   (:class:`WorldState`), with the scope they cover, so :func:`fact_updates` can turn them into
   the removals and additions that make the knowledge base say the same, leaving alone what was
@@ -21,6 +23,7 @@ from typing import Callable, Dict, FrozenSet, Iterable, List, Mapping, Optional,
 
 from agile_cell.cell import naming
 from agile_cell.actions.cell_model import BeltModel, CellLayout, Durations
+from agile_cell.actions.box_contents import Stray
 from agile_cell.actions.errors import PopulationError
 from agile_cell.actions.orders import Slot
 from agile_cell.actions.parts import PartRecord
@@ -29,8 +32,8 @@ from agile_cell.planning.pddl.model import Metric, Special
 
 DYNAMIC_PREDICATES: Tuple[str, ...] = (
     "arm_at", "gripper_free", "holding", "in_bin", "belt_at", "belt_idle", "slot_empty", "filled",
-    "box_on_belt", "shipped", "drone_ready")
-DYNAMIC_FUNCTIONS: Tuple[str, ...] = ("unfilled", "belt_max_offset")
+    "box_on_belt", "shipped", "drone_ready", "stray_in", "checked", "belt_can_move")
+DYNAMIC_FUNCTIONS: Tuple[str, ...] = ("unfilled", "belt_max_offset", "strays")
 
 
 @dataclass(frozen=True)
@@ -65,7 +68,7 @@ def static_knowledge(layout: CellLayout, belt: BeltModel, durations: Durations,
     instances += [Instance("bin", b) for b in layout.bins]
     instances += [Instance("shippingbox", x) for x in boxes]
     instances += [Instance("offset", name) for name in offsets.values()]
-    instances += [Instance("ptype", k) for k in sorted(set(part_types))]
+    instances += [Instance("ptype", k) for k in sorted(set(part_types) | {naming.FAULTY_KIND})]
 
     facts: List[Fact] = [Fact("can_pick", (s, b)) for s in stations for b in layout.bins
                          if (s, b) in layout.can_pick]
@@ -81,8 +84,13 @@ def static_knowledge(layout: CellLayout, belt: BeltModel, durations: Durations,
                     functions.append(FunctionValue(
                         "place_duration", (station, box, offset),
                         _need(durations.place_s, (station, position), "place")))
+                    functions.append(FunctionValue(
+                        "take_duration", (station, box, offset),
+                        _need(durations.take_s, (station, position), "take-out")))
             if position == layout.drone_position:
                 facts.append(Fact("can_ship", (box, offset)))
+            if position in layout.quality_control_positions:
+                facts.append(Fact("can_check", (box, offset)))
         functions.append(FunctionValue("ship_gain", (box,), float(belt.ship_gain(box))))
     for a in stations:
         for b in stations:
@@ -93,15 +101,42 @@ def static_knowledge(layout: CellLayout, belt: BeltModel, durations: Durations,
             if (station, bin_name) in layout.can_pick:
                 functions.append(FunctionValue("pick_duration", (station, bin_name),
                                                _need(durations.pick_s, (station, bin_name), "pick")))
+    for station in stations:
+        facts.append(Fact("can_discard", (station,)))
+        functions.append(FunctionValue("discard_duration", (station,),
+                                       _need(durations.discard_s, station, "discard")))
     for k_from, from_name in offsets.items():
         functions.append(FunctionValue("offset_value", (from_name,), float(k_from)))
         for k_to, to_name in offsets.items():
             if k_to > k_from:
-                facts.append(Fact("belt_forward", (from_name, to_name)))
+                facts.append(Fact("belt_can_move", (from_name, to_name)))
+            if k_to != k_from:
                 functions.append(FunctionValue("belt_duration", (from_name, to_name),
-                                               _need(durations.belt_s, k_to - k_from, "belt")))
+                                               _need(durations.belt_s, abs(k_to - k_from), "belt")))
     functions.append(FunctionValue("ship_duration", (), float(durations.ship_s)))
+    functions.append(FunctionValue("check_duration", (), float(durations.check_s)))
     return KnowledgeSet(tuple(instances), tuple(facts), tuple(functions))
+
+
+def backward_moves(belt: BeltModel) -> Tuple[Fact, ...]:
+    """``belt_can_move`` toward the belt's start (to < from): added only while a repair needs it."""
+    offsets = [naming.offset_name(k) for k in belt.offsets]
+    return tuple(Fact("belt_can_move", (offsets[i], offsets[j]))
+                 for i in range(len(offsets)) for j in range(i))
+
+
+def needs_backward_moves(belt: BeltModel, offset: Optional[int], boxes_on_belt: Iterable[str],
+                         strays_by_box: Mapping[str, int], open_by_box: Mapping[str, int]) -> bool:
+    """A repair needs the belt to move back: a box on the belt holds a stray, or has open slots
+    but no offset from ``offset`` on puts it where a station can place into it."""
+    placeable = {position for _, position in belt.layout.can_place}
+    for box in boxes_on_belt:
+        if strays_by_box.get(box, 0) > 0:
+            return True
+        if open_by_box.get(box, 0) > 0 and offset is not None and not any(
+                belt.position_at(box, k) in placeable for k in belt.offsets if k >= offset):
+            return True
+    return False
 
 
 def _need(table: Mapping, key, what: str) -> float:
@@ -136,6 +171,20 @@ def order_knowledge(slots: Sequence[Slot]) -> KnowledgeSet:
     return KnowledgeSet(instances, facts, (), goals)
 
 
+def stray_knowledge(strays: Iterable[Stray]) -> KnowledgeSet:
+    """Stray objects, their kinds (as ptype objects too) and ``stray_kind`` with ``stray_blocks``
+    (the slot whose place it occupies) or ``stray_loose``."""
+    strays = list(strays)
+    kinds = sorted({s.kind for s in strays} | {s.type for s in strays})
+    facts: List[Fact] = []
+    for stray in strays:
+        facts.append(Fact("stray_kind", (stray.name, stray.kind)))
+        facts.append(Fact("stray_blocks", (stray.name, stray.blocks)) if stray.blocks
+                     else Fact("stray_loose", (stray.name,)))
+    return KnowledgeSet(tuple(Instance("ptype", k) for k in kinds)
+                        + tuple(Instance("stray", s.name) for s in strays), tuple(facts))
+
+
 # ---- sensed state ------------------------------------------------------------------------------
 
 @dataclass(frozen=True)
@@ -154,6 +203,9 @@ class WorldState:
         belt_moving: the belt is running (then no ``belt_at`` and no ``belt_idle``).
         boxes_on_belt: boxes still in the cell (None: not sensed).
         filled_slots: slot -> filled, for the slots of boxes a camera saw.
+        blocked_slots: slots a stray occupies (neither filled nor free; also in filled_slots
+            as False).
+        box_strays: box -> the strays lying in it, for the boxes a camera saw.
         drone_ready: the drone can take a box.
     """
 
@@ -167,6 +219,8 @@ class WorldState:
     belt_moving: Optional[bool] = None
     boxes_on_belt: Optional[FrozenSet[str]] = None
     filled_slots: Mapping[str, bool] = field(default_factory=dict)
+    blocked_slots: FrozenSet[str] = frozenset()
+    box_strays: Mapping[str, Tuple[str, ...]] = field(default_factory=dict)
     drone_ready: Optional[bool] = None
 
 
@@ -258,12 +312,20 @@ def sensed_knowledge(state: WorldState, belt: BeltModel, slots: Sequence[Slot],
         slot_known[slot.name] = filled
         slot_scope.add((slot.name,))
         filled_scope.add((slot.name,))
-        facts.add(Fact("filled" if filled else "slot_empty", (slot.name,)))
+        if filled:
+            facts.add(Fact("filled", (slot.name,)))
+        elif slot.name not in state.blocked_slots:
+            facts.add(Fact("slot_empty", (slot.name,)))
     for box in all_boxes:
         box_slots = [s for s in slots if s.box == box]
         if all(s.name in slot_known for s in box_slots):
             unfilled[box] = sum(1 for s in box_slots if not slot_known[s.name])
     functions += [FunctionValue("unfilled", (box,), float(n)) for box, n in sorted(unfilled.items())]
+    stray_boxes = {box: names for box, names in state.box_strays.items() if box not in shipped}
+    for box, names in sorted(stray_boxes.items()):
+        facts.update(Fact("stray_in", (name, box)) for name in names)
+        functions.append(FunctionValue("strays", (box,), float(len(names))))
+    stray_boxes_seen = set(stray_boxes)
     if state.drone_ready is not None:
         covered_predicates.add("drone_ready")
         if state.drone_ready:
@@ -272,6 +334,8 @@ def sensed_knowledge(state: WorldState, belt: BeltModel, slots: Sequence[Slot],
     def covers(fact: Fact) -> bool:
         if fact.predicate in covered_predicates:
             return True
+        if fact.predicate == "stray_in":
+            return len(fact.args) == 2 and fact.args[1] in stray_boxes_seen
         return tuple(fact.args) in covered_args.get(fact.predicate, ())
 
     return Sensed(frozenset(facts), tuple(functions), covers)

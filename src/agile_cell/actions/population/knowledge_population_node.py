@@ -12,6 +12,7 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger, TriggerResponse
 
 from agile_cell.cell import naming
+from agile_cell.actions.box_contents import BoxWatch, Product, Stray
 from agile_cell.actions.duration_model import load_duration_model
 from agile_cell.actions.cell_io import CellIO, now_s
 from agile_cell.actions.cell_model import BeltModel, CellLayout, Durations
@@ -21,12 +22,13 @@ from agile_cell.actions.model_source import build_cell_model, pick_problem
 from agile_cell.actions.orders import OrderBook, OrderSpec, Slot
 from agile_cell.actions.parts import PartRegistry, PartSighting
 from agile_cell.actions.population.knowledge import (
-    DYNAMIC_PREDICATES, KnowledgeSet, WorldState, add_updates, order_knowledge, part_knowledge,
-    removal_updates, sensed_knowledge, sensed_updates, short_slots, static_knowledge, total_time_metric,
-    unsensed_kinds)
-from agile_cell.actions.sensing import box_products, filled_slots, world_products, bin_sightings
-from agile_cell.actions.world_model import (CELL_MODEL_TOPIC, EXCLUDED_PARTS_TOPIC, HELD_TYPE_TOPIC, BoxInfo,
-                                            WorldModel)
+    DYNAMIC_PREDICATES, KnowledgeSet, WorldState, add_updates, backward_moves, needs_backward_moves,
+    order_knowledge, part_knowledge, removal_updates, sensed_knowledge, sensed_updates, short_slots,
+    static_knowledge, stray_knowledge, total_time_metric, unsensed_kinds)
+from agile_cell.actions.sensing import box_products, world_products, bin_sightings
+from agile_cell.actions.world_model import (CELL_MODEL_TOPIC, EXCLUDED_PARTS_TOPIC, EXCLUDED_PLACES_TOPIC,
+                                            HELD_TYPE_TOPIC, BoxInfo, WorldModel)
+from agile_cell.cell.poses import relative
 from agile_cell.msg import CellModel
 from osrf_gear.msg import Order
 from agile_cell.params import GetParam, ParamError, read_params, seconds, text
@@ -38,6 +40,9 @@ from rosplan_knowledge_msgs.srv import GetAttributeService
 
 CAMERA_TIMEOUT_S = 1.0
 BOX_FRAME_MAX_AGE_S = 0.5
+QC_TIMEOUT_S = 0.5
+QC_CENTRED_M = 0.05              # a box this close to a sensor's position rests under it
+QC_FAULTY_TYPES = ("model",)     # how ARIAC's quality-control sensors name a faulty product
 
 
 @dataclass(frozen=True)
@@ -98,6 +103,18 @@ class KnowledgePopulationNode:
     ``ship_box`` waits for the drone itself, and false would make every shipping goal
     unreachable for the planner. The arm is at the station nearest its rail position.
 
+    Box contents: the belt cameras' products in each box are read against its slots
+    (:mod:`agile_cell.actions.box_contents`): a good product at a slot's pose fills it; every other
+    product is a stray object (``stray_<i>``, with ``stray_kind``, ``stray_blocks`` or
+    ``stray_loose``, ``stray_in``, the box's ``strays`` count), reported once when first seen.
+    The quality-control sensors (**/ariac/quality_control_sensor_1**, **_2**) are read whenever a
+    box rests under one: the products they report are faulty (kind ``faulty``) until they leave the
+    box. A box with nothing in it at the start is ``checked``. While a repair needs it (a stray in
+    a box on the belt, or open slots in a box past every placeable position), the belt may also
+    move back (``belt_can_move`` to lower offsets). Places an action interface found impossible
+    with the part held now (**/cell_actions/excluded_places**) lose their ``can_place`` until the
+    gripper holds another part.
+
     Insufficient products (ARIAC): when the good parts of a type left (in bins, not excluded, or
     held) are fewer than the open slots of that type, the surplus slots are given up (removed with
     their goals, the box's ``unfilled`` lowered), from the box the drone takes last, and reported
@@ -110,7 +127,15 @@ class KnowledgePopulationNode:
         self.durations = durations
         self.bin_cameras = {b: f"logical_camera_{b}" for b in layout.bins}
         self.belt_cameras = {p: f"logical_camera_belt_{p}" for p in layout.belt_positions}
-        self.io = CellIO(cameras=list(self.bin_cameras.values()) + list(self.belt_cameras.values()))
+        self.qc_cameras = {p: f"quality_control_sensor_{i}"
+                           for i, p in enumerate(layout.quality_control_positions, start=1)}
+        self.io = CellIO(cameras=list(self.bin_cameras.values()) + list(self.belt_cameras.values())
+                         + list(self.qc_cameras.values()))
+        self.box_watch = BoxWatch()
+        self._strays_in_kb: Dict[str, Stray] = {}
+        self._box_product_counts: Dict[str, int] = {}
+        self._backward_allowed = False
+        self._excluded_places: Set[tuple] = set()
         self.kb = KbClient(config.knowledge_base)
         self._propositions = rospy.ServiceProxy(self.kb.prefix + "state/propositions", GetAttributeService)
         self.registry = PartRegistry()
@@ -129,6 +154,8 @@ class KnowledgePopulationNode:
         self._excluded: Set[str] = set()
         self._given_up: Dict[str, Slot] = {}
         self._excluded_sub = rospy.Subscriber(EXCLUDED_PARTS_TOPIC, String, self._on_excluded, queue_size=10)
+        self._excluded_places_sub = rospy.Subscriber(EXCLUDED_PLACES_TOPIC, String, self._on_excluded_places,
+                                                     queue_size=10)
 
     # ---- lifecycle -----------------------------------------------------------------------
 
@@ -213,6 +240,9 @@ class KnowledgePopulationNode:
             raise PopulationError("the knowledge base rejected the cell's objects and static facts (see its log)")
         if not self._sync([], self._complete_world_state(timeout_s)):
             raise PopulationError("the knowledge base rejected the sensed state (see its log)")
+        empty = [box for box in self.boxes if self._box_product_counts.get(box) == 0]
+        if not self.kb.update([Update(UpdateType.ADD_KNOWLEDGE, Fact("checked", (box,))) for box in empty]):
+            raise PopulationError("the knowledge base rejected the boxes' checked facts (see its log)")
         rospy.loginfo("%s: ready, every kind of fact sensed; knowledge base filled: %d stations, %d bins, "
                       "%d boxes (%s), %d belt offsets, %d parts (%s)", rospy.get_name(), len(self.layout.stations),
                       len(self.layout.bins), len(self.boxes),
@@ -258,23 +288,56 @@ class KnowledgePopulationNode:
         box_poses = self.io.box_frames(self.boxes, BOX_FRAME_MAX_AGE_S)
         power = self.io.conveyor_power()
         offset = self.belt.sensed_offset({b: p[0][1] for b, p in box_poses.items()})
-        filled: Dict[str, bool] = {}
-        views = [self.io.camera_view(c, newer_than_s=since_s, timeout_s=CAMERA_TIMEOUT_S)
-                 for c in self.belt_cameras.values()]
-        if all(view is not None for view in views):
-            products = world_products(views)
-            for box, pose in box_poses.items():
-                slots = self.book.slots_of_box(box)
-                if slots:
-                    full = filled_slots(slots, box_products(products, pose))
-                    filled.update({s.name: s.name in full for s in slots})
+        filled, blocked, box_strays = self._read_boxes(since_s, box_poses, power)
         return WorldState(
             station=station, gripper_attached=attached, held_type=held_type,
             parts_in_bin={part: bin_name for part, bin_name in self.registry.in_bin().items()
                           if part not in self._excluded}, sensed_bins=sensed_bins,
             registered_parts={n: r.bin for n, r in self.registry.records.items()},
             offset=offset, belt_moving=None if power is None else power != 0.0,
-            boxes_on_belt=frozenset(box_poses), filled_slots=filled, drone_ready=True)
+            boxes_on_belt=frozenset(box_poses), filled_slots=filled, blocked_slots=frozenset(blocked),
+            box_strays=box_strays, drone_ready=True)
+
+    def _read_boxes(self, since_s: float, box_poses: Dict[str, tuple], power: Optional[float]):
+        """(slot -> filled, blocked slots, box -> stray names) for the boxes the belt cameras see."""
+        filled: Dict[str, bool] = {}
+        blocked: Set[str] = set()
+        box_strays: Dict[str, tuple] = {}
+        views = [self.io.camera_view(c, newer_than_s=since_s, timeout_s=CAMERA_TIMEOUT_S)
+                 for c in self.belt_cameras.values()]
+        if not all(view is not None for view in views):
+            return filled, blocked, box_strays
+        if power == 0.0:
+            self._read_quality_control(since_s, box_poses)
+        products = world_products(views)
+        for box in [b for b in self.boxes if b not in box_poses]:
+            self.box_watch.forget_box(box)
+        for box, pose in box_poses.items():
+            inside = [Product(p.type, p.pose[0], p.pose[1]) for p in box_products(products, pose)]
+            self._box_product_counts[box] = len(inside)
+            slots = [s for s in self.book.slots_of_box(box) if s.name not in self._given_up]
+            reading = self.box_watch.read(box, slots, inside)
+            filled.update({s.name: s.name in reading.filled for s in slots})
+            blocked |= reading.blocked
+            box_strays[box] = tuple(sorted(s.name for s in reading.strays))
+        return filled, blocked, box_strays
+
+    def _read_quality_control(self, since_s: float, box_poses: Dict[str, tuple]) -> None:
+        """Faulty products of every box resting under a quality-control sensor (box frame)."""
+        for position, camera in self.qc_cameras.items():
+            y = self.layout.belt_position_y_m[position]
+            under = [box for box, pose in box_poses.items() if abs(pose[0][1] - y) <= QC_CENTRED_M]
+            if not under:
+                continue
+            view = self.io.camera_view(camera, newer_than_s=since_s, timeout_s=QC_TIMEOUT_S)
+            if view is None:
+                continue                      # silent (blackout): keep what is known
+            box = under[0]
+            faulty = [relative(box_poses[box], world)[0] for model_type, world in view.world_models()
+                      if model_type in QC_FAULTY_TYPES]
+            for xyz in self.box_watch.quality_control(box, faulty):
+                rospy.logwarn("%s: %s reports a faulty product in %s at [%.3f, %.3f] (box frame): it is taken "
+                              "out and replaced before the box ships", rospy.get_name(), camera, box, xyz[0], xyz[1])
 
     def _current_facts(self) -> List[Fact]:
         try:
@@ -291,8 +354,11 @@ class KnowledgePopulationNode:
     def _sync(self, shipped_before: Sequence[str], state: Optional[WorldState] = None) -> bool:
         """Make the KB's dynamic facts say what the sensors say (lock held)."""
         state = state if state is not None else self._world_state(now_s())
+        if not self._sync_strays():
+            return False
         sensed = sensed_knowledge(state, self.belt, self._active_slots(), self.boxes, shipped_before)
         updates = sensed_updates(self._current_facts(), sensed)
+        updates += self._backward_move_updates(state)
         removed = [str(u.item) for u in updates if u.update_type == UpdateType.REMOVE_KNOWLEDGE]
         added = [str(u.item) for u in updates if u.update_type == UpdateType.ADD_KNOWLEDGE
                  and isinstance(u.item, Fact)]
@@ -302,6 +368,49 @@ class KnowledgePopulationNode:
                           "removed " + " ".join(removed) + "; " if removed else "",
                           "added " + " ".join(added) if added else "")
         return self._give_up_short_slots() and ok
+
+    def _sync_strays(self) -> bool:
+        """Add the stray objects first seen, remove those gone (or changed: kind, slot blocked)."""
+        def key(stray: Stray) -> tuple:
+            return stray.box, stray.kind, stray.blocks
+
+        now = dict(self.box_watch.strays)
+        gone = [name for name, old in self._strays_in_kb.items() if name not in now or key(now[name]) != key(old)]
+        new = [stray for name, stray in sorted(now.items())
+               if name not in self._strays_in_kb or name in gone]
+        if not gone and not new:
+            return True
+        for stray in new:
+            if stray.name not in self._strays_in_kb:
+                what = "faulty " + stray.type if stray.faulty else stray.type
+                where = f"where {stray.blocks} goes" if stray.blocks else "on no slot"
+                rospy.logwarn("%s: %s in %s is a stray (%s at [%.3f, %.3f], %s): it is taken out before the box "
+                              "ships", rospy.get_name(), what, stray.box, stray.name, stray.xyz[0], stray.xyz[1], where)
+        updates = removal_updates(Instance("stray", name) for name in gone)
+        updates += add_updates(stray_knowledge(new))
+        ok = self.kb.update(updates)
+        for name in gone:
+            del self._strays_in_kb[name]
+        self._strays_in_kb.update({stray.name: stray for stray in new})
+        self._publish_model()
+        return ok
+
+    def _backward_move_updates(self, state: WorldState) -> List[Update]:
+        """Allow or forbid moves of the belt back (see the class docstring)."""
+        if state.boxes_on_belt is None or not state.box_strays:
+            return []
+        open_by_box: Dict[str, int] = {}
+        for slot in self._active_slots():
+            if state.filled_slots.get(slot.name) is False:
+                open_by_box[slot.box] = open_by_box.get(slot.box, 0) + 1
+        strays_by_box = {box: len(names) for box, names in state.box_strays.items()}
+        needed = needs_backward_moves(self.belt, state.offset, state.boxes_on_belt, strays_by_box, open_by_box)
+        if needed == self._backward_allowed:
+            return []
+        self._backward_allowed = needed
+        rospy.loginfo("%s: the belt may %s move back", rospy.get_name(), "now" if needed else "no longer")
+        kind = UpdateType.ADD_KNOWLEDGE if needed else UpdateType.REMOVE_KNOWLEDGE
+        return [Update(kind, fact) for fact in backward_moves(self.belt)]
 
     def _active_slots(self) -> List[Slot]:
         """The orders' slots that are not given up (lock held)."""
@@ -320,7 +429,11 @@ class KnowledgePopulationNode:
         for fact in facts:
             if fact.predicate == "holding":
                 supply[fact.args[1]] = supply.get(fact.args[1], 0) + 1
+        for stray in self._strays_in_kb.values():
+            if not stray.faulty:
+                supply[stray.type] = supply.get(stray.type, 0) + 1      # a misplaced one can be re-placed
         empty = {fact.args[0] for fact in facts if fact.predicate == "slot_empty"}
+        empty |= {stray.blocks for stray in self._strays_in_kb.values() if stray.blocks}
         filled = {slot.name for slot in self._active_slots() if slot.name not in empty}
         shipped = {fact.args[0] for fact in facts if fact.predicate == "shipped"}
         short = short_slots(self._active_slots(), filled, supply, self.belt.boxes_right_to_left(), shipped)
@@ -357,6 +470,26 @@ class KnowledgePopulationNode:
             rospy.logwarn("%s: %s cannot be picked by any grasp or rail position: left out of every next "
                           "problem (another part of its type is used)", rospy.get_name(), name)
 
+    def _on_excluded_places(self, msg: String) -> None:
+        places = set()
+        for line in msg.data.splitlines():
+            words = tuple(line.split())
+            if len(words) == 3:
+                places.add(words)
+        with self._lock:
+            if self.belt is None:
+                return
+            added = sorted(places - self._excluded_places)
+            released = sorted(self._excluded_places - places)
+            self._excluded_places = places
+            updates = [Update(UpdateType.REMOVE_KNOWLEDGE, Fact("can_place", place)) for place in added]
+            updates += [Update(UpdateType.ADD_KNOWLEDGE, Fact("can_place", place)) for place in released]
+            if updates and not self.kb.update(updates):
+                rospy.logerr("%s: the knowledge base rejected the place exclusions", rospy.get_name())
+        for station, box, offset in added:
+            rospy.logwarn("%s: no place into %s at %s from %s with the part held now: left out until the "
+                          "gripper holds another part", rospy.get_name(), box, offset, station)
+
     def _on_resense(self, _request: Any) -> TriggerResponse:
         try:
             with self._lock:
@@ -377,7 +510,8 @@ class KnowledgePopulationNode:
                  for box, index in self.belt.box_start_index.items()} if self.belt else {}
         model = WorldModel(parts=self.registry.records, slots={s.name: s for s in self.book.slots()} if self.book
                            else {}, boxes=boxes,
-                           belt_offsets=tuple(naming.offset_name(k) for k in self.belt.offsets) if self.belt else ())
+                           belt_offsets=tuple(naming.offset_name(k) for k in self.belt.offsets) if self.belt else (),
+                           strays=dict(self._strays_in_kb))
         self._model_pub.publish(cell_model_msg(model))
 
     # ---- orders ------------------------------------------------------------------------------
