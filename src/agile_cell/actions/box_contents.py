@@ -177,9 +177,3 @@ class BoxWatch:
             del self.strays[stray.name]
         self.strays.update({s.name: s for s in reading.strays})
         return reading
-
-    def forget_box(self, box: str) -> None:
-        """The box left the cell (shipped)."""
-        self.faulty_xy.pop(box, None)
-        for name in [n for n, s in self.strays.items() if s.box == box]:
-            del self.strays[name]

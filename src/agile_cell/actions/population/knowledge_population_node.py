@@ -310,8 +310,6 @@ class KnowledgePopulationNode:
         if power == 0.0:
             self._read_quality_control(since_s, box_poses)
         products = world_products(views)
-        for box in [b for b in self.boxes if b not in box_poses]:
-            self.box_watch.forget_box(box)
         for box, pose in box_poses.items():
             inside = [Product(p.type, p.pose[0], p.pose[1]) for p in box_products(products, pose)]
             self._box_product_counts[box] = len(inside)
@@ -411,6 +409,19 @@ class KnowledgePopulationNode:
         rospy.loginfo("%s: the belt may %s move back", rospy.get_name(), "now" if needed else "no longer")
         kind = UpdateType.ADD_KNOWLEDGE if needed else UpdateType.REMOVE_KNOWLEDGE
         return [Update(kind, fact) for fact in backward_moves(self.belt)]
+
+    def _resense_boxes(self, boxes: Sequence[str]) -> bool:
+        """Read what lies in ``boxes`` against their slots now (an order update: the products put in
+        before it fill the new slots they fit and are strays otherwise; lock held)."""
+        box_poses = self.io.box_frames(boxes, BOX_FRAME_MAX_AGE_S)
+        filled, blocked, box_strays = self._read_boxes(now_s(), box_poses, self.io.conveyor_power())
+        if not box_strays:
+            return True                         # sensors silent: the next re-sense reads them
+        if not self._sync_strays():
+            return False
+        state = WorldState(filled_slots=filled, blocked_slots=frozenset(blocked), box_strays=box_strays)
+        sensed = sensed_knowledge(state, self.belt, self._active_slots(), self.boxes)
+        return self.kb.update(sensed_updates(self._current_facts(), sensed))
 
     def _active_slots(self) -> List[Slot]:
         """The orders' slots that are not given up (lock held)."""
@@ -567,6 +578,9 @@ class KnowledgePopulationNode:
             raise PopulationError("the knowledge base rejected the orders' goals (see its log)")
         if not self._give_up_short_slots():
             raise PopulationError("the knowledge base rejected giving up slots (see its log)")
+        holding_products = sorted({s.box for s in added if self._box_product_counts.get(s.box, 0) > 0})
+        if holding_products and not self._resense_boxes(holding_products):
+            raise PopulationError("the knowledge base rejected the boxes' contents (see its log)")
         rospy.loginfo("%s: %d slot(s) and %d goal(s) added for %s (boxes: %s)", rospy.get_name(), len(added),
                       len(knowledge.goals), ", ".join(o.order_id for o in orders),
                       ", ".join(f"{b} <- {s}" for s, b in self.book.box_of_shipment.items()))
