@@ -3,7 +3,8 @@ from ``config/duration_model.yaml`` (pure). Fitting new factors is :mod:`agile_c
 
 ``config/duration_model.yaml``::
 
-    factors: {ur_move: 1.05, ur_pick: 1.1, ur_place: 1.0, shippingbox_move: 1.0, ship_box: 1.0}
+    factors: {ur_move: 1.05, ur_pick: 1.1, ur_place: 1.0, shippingbox_move: 1.0, ship_box: 1.0,
+              ur_take_out: 1.0, ur_discard: 1.0, qc_check: 1.0}   # missing kinds: 1.0
     samples: {ur_move: 9, ...}        # actions the fit used
     source: output/kpi.json           # where the executed durations came from
 """
@@ -16,9 +17,17 @@ import yaml
 
 from agile_cell.actions.errors import ConfigError
 
-ACTION_KINDS = ("ur_move", "ur_pick", "ur_place", "shippingbox_move", "ship_box")
+ACTION_KINDS = ("ur_move", "ur_pick", "ur_place", "shippingbox_move", "ship_box", "ur_take_out", "ur_discard",
+                "qc_check")
+#: Operators timed by another kind's factor: ur_clear_slot is a take-out (the same motion and duration).
+KIND_OF_OPERATOR = {"ur_clear_slot": "ur_take_out"}
 MIN_FACTOR = 0.2
 MAX_FACTOR = 5.0
+
+
+def duration_kind(operator: str) -> str:
+    """The action kind whose factor times ``operator`` (the operator itself, or its KIND_OF_OPERATOR)."""
+    return KIND_OF_OPERATOR.get(operator, operator)
 
 
 @dataclass(frozen=True)

@@ -21,6 +21,10 @@ from agile_cell.cell import layout as cell_layout
 MOVE_OVERHEAD_S = 0.05
 PICK_OVERHEAD_S = 0.25       # fresh camera image, suction service, attach confirmation
 PLACE_OVERHEAD_S = 0.35      # release confirmation, dwell, result check with a camera
+TAKE_OVERHEAD_S = 0.3        # belt camera image, suction service, attach confirmation (as a pick)
+DISCARD_OVERHEAD_S = 0.15    # suction service, release confirmation
+QC_IMAGE_PERIOD_S = 0.1      # a quality-control sensor publishes at 10 Hz: the check waits for a new image
+CHECK_OVERHEAD_S = 0.2       # TF lookup, matching the models to the box
 BELT_SPEED_MPS = cell_layout.BELT_SPEED_MPS_AT_FULL_POWER
 BELT_OVERHEAD_S = 0.3        # ramp up / down, stop latency, one beam sample
 DRONE_CYCLE_S = 10.5         # ready -> collecting 5 s -> collected 0.5 s -> returning 5 s -> ready
@@ -54,13 +58,19 @@ def build_cell_model(model: DurationModel) -> Tuple[CellLayout, Durations]:
                for (s, p), d in estimates.place_s.items() if (naming.station_name(s), p) in can_place}
     move_s = {(naming.station_name(a), naming.station_name(b)): model.factor("ur_move") * (d + MOVE_OVERHEAD_S)
               for (a, b), d in estimates.move_s.items()}
+    take_s = {(naming.station_name(s), p): model.factor("ur_take_out") * (d + TAKE_OVERHEAD_S)
+              for (s, p), d in estimates.take_s.items() if (naming.station_name(s), p) in can_place}
+    discard_s = {naming.station_name(s): model.factor("ur_discard") * (d + DISCARD_OVERHEAD_S)
+                 for s, d in estimates.discard_s.items()}
+    check_s = model.factor("qc_check") * (QC_IMAGE_PERIOD_S + CHECK_OVERHEAD_S)
     spacing = cell_layout.BIN_SPACING_M
     belt_s = {n: model.factor("shippingbox_move") * (n * spacing / BELT_SPEED_MPS + BELT_OVERHEAD_S)
               for n in range(1, len(cell_layout.BELT_POSITIONS))}
     layout = CellLayout(tuple(cell_layout.BIN_NAMES), rails, tuple(cell_layout.BELT_POSITIONS),
                         dict(cell_layout.BELT_POSITION_Y_M), frozenset(pick_s), frozenset(place_s),
                         cell_layout.DRONE_POSITION)
-    durations = Durations(move_s, pick_s, place_s, belt_s, model.factor("ship_box") * (DRONE_CYCLE_S + SHIP_OVERHEAD_S))
+    durations = Durations(move_s, pick_s, place_s, belt_s, model.factor("ship_box") * (DRONE_CYCLE_S + SHIP_OVERHEAD_S),
+                          take_s, discard_s, check_s)
     return layout, durations
 
 

@@ -66,3 +66,20 @@ DRONE_POSITION = "right_nomansland"
 # order. Every box passes the last one on its way to the drone (it lies between every start
 # position and DRONE_POSITION), so every box can be checked before it ships.
 QUALITY_CONTROL_POSITIONS: Tuple[str, ...] = ("bin3", "bin5")
+
+# Discard points (ur_discard): where the arm lets go of a part it must get rid of (a faulty or
+# unwanted product taken out of a box). One per station, on the floor between the rail and the
+# bins, beside the bin the station stands at: DISCARD_X_M lies midway between the rail's body
+# (|x| <= 0.1) and the bins' rail-side edge (x = BIN_X_M + BIN_DEPTH_M / 2 = -0.525), so a part
+# let go DISCARD_RELEASE_Z_M above the floor falls clear of both onto the floor (z = 0), outside
+# every bin and far from the belt (x >= 0.425). No camera sees it there: a bin camera's view
+# ends 1 m below it (0.75 m above its bin floor, z ~ 1.5), i.e. at z ~ 0.5, and the belt cameras
+# look at the belt. ARIAC scores shipments only: a part on the floor never counts against one.
+DISCARD_X_M = -0.33
+DISCARD_RELEASE_Z_M = 0.40          # the part's bottom when the gripper lets go
+
+
+def discard_point(bin_name: str) -> Vec3:
+    """The floor point (world, z = 0) under which station ``station_<bin_name>`` drops a part:
+    beside that bin, between the rail and the bins."""
+    return (DISCARD_X_M, BIN_Y_M[bin_name], 0.0)

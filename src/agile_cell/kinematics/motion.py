@@ -31,7 +31,7 @@ blends are dropped where they would cut a corner into an obstacle.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -40,15 +40,16 @@ from agile_cell.kinematics import ur10
 from agile_cell.kinematics.clearance import CellClearance, bin_frame, box_frame_at, dh_frames, dh_frames_batch
 from agile_cell.kinematics.grasp import (PRE_GRASP_HEIGHT_M, PRESS_DEPTH_M, RELEASE_HEIGHT_M, GraspOffset,
                                          MotionError, PoseLike, as_matrix, grasp_face_pose, grasp_from_poses,
-                                         max_grasp_shift_m, nominal_grasp, part_size, translation)
+                                         max_grasp_shift_m, nominal_grasp, part_size, rotation_about_z,
+                                         translation)
 from agile_cell.kinematics.trajectory import JointPath, MotionLimits, PathPoint, Piece, build_path
 from agile_cell.cell import layout
 
 __all__ = [
-    "ARM_STATIONS", "DurationEstimates", "FACING_BELT", "FACING_BINS", "GraspOffset", "JointPath", "MotionError",
-    "MotionLimits", "PICK_RAIL_SHIFTS_M", "PathPoint", "PickMotion", "PlaceMotion", "RELEASE_DWELL_S",
+    "ARM_STATIONS", "DiscardMotion", "DurationEstimates", "FACING_BELT", "FACING_BINS", "GraspOffset", "JointPath",
+    "MotionError", "MotionLimits", "PICK_RAIL_SHIFTS_M", "PathPoint", "PickMotion", "PlaceMotion", "RELEASE_DWELL_S",
     "StationReach", "estimate_durations", "folded_pose", "grasp_from_poses", "grasp_shifts", "plan_move_rail",
-    "plan_pick", "plan_place", "reachable_places", "station_rail_position", "transport_pose",
+    "plan_discard", "plan_pick", "plan_place", "reachable_places", "station_rail_position", "transport_pose",
 ]
 
 # Rail stops: station <bin> puts base_link beside that bin and belt position <bin>, this far along
@@ -512,7 +513,9 @@ def plan_pick(q_now7: Sequence[float], part_pose_world: PoseLike, part_type: str
     # a stage's grasp configurations are checked in one batch, then only the clear ones are
     # planned in full; the usual pick is planned as quickly as with the centred grasp alone
     tried: List[np.ndarray] = []
-    grasps = _pick_grasps(part, part_type)
+    # off-centre grasps lean away from the walls of whatever the part lies in: a bin or a box
+    containers = [as_matrix(box) for box in box_poses_world or ()]
+    grasps = _pick_grasps(part, part_type, containers)
     stages = [(0.0, grasps[:1]), (0.0, grasps[1:])] if 0.0 in rail_shifts_m else []
     stages += [(float(shift), grasps) for shift in rail_shifts_m if float(shift) != 0.0]
     for rail_shift, stage in stages:
@@ -521,11 +524,13 @@ def plan_pick(q_now7: Sequence[float], part_pose_world: PoseLike, part_type: str
             continue
         options: List[Tuple[np.ndarray, np.ndarray, np.ndarray]] = []
         for shift, tilt_rad, direction in stage:
-            for candidate in ik_candidates(_grasp_pose(part, part_type, 0.0, shift, tilt_rad, direction), rail, q_now):
+            for candidate in ik_candidates(_grasp_pose(part, part_type, 0.0, shift, tilt_rad, direction, containers),
+                                           rail, q_now):
                 q_grasp = candidate.copy()
                 q_grasp[6] = wrist_3
                 # the cup turns so that wrist 3 stays where it is (its yaw is free)
-                grasp_pose = _grasp_pose(part, part_type, float(wrist_3 - candidate[6]), shift, tilt_rad, direction)
+                grasp_pose = _grasp_pose(part, part_type, float(wrist_3 - candidate[6]), shift, tilt_rad, direction,
+                                         containers)
                 options.append((q_grasp, grasp_pose,
                                 _shifted_along_axis(grasp_pose, PRE_GRASP_HEIGHT_M + PRESS_DEPTH_M)))
         if not options:
@@ -557,10 +562,11 @@ GRASP_SHIFT_TRIES: Tuple[int, ...] = (5, 3)
 GRASP_TILTS_RAD: Tuple[float, ...] = (math.radians(8.0), math.radians(14.0), math.radians(17.0))
 
 
-def _inward_directions(part_pose: np.ndarray) -> List[np.ndarray]:
-    """Unit world vectors (in the part's top plane) away from the walls of the part's bin: toward
-    its centre, then straight away from the nearer x wall and from the nearer y wall."""
-    frame = min((bin_frame(name) for name in layout.BIN_NAMES),
+def _inward_directions(part_pose: np.ndarray, containers: Sequence[np.ndarray] = ()) -> List[np.ndarray]:
+    """Unit world vectors (in the part's top plane) away from the walls of the part's bin (or of
+    the nearer of ``containers``, e.g. the shipping box it lies in; frames at the floor's centre):
+    toward its centre, then straight away from the nearer x wall and from the nearer y wall."""
+    frame = min([bin_frame(name) for name in layout.BIN_NAMES] + list(containers),
                 key=lambda f: float(np.linalg.norm(f[:2, 3] - part_pose[:2, 3])))
     axis = part_pose[:3, 2]
     to_centre = frame[:3, 3] - part_pose[:3, 3]
@@ -574,21 +580,23 @@ def _inward_directions(part_pose: np.ndarray) -> List[np.ndarray]:
     return found
 
 
-def _inward(part_pose: np.ndarray) -> np.ndarray:
-    """Unit world vector (in the part's top plane) from the part toward its bin's centre."""
-    found = _inward_directions(part_pose)
+def _inward(part_pose: np.ndarray, containers: Sequence[np.ndarray] = ()) -> np.ndarray:
+    """Unit world vector (in the part's top plane) from the part toward its bin's (box's) centre."""
+    found = _inward_directions(part_pose, containers)
     return found[0] if found else np.zeros(3)
 
 
-def grasp_shifts(part_pose: np.ndarray, part_type: str) -> List[Tuple[float, float]]:
+def grasp_shifts(part_pose: np.ndarray, part_type: str,
+                 containers: Sequence[np.ndarray] = ()) -> List[Tuple[float, float]]:
     """Where on the part's top face (part frame x, y; m) the cup may go, in the order a pick tries
-    them: the centre, then off-centre points toward the centre of the bin the part lies in (a
-    part against a bin wall is taken by its far side, so the wrist clears the wall)."""
+    them: the centre, then off-centre points toward the centre of the bin (or of the nearer of
+    ``containers``: a shipping box) the part lies in (a part against a wall is taken by its far
+    side, so the wrist clears the wall)."""
     max_x, max_y = max_grasp_shift_m(part_type)
     shifts: List[Tuple[float, float]] = [(0.0, 0.0)]
     if max_x <= 0.0 and max_y <= 0.0:
         return shifts
-    inward = part_pose[:3, :3].T @ _inward(part_pose)
+    inward = part_pose[:3, :3].T @ _inward(part_pose, containers)
     directions = [(math.cos(a), math.sin(a)) for a in
                   np.linspace(0.0, 2.0 * math.pi, GRASP_SHIFT_DIRECTIONS, endpoint=False)]
     directions.sort(key=lambda d: -(d[0] * inward[0] + d[1] * inward[1]))
@@ -600,27 +608,28 @@ def grasp_shifts(part_pose: np.ndarray, part_type: str) -> List[Tuple[float, flo
     return shifts
 
 
-def _pick_grasps(part: np.ndarray, part_type: str) -> List[Tuple[Tuple[float, float], float, int]]:
+def _pick_grasps(part: np.ndarray, part_type: str,
+                 containers: Sequence[np.ndarray] = ()) -> List[Tuple[Tuple[float, float], float, int]]:
     """(shift on the top face, cup tilt, tilt direction: index into ``_inward_directions``) in the
     order a pick tries them."""
-    shifts = grasp_shifts(part, part_type)
+    shifts = grasp_shifts(part, part_type, containers)
     grasps: List[Tuple[Tuple[float, float], float, int]] = [(shift, 0.0, 0) for shift in shifts]
-    directions = len(_inward_directions(part))
+    directions = len(_inward_directions(part, containers))
     grasps += [(shift, tilt, k) for k in range(directions) for tilt in GRASP_TILTS_RAD for shift in shifts[:4]]
     return grasps
 
 
 def _grasp_pose(part: np.ndarray, part_type: str, yaw: float, shift: Tuple[float, float],
-                tilt_rad: float, direction: int = 0) -> np.ndarray:
+                tilt_rad: float, direction: int = 0, containers: Sequence[np.ndarray] = ()) -> np.ndarray:
     """The suction face at a grasp: on the top face at ``shift``, pressed PRESS_DEPTH_M in at its
     lowest rim point, its axis leaning ``tilt_rad`` so that the wrist moves away from the bin's
-    walls (``direction``: which of ``_inward_directions``)."""
+    (box's) walls (``direction``: which of ``_inward_directions``)."""
     if tilt_rad == 0.0:
         return grasp_face_pose(part, part_type, -PRESS_DEPTH_M, yaw, shift)
     lift = ur10.SUCTION_CUP_RADIUS_M * math.sin(tilt_rad)
     pose = grasp_face_pose(part, part_type, lift - PRESS_DEPTH_M, yaw, shift)
     up = -pose[:3, 2]
-    directions = _inward_directions(part)
+    directions = _inward_directions(part, containers)
     if direction >= len(directions):
         return pose
     axis = np.cross(up, directions[direction])
@@ -757,6 +766,98 @@ def _place_from(checker: _Checker, q_now: np.ndarray, q_release: np.ndarray, rel
     return PlaceMotion(approach, descend, retreat, release_height, release_pose)
 
 
+
+# ---- discarding a held part ---------------------------------------------------------------
+
+#: Release heights (the part's bottom above the floor) tried in turn at a discard point.
+DISCARD_RELEASE_HEIGHTS_M: Tuple[float, ...] = (layout.DISCARD_RELEASE_Z_M, layout.DISCARD_RELEASE_Z_M + 0.1,
+                                                 layout.DISCARD_RELEASE_Z_M + 0.2)
+
+
+@dataclass(frozen=True, eq=False)
+class DiscardMotion:
+    """A discard: ``approach`` carries the held part over the discard point (released there: it
+    falls to the floor), ``retreat`` folds the empty arm into the transport pose facing the bins.
+
+    ``release_part_pose``: where the part's bottom-centre frame is when it is let go (world 4x4).
+    """
+
+    approach: JointPath
+    retreat: JointPath
+    release_part_pose: np.ndarray
+
+    @property
+    def duration_s(self) -> float:
+        """Planned time of the two segments plus the release dwell."""
+        return self.approach.duration_s + RELEASE_DWELL_S + self.retreat.duration_s
+
+
+#: A discard approach comes down onto the discard point from this high above the release pose (the arm
+#: stays clear of the rail's body while it swings over), and its retreat rises as far again.
+DISCARD_DROP_FROM_M = 0.3
+
+
+def _discard_approach(checker: _Checker, q_now: np.ndarray, q_release: np.ndarray, release_face: np.ndarray,
+                      grasp: GraspOffset) -> Optional[JointPath]:
+    """To ``q_release``: over the discard point (directly, or folding facing the bins first; backing
+    out first from down in a box), then straight down; else whatever :func:`_connect` finds."""
+    above_face = _raised(release_face, DISCARD_DROP_FROM_M)
+    down = _cartesian_piece_into(q_release, above_face, release_face, LIFT_SPEED_MPS, LIFT_ACCELERATION_MPS2,
+                                 "discard-down")
+    if down is not None:
+        head: List[Piece] = []
+        backed = _back_out_piece(q_now) if _is_low(q_now) else None
+        if backed is not None:
+            head.append(backed)
+        q_from = head[-1].end if head else q_now
+        fold = transport_pose(float(q_now[0]), FACING_BINS, q_from)
+        for pieces in ([Piece.line(q_from, down.start, "over-discard"), down],
+                       [Piece.line(q_from, fold, "fold-to-bins"), Piece.line(fold, down.start, "over-discard"), down]):
+            path = checker.timed(q_now, head + pieces, grasp)
+            if path is not None:
+                return path
+    return _connect(checker, q_now, q_release, _raised(release_face, VIA_RISE_M), grasp)
+
+
+def plan_discard(q_now7: Sequence[float], grasp: GraspOffset, station_name: str,
+                 box_poses_world: Optional[Sequence[PoseLike]] = None,
+                 limits: MotionLimits = MotionLimits()) -> DiscardMotion:
+    """Plan carrying the held part (``grasp``) from where the arm is to the discard point of the
+    station beside bin ``station_name`` (``layout.discard_point``) and folding back after the release.
+
+    The arm stays at its rail position (a discard point lies beside its station); the part is
+    held level with its current yaw, ``DISCARD_RELEASE_HEIGHTS_M`` above the floor (the lowest
+    clear one). ``box_poses_world``: shipping boxes to keep clear of. Raises MotionError when
+    no clear motion exists (unknown station, out of reach).
+    """
+    q_now = _checked_q7(q_now7)
+    if station_name not in layout.BIN_NAMES:
+        raise MotionError(f"unknown arm station '{station_name}' (known: {', '.join(ARM_STATIONS)})")
+    checker = _Checker(_clearance_for(box_poses_world), limits)
+    rail = float(q_now[0])
+    held_now = _face_pose(q_now) @ grasp.face_to_part
+    yaw = math.atan2(float(held_now[1, 0]), float(held_now[0, 0]))
+    x, y, floor_z = layout.discard_point(station_name)
+    for height in DISCARD_RELEASE_HEIGHTS_M:
+        part_pose = translation((x, y, floor_z + height)) @ rotation_about_z(yaw)
+        release_face = grasp.face_pose_for(part_pose)
+        for q_release in ik_candidates(release_face, rail, q_now):
+            if not checker.is_clear(q_release, grasp):
+                continue
+            approach = _discard_approach(checker, q_now, q_release, release_face, grasp)
+            if approach is None:
+                continue
+            home = transport_pose(rail, FACING_BINS, q_release)
+            retreat = checker.timed(q_release, [Piece.line(q_release, home, "discard-retreat")], None)
+            if retreat is None:
+                rise = _cartesian_piece(q_release, release_face, _raised(release_face, DISCARD_DROP_FROM_M),
+                                        LIFT_SPEED_MPS, LIFT_ACCELERATION_MPS2, "discard-rise")
+                retreat = None if rise is None else _connect_from_pieces(checker, q_release, [rise], home, None)
+            if retreat is not None:
+                return DiscardMotion(approach, retreat, part_pose)
+    raise MotionError(f"no clear discard of the {grasp.part_type} at the discard point of station_{station_name} "
+                      f"({x:.2f}, {y:.2f}) from rail {rail:.3f} m")
+
 # ---- what each station reaches, and how long things take -----------------------------------
 
 # Sample poses for the reachability of a bin (part frame in the bin frame, a disk lying flat)
@@ -768,6 +869,8 @@ PICK_SAMPLES_XY_IN_BIN: Tuple[Tuple[float, float], ...] = (
 PLACE_SAMPLES_XY_IN_BOX: Tuple[Tuple[float, float], ...] = tuple(
     (x, y) for x in (-0.12, 0.0, 0.12) for y in (-0.22, 0.0, 0.22))
 REACH_SAMPLE_PART = "disk_part"
+#: Where (box frame, m) the take-out estimate's part lies: beside a slot, 9 cm toward the belt's far side.
+TAKE_SAMPLE_XY_IN_BOX: Tuple[float, float] = (0.09, 0.0)
 _REACH_RANGE_Y_M = 1.5      # bins / belt positions farther than this along the rail are out of reach
 
 
@@ -870,18 +973,24 @@ class DurationEstimates:
     approach + descend + lift of a disk at the bin centre, starting folded toward the belt;
     ``place_s[(station, belt_position)]``: approach + descend + release dwell + retreat of a disk
     at the centre of a box there, starting folded toward the bins. Only reachable pairs appear.
+    ``take_s[(station, belt_position)]`` (every place pair): taking a disk out of a box there
+    (TAKE_SAMPLE_XY_IN_BOX, off the centre where a stray lies beside the slots), starting folded
+    toward the bins, ending folded toward the belt; ``discard_s[station]``: from there to the
+    station's discard point, release dwell, fold back toward the bins.
     """
 
     move_s: Dict[Tuple[str, str], float]
     pick_s: Dict[Tuple[str, str], float]
     place_s: Dict[Tuple[str, str], float]
+    take_s: Dict[Tuple[str, str], float] = field(default_factory=dict)
+    discard_s: Dict[str, float] = field(default_factory=dict)
 
 
 _DURATION_CACHE: Dict[str, DurationEstimates] = {}
 
 
 def estimate_durations(part_type: str = REACH_SAMPLE_PART) -> DurationEstimates:
-    """Model durations of move / pick / place for every station (cached).
+    """Model durations of move / pick / place / take-out / discard for every station (cached).
 
     They depend only on the geometry relative to the station (the rail travel of a move, the
     bin's or box position's offset along the rail for a pick or place), so each distinct
@@ -896,6 +1005,9 @@ def estimate_durations(part_type: str = REACH_SAMPLE_PART) -> DurationEstimates:
     move_s: Dict[Tuple[str, str], float] = {}
     pick_s: Dict[Tuple[str, str], float] = {}
     place_s: Dict[Tuple[str, str], float] = {}
+    take_by_offset: Dict[float, PickMotion] = {}
+    take_s: Dict[Tuple[str, str], float] = {}
+    discard_s: Dict[str, float] = {}
     for station, rail in ARM_STATIONS.items():
         base_y = layout.RAIL_Y_CENTER_M + rail
         folded_bins = _reach_seed(rail)
@@ -921,6 +1033,18 @@ def estimate_durations(part_type: str = REACH_SAMPLE_PART) -> DurationEstimates:
                 held = nominal_grasp(part_type, press_depth_m=PRESS_DEPTH_M)
                 place_by_offset[offset] = plan_place(folded_bins, box, held, [box]).duration_s
             place_s[(station, position)] = place_by_offset[offset]
-    estimates = DurationEstimates(move_s, pick_s, place_s)
+            if offset not in take_by_offset:
+                box = box_frame_at(position)
+                stray = box @ translation((*TAKE_SAMPLE_XY_IN_BOX, 0.0))
+                take_by_offset[offset] = plan_pick(folded_bins, stray, part_type, box_poses_world=[box],
+                                                   rail_shifts_m=PICK_RAIL_SHIFTS_M)
+            take_s[(station, position)] = take_by_offset[offset].duration_s
+        # a discard follows a take-out from the box beside the station (the same geometry at every station)
+        taken = take_by_offset.get(round(layout.BELT_POSITION_Y_M[station] - base_y, 3))
+        start, held = ((taken.lift.end.copy(), taken.nominal_grasp) if taken is not None
+                       else (folded_belt.copy(), nominal_grasp(part_type, press_depth_m=PRESS_DEPTH_M)))
+        start[0] = rail             # the take-out may have been planned at another station
+        discard_s[station] = plan_discard(start, held, station, [box_frame_at(station)]).duration_s
+    estimates = DurationEstimates(move_s, pick_s, place_s, take_s, discard_s)
     _DURATION_CACHE[part_type] = estimates
     return estimates

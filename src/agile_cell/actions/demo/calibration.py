@@ -9,15 +9,17 @@ actions of that kind, i.e. the factor that makes the planned total equal the exe
 """
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Iterable, Mapping, Optional
 
 from agile_cell.actions.demo.kpi import ActionTiming, duration_ratios
-from agile_cell.actions.duration_model import ACTION_KINDS, MAX_FACTOR, MIN_FACTOR, DurationModel
+from agile_cell.actions.duration_model import ACTION_KINDS, MAX_FACTOR, MIN_FACTOR, DurationModel, duration_kind
 
 def fit_duration_model(previous: DurationModel, timings: Iterable[ActionTiming],
                        source: str = "", min_samples: int = 1) -> DurationModel:
-    """New factors from executed vs planned durations (kinds without samples keep theirs)."""
-    ratios = duration_ratios(timings)
+    """New factors from executed vs planned durations (kinds without samples keep theirs; an
+    operator timed by another kind's factor, e.g. ur_clear_slot, counts for that kind)."""
+    ratios = duration_ratios(replace(t, kind=duration_kind(t.kind)) for t in timings)
     factors = dict(previous.factors)
     samples = dict(previous.samples)
     for kind, stats in ratios.items():
