@@ -6,7 +6,8 @@ clock cannot hang an action forever.
 
 ROS Subscribers: /ariac/joint_states, /ariac/gripper/state, /ariac/conveyor/state,
 /ariac/drone/state, /ariac/competition_state, /ariac/break_beam_<position>_change,
-/ariac/logical_camera_<name> (the cameras asked for), /tf and /tf_static.
+/ariac/logical_camera_<name> (the cameras asked for), /ariac/quality_control_sensor_<n> (the
+quality-control sensors asked for; same message type, faulty products only), /tf and /tf_static.
 
 ROS Publishers: /ariac/arm/command (trajectory_msgs/JointTrajectory).
 
@@ -93,15 +94,18 @@ class CellIO:
     Args:
         cameras: logical camera names to subscribe to (e.g. ``logical_camera_bin1``).
         beam_positions: belt positions whose break beams to follow.
+        quality_control: quality-control sensor names (e.g. ``quality_control_sensor_1``).
     """
 
-    def __init__(self, cameras: Iterable[str] = (), beam_positions: Iterable[str] = ()) -> None:
+    def __init__(self, cameras: Iterable[str] = (), beam_positions: Iterable[str] = (),
+                 quality_control: Iterable[str] = ()) -> None:
         self.joints = _Latest()
         self.gripper = _Latest()
         self.conveyor = _Latest()
         self.drone = _Latest()
         self.competition = _Latest()
         self.cameras: Dict[str, _Latest] = {name: _Latest() for name in cameras}
+        self.quality_control: Dict[str, _Latest] = {name: _Latest() for name in quality_control}
         self.beams: Dict[str, _Latest] = {position: _Latest() for position in beam_positions}
         self._gripper_listeners: List[Callable[[VacuumGripperState], None]] = []
         self._beam_listeners: List[Callable[[str, bool], None]] = []
@@ -119,7 +123,7 @@ class CellIO:
             rospy.Subscriber("/ariac/drone/state", String, self.drone.set, queue_size=5),
             rospy.Subscriber("/ariac/competition_state", String, self.competition.set, queue_size=5),
         ]
-        for name, cache in self.cameras.items():
+        for name, cache in list(self.cameras.items()) + list(self.quality_control.items()):
             self._subs.append(rospy.Subscriber(f"/ariac/{name}", LogicalCameraImage, cache.set, queue_size=2))
         for position in self.beams:
             self._subs.append(rospy.Subscriber(f"/ariac/break_beam_{position}_change", Proximity,
@@ -194,8 +198,16 @@ class CellIO:
     def camera_view(self, camera: str, newer_than_s: Optional[float] = None,
                     timeout_s: float = 1.0) -> Optional[CameraView]:
         """The camera's latest image (waiting for one received after ``newer_than_s``), or None."""
-        cache = self.cameras[camera]
+        return self._view(self.cameras[camera], newer_than_s, timeout_s)
 
+    def quality_control_view(self, sensor: str, newer_than_s: Optional[float] = None,
+                             timeout_s: float = 1.0) -> Optional[CameraView]:
+        """A quality-control sensor's latest image (one received after ``newer_than_s``), or None
+        (none within ``timeout_s`` sim s: the sensors are silent, e.g. a blackout)."""
+        return self._view(self.quality_control[sensor], newer_than_s, timeout_s)
+
+    @staticmethod
+    def _view(cache: _Latest, newer_than_s: Optional[float], timeout_s: float) -> Optional[CameraView]:
         def fresh() -> bool:
             latest = cache.get()
             return latest is not None and (newer_than_s is None or latest.received_s > newer_than_s)

@@ -28,6 +28,10 @@ EXCLUDED_PARTS_TOPIC = "/cell_actions/excluded_parts"
 #: std_msgs/String: one ``station box offset`` per line, '' once the gripper holds another part or
 #: none); the population removes those ``can_place`` facts meanwhile.
 EXCLUDED_PLACES_TOPIC = "/cell_actions/excluded_places"
+#: Take-outs the action interfaces found impossible (latched std_msgs/String: one
+#: ``stray station box offset`` per line, every one so far): no grasp or rail shift takes that
+#: stray out of that box from that station at that offset; the population should not plan it again.
+EXCLUDED_TAKE_OUTS_TOPIC = "/cell_actions/excluded_take_outs"
 
 
 @dataclass(frozen=True)

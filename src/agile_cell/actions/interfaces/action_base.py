@@ -1,4 +1,4 @@
-"""What the five action handlers share: the cell's I/O, the arm, the held part, parameters.
+"""What the action handlers share: the cell's I/O, the arm, the held part, parameters.
 
 A handler's :meth:`ActionHandler.run` carries out one dispatched action and returns a short
 message on success; it raises :class:`~agile_cell.actions.errors.ActionFailure` when its own
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import threading
 from dataclasses import dataclass
-from typing import Callable, Dict, List, Optional
+from typing import Callable, Dict, List, Optional, Tuple
 
 import rospy
 from std_msgs.msg import String
@@ -22,7 +22,8 @@ from agile_cell.actions.errors import ActionCancelled, ActionFailure
 from agile_cell.actions.interfaces.motion_executor import MotionExecutor
 from agile_cell.actions.interfaces.prefetch import PlanFollower, Prefetcher
 from agile_cell.actions.interfaces.world_listener import WorldModelListener
-from agile_cell.actions.world_model import EXCLUDED_PARTS_TOPIC, HELD_TYPE_TOPIC
+from agile_cell.actions.world_model import (EXCLUDED_PARTS_TOPIC, EXCLUDED_PLACES_TOPIC, EXCLUDED_TAKE_OUTS_TOPIC,
+                                            HELD_TYPE_TOPIC)
 from agile_cell.planning.ros.action_interface import DispatchedAction
 
 StopFn = Callable[[], bool]
@@ -32,7 +33,8 @@ Lookahead = Callable[[DispatchedAction, object, Optional[object]], None]
 
 @dataclass(frozen=True)
 class HeldPart:
-    """What the gripper holds after a confirmed pick: the part, its type and how it sits on the cup."""
+    """What the gripper holds after a confirmed pick or take-out: the part (or stray), its kind (its
+    type, or ``faulty``) and how it sits on the cup (``grasp.part_type`` is its real type)."""
 
     name: str
     type: str
@@ -55,6 +57,10 @@ class SharedCell:
         self._held: Optional[HeldPart] = None
         self._excluded_pub = rospy.Publisher(EXCLUDED_PARTS_TOPIC, String, queue_size=1, latch=True)
         self._excluded: List[str] = []
+        self._excluded_places_pub = rospy.Publisher(EXCLUDED_PLACES_TOPIC, String, queue_size=1, latch=True)
+        self._excluded_places: List[str] = []
+        self._excluded_take_outs_pub = rospy.Publisher(EXCLUDED_TAKE_OUTS_TOPIC, String, queue_size=1, latch=True)
+        self._excluded_take_outs: List[str] = []
 
     def set_lookahead(self, lookahead: Optional["Lookahead"]) -> None:
         """What plans the next arm action's motion in the background (see ``lookahead``); None: nothing."""
@@ -71,10 +77,35 @@ class SharedCell:
             return self._held
 
     def set_held(self, held: Optional[HeldPart]) -> None:
-        """Remember the held part and publish its type (latched ``/cell_actions/held_type``)."""
+        """Remember the held part and publish its kind (latched ``/cell_actions/held_type``); when
+        it is another part (or none), the excluded places are cleared (they were for the old one)."""
         with self._lock:
+            changed = (self._held.name if self._held else None) != (held.name if held else None)
             self._held = held
+            if changed:
+                self._excluded_places = []
         self._held_pub.publish(String(data=held.type if held else ""))
+        if changed:
+            self._excluded_places_pub.publish(String(data=""))
+
+    def exclude_place(self, station: str, box: str, offset: str) -> None:
+        """No place of the held part from ``station`` into ``box`` at belt ``offset``: publish every
+        such place for this part (latched ``/cell_actions/excluded_places``, one
+        ``station box offset`` per line), so the population drops those can_place facts meanwhile."""
+        self._publish_exclusion(self._excluded_places, self._excluded_places_pub, f"{station} {box} {offset}")
+
+    def exclude_take_out(self, stray: str, station: str, box: str, offset: str) -> None:
+        """No take-out of ``stray`` from ``box`` at ``station`` / ``offset``: publish every one so far
+        (latched ``/cell_actions/excluded_take_outs``, one ``stray station box offset`` per line)."""
+        self._publish_exclusion(self._excluded_take_outs, self._excluded_take_outs_pub,
+                                f"{stray} {station} {box} {offset}")
+
+    def _publish_exclusion(self, entries: List[str], publisher: rospy.Publisher, entry: str) -> None:
+        with self._lock:
+            if entry not in entries:
+                entries.append(entry)
+            text = "\n".join(entries)
+        publisher.publish(String(data=text))
 
     def exclude_part(self, part: str) -> None:
         """``part`` cannot be picked by any means: publish every excluded part so far (latched
@@ -92,9 +123,15 @@ class SharedCell:
 
 
 class ActionHandler:
-    """Base of the per-operator handlers."""
+    """Base of the per-operator handlers (``OPERATORS``: more than one operator served by one handler)."""
 
     OPERATOR = ""
+    OPERATORS: Tuple[str, ...] = ()
+
+    @classmethod
+    def operators(cls) -> Tuple[str, ...]:
+        """The PDDL operators this handler carries out."""
+        return cls.OPERATORS or (cls.OPERATOR,)
 
     def __init__(self, cell: SharedCell) -> None:
         self.cell = cell

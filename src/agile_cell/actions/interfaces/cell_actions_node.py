@@ -1,7 +1,8 @@
-"""``/cell_actions``: the five action interfaces of the cell in one process.
+"""``/cell_actions``: the action interfaces of the cell in one process.
 
 One :class:`~agile_cell.planning.ros.action_interface.ActionInterface` serves ``ur_move``,
-``ur_pick``, ``ur_place``, ``shippingbox_move`` and ``ship_box`` (the base applies the PDDL
+``ur_pick``, ``ur_place``, ``shippingbox_move``, ``ship_box`` and the repair operators
+``ur_take_out``, ``ur_clear_slot``, ``ur_discard``, ``qc_check`` (the base applies the PDDL
 effects to the knowledge base and publishes the feedback); each dispatch runs the handler of its
 operator. One process, so that a failure can halt the other running actions at safe points and
 have the world re-sensed before anyone reports (see :mod:`agile_cell.actions.interfaces.coordination`).
@@ -22,11 +23,15 @@ from agile_cell.actions.cell_io import CellIO
 from agile_cell.actions.interfaces.coordination import HaltCoordinator
 from agile_cell.actions.errors import ActionCancelled, ActionFailure, ActionsError
 from agile_cell.actions.model_source import layout_only
+from agile_cell.actions.box_checks import quality_control_sensors
+from agile_cell.actions.interfaces.qc_check import QcCheck
 from agile_cell.actions.interfaces.ship_box import ShipBox
 from agile_cell.actions.interfaces.shippingbox_move import ShippingboxMove
+from agile_cell.actions.interfaces.ur_discard import UrDiscard
 from agile_cell.actions.interfaces.ur_move import UrMove
 from agile_cell.actions.interfaces.ur_pick import UrPick
 from agile_cell.actions.interfaces.ur_place import UrPlace
+from agile_cell.actions.interfaces.ur_take_out import UrTakeOut
 from agile_cell.kinematics.grasp import MotionError
 from agile_cell.params import GetParam, ParamError, read_params, seconds, text
 from agile_cell.planning.errors import PlanningError
@@ -34,9 +39,9 @@ from agile_cell.planning.outcomes import ActionStatus
 from agile_cell.planning.ros.action_interface import (ActionInterface, ActionInterfaceConfig, ActionOutcome,
                                                       DispatchedAction)
 
-HANDLERS = (UrMove, UrPick, UrPlace, ShippingboxMove, ShipBox)
+HANDLERS = (UrMove, UrPick, UrPlace, ShippingboxMove, ShipBox, UrTakeOut, UrDiscard, QcCheck)
 HALTED_REPORT_DELAY_S = 0.3     # wall s a halted action waits so that the failed one reports first
-OPERATORS = tuple(h.OPERATOR for h in HANDLERS)
+OPERATORS = tuple(operator for h in HANDLERS for operator in h.operators())
 
 
 @dataclass(frozen=True)
@@ -61,8 +66,10 @@ class CellActionsNode(ActionInterface):
     registered pose, not attached after the descent, lost during the lift), ``ur_place`` (no
     part held, dropped in transit, not released, not within 3 cm of the slot), ``shippingbox_move``
     (target break beam silent for planned x 1.5 + 3 s, overshoot), ``ship_box`` (drone not
-    ready, refused, box still there). Then every running action halts at a safe point, the last
-    one calls ``~resense_service`` and only then do they report.
+    ready, refused, box still there), ``ur_take_out`` / ``ur_clear_slot`` (stray not seen, no motion:
+    excluded, not attached, lost), ``ur_discard`` (nothing held, not released), ``qc_check`` (no
+    sensor over the box, no image: blackout, faulty products). Then every running action halts at
+    a safe point, the last one calls ``~resense_service`` and only then do they report.
 
     ROS Parameters (besides the base's ~knowledge_base and feedback/dispatch topics):
         * **~resense_service** (str, "/knowledge_population/resense"): std_srvs/Trigger.
@@ -77,7 +84,11 @@ class CellActionsNode(ActionInterface):
     holds after a confirmed pick, '' for none (the population reads it when it re-senses);
     **/cell_actions/excluded_parts** (std_msgs/String, latched): the names (space separated) of
     every part a ur_pick found unreachable by any grasp or rail position (the population leaves
-    them out of ``in_bin``, so a pick that failed for a geometric reason is never planned again).
+    them out of ``in_bin``, so a pick that failed for a geometric reason is never planned again);
+    **/cell_actions/excluded_places** (std_msgs/String, latched): ``station box offset`` per line, the
+    places found impossible for the part held now ('' once another part or none is held);
+    **/cell_actions/excluded_take_outs** (std_msgs/String, latched): ``stray station box offset`` per
+    line, every take-out found impossible so far.
     """
 
     PDDL_ACTION_NAMES = OPERATORS
@@ -89,10 +100,13 @@ class CellActionsNode(ActionInterface):
         layout = layout_only()
         self.io = CellIO(cameras=[f"logical_camera_{b}" for b in layout.bins]
                          + [f"logical_camera_belt_{p}" for p in layout.belt_positions],
-                         beam_positions=layout.belt_positions)
+                         beam_positions=layout.belt_positions, quality_control=quality_control_sensors())
         self.cell = SharedCell(self.io, layout)
         self.cell.set_lookahead(lookahead.next_arm_action_planner(self.cell))
-        self.handlers: Dict[str, ActionHandler] = {h.OPERATOR: h(self.cell) for h in HANDLERS}
+        self.handlers: Dict[str, ActionHandler] = {}
+        for handler_class in HANDLERS:
+            handler = handler_class(self.cell)
+            self.handlers.update({operator: handler for operator in handler_class.operators()})
         self._resense_proxy = rospy.ServiceProxy(config.resense_service, Trigger)
         self.coordinator = HaltCoordinator(self._resense, log=lambda text: rospy.loginfo(
             "%s: %s", rospy.get_name(), text))

@@ -21,7 +21,8 @@ import rospy
 from agile_cell.cell.poses import Pose, distance, yaw_difference
 from rosplan_dispatch_msgs.msg import EsterelPlan
 
-ARM_OPERATORS = ("ur_move", "ur_pick", "ur_place")
+#: the arm's operators in the plan (take-outs and discards are not prefetched, but they are arm steps)
+ARM_OPERATORS = ("ur_move", "ur_pick", "ur_place", "ur_take_out", "ur_clear_slot", "ur_discard")
 Q_TOLERANCE = 0.01             # rad / m: the arm must start where the prefetched motion starts
 POSE_TOLERANCE_M = 0.003
 YAW_TOLERANCE_RAD = 0.02

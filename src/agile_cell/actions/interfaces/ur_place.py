@@ -4,7 +4,10 @@ The target is the slot's pose in the box frame (the population's CellModel) comp
 the box frame as TF reports it now (``world -> shipping_box_<n>_frame``). Steps: approach above
 it (``attached`` watched: a drop in transit fails), descend to the release height, suction
 off, confirm ``attached`` false, retreat; then a belt camera must see a part of type ``?k``
-within ARIAC's 3 cm of the slot pose.
+within ARIAC's 3 cm of the slot pose, and, when the box rests under a quality-control sensor,
+the sensor must not report a faulty product there (else the action fails "faulty", so the
+repair starts at once). When no motion places this part from here (geometric), the place is
+excluded for the part held now (``SharedCell.exclude_place``) so it is not planned again.
 """
 from __future__ import annotations
 
@@ -13,6 +16,7 @@ from typing import List, Tuple
 
 import rospy
 
+from agile_cell.actions.box_checks import describe_poses, faulty_near, faulty_poses_in_box, sensor_over
 from agile_cell.actions.interfaces.action_base import ActionHandler, SharedCell, StopFn
 from agile_cell.actions.cell_io import now_s, wait_until
 from agile_cell.actions.errors import ActionFailure
@@ -54,7 +58,7 @@ class UrPlace(ActionHandler):
     OPERATOR = "ur_place"
 
     def run(self, action: DispatchedAction, should_stop: StopFn) -> str:
-        _, station, part_type, slot, box, _offset = action.args
+        _, station, part_type, slot, box, offset = action.args
         io = self.cell.io
         held = self.cell.held
         if held is None or not io.attached():
@@ -70,7 +74,10 @@ class UrPlace(ActionHandler):
             try:
                 motion = plan_place(q_now, target, held.grasp, box_poses_world=boxes, rail_shifts_m=PICK_RAIL_SHIFTS_M)
             except MotionError as error:
-                raise ActionFailure(f"no place into {slot} of {box}: {error}") from None
+                # geometric: this part, held as it is, goes into this box from nowhere near here
+                self.cell.exclude_place(station, box, offset)
+                raise ActionFailure(f"no place into {slot} of {box}: {error}; placing the held {held.type} into "
+                                    f"{box} from {station} at {offset} is excluded while it is held") from None
             how = "planned"
         self.say(action, f"{held.name} -> {slot} in {box} at {[round(v, 3) for v in target[0]]}, "
                          f"{motion.duration_s:.2f} s {how}")
@@ -98,7 +105,25 @@ class UrPlace(ActionHandler):
         if not released:
             raise ActionFailure(f"{held.name} still attached {RELEASE_TIMEOUT_S:.1f} s after the suction was off")
         self._check(box, slot, part_type, target, released_s + SETTLE_S)
+        self._quality_check(box, slot, target, released_s + SETTLE_S)
         return f"{held.name} in {slot}"
+
+    def _quality_check(self, box: str, slot: str, target: Pose, image_after_s: float) -> None:
+        """Under a quality-control sensor, an image taken after ``image_after_s`` must report no
+        faulty product at the slot (sensors silent: nothing to check; qc_check reads it later)."""
+        io = self.cell.io
+        box_pose = io.frame_pose(f"{box}_frame", BOX_FRAME_MAX_AGE_S)
+        sensor = None if box_pose is None else sensor_over(box_pose[0][1])
+        if sensor is None or sensor not in io.quality_control:
+            return
+        view = io.quality_control_view(sensor, newer_than_s=image_after_s, timeout_s=CHECK_TIMEOUT_S)
+        if view is None:
+            return
+        faulty = faulty_near(faulty_poses_in_box(view, box_pose), relative(box_pose, target)[0],
+                             SLOT_POSITION_TOLERANCE_M)
+        if faulty is not None:
+            raise ActionFailure(f"faulty: {sensor} reports the product just placed in {slot} of {box} faulty "
+                                f"(at {describe_poses([faulty])}, box frame)")
 
     def _check(self, box: str, slot: str, part_type: str, target: Pose, image_after_s: float) -> None:
         """A belt camera image taken after ``image_after_s`` must show a ``part_type`` within
