@@ -222,3 +222,21 @@ def test_lpg_repairs_the_box_and_the_validator_accepts_the_plan(tmp_path):
     domain, problem = _problem(store)
     verdict = validate_plan(domain, problem, steps)
     assert verdict.valid, verdict.reason
+
+
+# ---- learning from failed motions ---------------------------------------------------------------------------
+
+def test_a_place_exclusion_holds_until_the_held_part_changes_and_a_take_out_one_while_its_stray_lies_there():
+    from agile_cell.actions.population.exclusions import PlaceExclusions, parse_lines
+    exclusions = PlaceExclusions()
+    place = ("station_bin5", BOX, "belt_offset_2")
+    assert exclusions.set_places(parse_lines("station_bin5 shipping_box_0 belt_offset_2\nbad line", 3)) == [place]
+    assert exclusions.changes([]) == ([place], [])
+    assert exclusions.changes([]) == ([], [])                                # nothing new: no update
+    take_out = ("stray_1", "station_bin1", BOX, "belt_offset_0")
+    assert exclusions.add_take_outs([take_out]) == [take_out]
+    assert exclusions.add_take_outs([take_out]) == []                        # said once
+    assert exclusions.changes(["stray_1"]) == ([take_out[1:]], [])
+    exclusions.set_places([])                                                # the gripper holds another part
+    assert exclusions.changes(["stray_1"]) == ([], [place])
+    assert exclusions.changes([]) == ([], [take_out[1:]])                    # the stray is gone

@@ -12,7 +12,7 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger, TriggerResponse
 
 from agile_cell.cell import naming
-from agile_cell.actions.box_contents import BoxWatch, Product, Stray
+from agile_cell.actions.box_contents import Stray
 from agile_cell.actions.duration_model import load_duration_model
 from agile_cell.actions.cell_io import CellIO, now_s
 from agile_cell.actions.cell_model import BeltModel, CellLayout, Durations
@@ -21,14 +21,15 @@ from agile_cell.actions.messages import cell_model_msg, order_spec_of
 from agile_cell.actions.model_source import build_cell_model, pick_problem
 from agile_cell.actions.orders import OrderBook, OrderSpec, Slot
 from agile_cell.actions.parts import PartRegistry, PartSighting
+from agile_cell.actions.population.box_reader import BoxReader
+from agile_cell.actions.population.exclusions import PlaceExclusions, parse_lines
 from agile_cell.actions.population.knowledge import (
     DYNAMIC_PREDICATES, KnowledgeSet, WorldState, add_updates, backward_moves, needs_backward_moves,
     order_knowledge, part_knowledge, removal_updates, sensed_knowledge, sensed_updates, short_slots,
     static_knowledge, stray_knowledge, total_time_metric, unsensed_kinds)
-from agile_cell.actions.sensing import box_products, world_products, bin_sightings
+from agile_cell.actions.sensing import bin_sightings
 from agile_cell.actions.world_model import (CELL_MODEL_TOPIC, EXCLUDED_PARTS_TOPIC, EXCLUDED_PLACES_TOPIC,
-                                            HELD_TYPE_TOPIC, BoxInfo, WorldModel)
-from agile_cell.cell.poses import relative
+                                            EXCLUDED_TAKE_OUTS_TOPIC, HELD_TYPE_TOPIC, BoxInfo, WorldModel)
 from agile_cell.msg import CellModel
 from osrf_gear.msg import Order
 from agile_cell.params import GetParam, ParamError, read_params, seconds, text
@@ -40,9 +41,6 @@ from rosplan_knowledge_msgs.srv import GetAttributeService
 
 CAMERA_TIMEOUT_S = 1.0
 BOX_FRAME_MAX_AGE_S = 0.5
-QC_TIMEOUT_S = 0.5
-QC_CENTRED_M = 0.05              # a box this close to a sensor's position rests under it
-QC_FAULTY_TYPES = ("model",)     # how ARIAC's quality-control sensors name a faulty product
 
 
 @dataclass(frozen=True)
@@ -126,16 +124,12 @@ class KnowledgePopulationNode:
         self.layout = layout
         self.durations = durations
         self.bin_cameras = {b: f"logical_camera_{b}" for b in layout.bins}
-        self.belt_cameras = {p: f"logical_camera_belt_{p}" for p in layout.belt_positions}
-        self.qc_cameras = {p: f"quality_control_sensor_{i}"
-                           for i, p in enumerate(layout.quality_control_positions, start=1)}
-        self.io = CellIO(cameras=list(self.bin_cameras.values()) + list(self.belt_cameras.values())
-                         + list(self.qc_cameras.values()))
-        self.box_watch = BoxWatch()
+        belt_cameras, qc_sensors = BoxReader.cameras(layout.belt_positions)
+        self.io = CellIO(cameras=list(self.bin_cameras.values()) + list(belt_cameras) + list(qc_sensors))
+        self.boxes_reader = BoxReader(self.io, belt_cameras)
         self._strays_in_kb: Dict[str, Stray] = {}
-        self._box_product_counts: Dict[str, int] = {}
         self._backward_allowed = False
-        self._excluded_places: Set[tuple] = set()
+        self._exclusions = PlaceExclusions()
         self.kb = KbClient(config.knowledge_base)
         self._propositions = rospy.ServiceProxy(self.kb.prefix + "state/propositions", GetAttributeService)
         self.registry = PartRegistry()
@@ -156,6 +150,8 @@ class KnowledgePopulationNode:
         self._excluded_sub = rospy.Subscriber(EXCLUDED_PARTS_TOPIC, String, self._on_excluded, queue_size=10)
         self._excluded_places_sub = rospy.Subscriber(EXCLUDED_PLACES_TOPIC, String, self._on_excluded_places,
                                                      queue_size=10)
+        self._excluded_take_outs_sub = rospy.Subscriber(EXCLUDED_TAKE_OUTS_TOPIC, String,
+                                                        self._on_excluded_take_outs, queue_size=10)
 
     # ---- lifecycle -----------------------------------------------------------------------
 
@@ -240,7 +236,7 @@ class KnowledgePopulationNode:
             raise PopulationError("the knowledge base rejected the cell's objects and static facts (see its log)")
         if not self._sync([], self._complete_world_state(timeout_s)):
             raise PopulationError("the knowledge base rejected the sensed state (see its log)")
-        empty = [box for box in self.boxes if self._box_product_counts.get(box) == 0]
+        empty = [box for box in self.boxes if self.boxes_reader.product_counts.get(box) == 0]
         if not self.kb.update([Update(UpdateType.ADD_KNOWLEDGE, Fact("checked", (box,))) for box in empty]):
             raise PopulationError("the knowledge base rejected the boxes' checked facts (see its log)")
         rospy.loginfo("%s: ready, every kind of fact sensed; knowledge base filled: %d stations, %d bins, "
@@ -288,54 +284,15 @@ class KnowledgePopulationNode:
         box_poses = self.io.box_frames(self.boxes, BOX_FRAME_MAX_AGE_S)
         power = self.io.conveyor_power()
         offset = self.belt.sensed_offset({b: p[0][1] for b, p in box_poses.items()})
-        filled, blocked, box_strays = self._read_boxes(since_s, box_poses, power)
+        read = self.boxes_reader.read(since_s, box_poses, power == 0.0, self._active_slots_of)
         return WorldState(
             station=station, gripper_attached=attached, held_type=held_type,
             parts_in_bin={part: bin_name for part, bin_name in self.registry.in_bin().items()
                           if part not in self._excluded}, sensed_bins=sensed_bins,
             registered_parts={n: r.bin for n, r in self.registry.records.items()},
             offset=offset, belt_moving=None if power is None else power != 0.0,
-            boxes_on_belt=frozenset(box_poses), filled_slots=filled, blocked_slots=frozenset(blocked),
-            box_strays=box_strays, drone_ready=True)
-
-    def _read_boxes(self, since_s: float, box_poses: Dict[str, tuple], power: Optional[float]):
-        """(slot -> filled, blocked slots, box -> stray names) for the boxes the belt cameras see."""
-        filled: Dict[str, bool] = {}
-        blocked: Set[str] = set()
-        box_strays: Dict[str, tuple] = {}
-        views = [self.io.camera_view(c, newer_than_s=since_s, timeout_s=CAMERA_TIMEOUT_S)
-                 for c in self.belt_cameras.values()]
-        if not all(view is not None for view in views):
-            return filled, blocked, box_strays
-        if power == 0.0:
-            self._read_quality_control(since_s, box_poses)
-        products = world_products(views)
-        for box, pose in box_poses.items():
-            inside = [Product(p.type, p.pose[0], p.pose[1]) for p in box_products(products, pose)]
-            self._box_product_counts[box] = len(inside)
-            slots = [s for s in self.book.slots_of_box(box) if s.name not in self._given_up]
-            reading = self.box_watch.read(box, slots, inside)
-            filled.update({s.name: s.name in reading.filled for s in slots})
-            blocked |= reading.blocked
-            box_strays[box] = tuple(sorted(s.name for s in reading.strays))
-        return filled, blocked, box_strays
-
-    def _read_quality_control(self, since_s: float, box_poses: Dict[str, tuple]) -> None:
-        """Faulty products of every box resting under a quality-control sensor (box frame)."""
-        for position, camera in self.qc_cameras.items():
-            y = self.layout.belt_position_y_m[position]
-            under = [box for box, pose in box_poses.items() if abs(pose[0][1] - y) <= QC_CENTRED_M]
-            if not under:
-                continue
-            view = self.io.camera_view(camera, newer_than_s=since_s, timeout_s=QC_TIMEOUT_S)
-            if view is None:
-                continue                      # silent (blackout): keep what is known
-            box = under[0]
-            faulty = [relative(box_poses[box], world)[0] for model_type, world in view.world_models()
-                      if model_type in QC_FAULTY_TYPES]
-            for xyz in self.box_watch.quality_control(box, faulty):
-                rospy.logwarn("%s: %s reports a faulty product in %s at [%.3f, %.3f] (box frame): it is taken "
-                              "out and replaced before the box ships", rospy.get_name(), camera, box, xyz[0], xyz[1])
+            boxes_on_belt=frozenset(box_poses), filled_slots=read.filled, blocked_slots=read.blocked,
+            box_strays=read.strays, drone_ready=True)
 
     def _current_facts(self) -> List[Fact]:
         try:
@@ -372,7 +329,7 @@ class KnowledgePopulationNode:
         def key(stray: Stray) -> tuple:
             return stray.box, stray.kind, stray.blocks
 
-        now = dict(self.box_watch.strays)
+        now = dict(self.boxes_reader.watch.strays)
         gone = [name for name, old in self._strays_in_kb.items() if name not in now or key(now[name]) != key(old)]
         new = [stray for name, stray in sorted(now.items())
                if name not in self._strays_in_kb or name in gone]
@@ -391,6 +348,7 @@ class KnowledgePopulationNode:
             del self._strays_in_kb[name]
         self._strays_in_kb.update({stray.name: stray for stray in new})
         self._publish_model()
+        self._refresh_can_place()
         return ok
 
     def _backward_move_updates(self, state: WorldState) -> List[Update]:
@@ -414,14 +372,18 @@ class KnowledgePopulationNode:
         """Read what lies in ``boxes`` against their slots now (an order update: the products put in
         before it fill the new slots they fit and are strays otherwise; lock held)."""
         box_poses = self.io.box_frames(boxes, BOX_FRAME_MAX_AGE_S)
-        filled, blocked, box_strays = self._read_boxes(now_s(), box_poses, self.io.conveyor_power())
-        if not box_strays:
+        read = self.boxes_reader.read(now_s(), box_poses, self.io.conveyor_power() == 0.0, self._active_slots_of)
+        if not read.strays:
             return True                         # sensors silent: the next re-sense reads them
         if not self._sync_strays():
             return False
-        state = WorldState(filled_slots=filled, blocked_slots=frozenset(blocked), box_strays=box_strays)
+        state = WorldState(filled_slots=read.filled, blocked_slots=read.blocked, box_strays=read.strays)
         sensed = sensed_knowledge(state, self.belt, self._active_slots(), self.boxes)
         return self.kb.update(sensed_updates(self._current_facts(), sensed))
+
+    def _active_slots_of(self, box: str) -> List[Slot]:
+        """The slots of ``box`` that are not given up (lock held)."""
+        return [slot for slot in self.book.slots_of_box(box) if slot.name not in self._given_up]
 
     def _active_slots(self) -> List[Slot]:
         """The orders' slots that are not given up (lock held)."""
@@ -482,24 +444,30 @@ class KnowledgePopulationNode:
                           "problem (another part of its type is used)", rospy.get_name(), name)
 
     def _on_excluded_places(self, msg: String) -> None:
-        places = set()
-        for line in msg.data.splitlines():
-            words = tuple(line.split())
-            if len(words) == 3:
-                places.add(words)
         with self._lock:
-            if self.belt is None:
-                return
-            added = sorted(places - self._excluded_places)
-            released = sorted(self._excluded_places - places)
-            self._excluded_places = places
-            updates = [Update(UpdateType.REMOVE_KNOWLEDGE, Fact("can_place", place)) for place in added]
-            updates += [Update(UpdateType.ADD_KNOWLEDGE, Fact("can_place", place)) for place in released]
-            if updates and not self.kb.update(updates):
-                rospy.logerr("%s: the knowledge base rejected the place exclusions", rospy.get_name())
+            added = self._exclusions.set_places(parse_lines(msg.data, 3))
+            self._refresh_can_place()
         for station, box, offset in added:
             rospy.logwarn("%s: no place into %s at %s from %s with the part held now: left out until the "
                           "gripper holds another part", rospy.get_name(), box, offset, station)
+
+    def _on_excluded_take_outs(self, msg: String) -> None:
+        with self._lock:
+            added = self._exclusions.add_take_outs(parse_lines(msg.data, 4))
+            self._refresh_can_place()
+        for stray, station, box, offset in added:
+            rospy.logwarn("%s: no take-out of %s from %s at %s from %s: that place is left out while %s lies "
+                          "there", rospy.get_name(), stray, box, offset, station, stray)
+
+    def _refresh_can_place(self) -> None:
+        """Withdraw the ``can_place`` facts of the exclusions now, give back the others (lock held)."""
+        if self.belt is None:
+            return
+        removed, restored = self._exclusions.changes(self._strays_in_kb)
+        updates = [Update(UpdateType.REMOVE_KNOWLEDGE, Fact("can_place", place)) for place in removed]
+        updates += [Update(UpdateType.ADD_KNOWLEDGE, Fact("can_place", place)) for place in restored]
+        if updates and not self.kb.update(updates):
+            rospy.logerr("%s: the knowledge base rejected the place exclusions", rospy.get_name())
 
     def _on_resense(self, _request: Any) -> TriggerResponse:
         try:
@@ -578,7 +546,7 @@ class KnowledgePopulationNode:
             raise PopulationError("the knowledge base rejected the orders' goals (see its log)")
         if not self._give_up_short_slots():
             raise PopulationError("the knowledge base rejected giving up slots (see its log)")
-        holding_products = sorted({s.box for s in added if self._box_product_counts.get(s.box, 0) > 0})
+        holding_products = sorted({s.box for s in added if self.boxes_reader.product_counts.get(s.box, 0) > 0})
         if holding_products and not self._resense_boxes(holding_products):
             raise PopulationError("the knowledge base rejected the boxes' contents (see its log)")
         rospy.loginfo("%s: %d slot(s) and %d goal(s) added for %s (boxes: %s)", rospy.get_name(), len(added),
