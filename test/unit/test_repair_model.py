@@ -133,6 +133,9 @@ def test_the_belt_moves_back_only_while_a_repair_needs_it():
     assert needs_backward_moves(belt, 0, boxes, {BOX: 1}, {})
     # box 0 at the drone (offset 5, index 6): station_bin5 still reaches it in the paper layout
     assert not needs_backward_moves(belt, 5, [BOX], {}, {BOX: 1})
+    # ... but it has passed the last quality-control sensor (bin5 at offset 4): unchecked, it goes back
+    assert not needs_backward_moves(belt, 4, [BOX], {}, {}, unchecked=[BOX])
+    assert needs_backward_moves(belt, 5, [BOX], {}, {}, unchecked=[BOX])
     moves = backward_moves(belt)
     assert Fact("belt_can_move", ("belt_offset_5", "belt_offset_m1")) in moves
     assert all(f.args[0] != f.args[1] for f in moves) and len(moves) == 21

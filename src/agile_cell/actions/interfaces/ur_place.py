@@ -20,7 +20,8 @@ from agile_cell.actions.box_checks import describe_poses, faulty_near, faulty_po
 from agile_cell.actions.interfaces.action_base import ActionHandler, SharedCell, StopFn
 from agile_cell.actions.cell_io import now_s, wait_until
 from agile_cell.actions.errors import ActionFailure
-from agile_cell.cell.poses import Pose, compose, planar_distance, relative
+from agile_cell.cell.pose_rules import orientation_ok
+from agile_cell.cell.poses import Pose, compose, planar_distance, relative, yaw_difference
 from agile_cell.actions.sensing import SLOT_POSITION_TOLERANCE_M, world_products
 from agile_cell.kinematics.grasp import MotionError
 from agile_cell.kinematics.motion import PICK_RAIL_SHIFTS_M, RELEASE_DWELL_S, plan_place
@@ -126,8 +127,9 @@ class UrPlace(ActionHandler):
                                 f"(at {describe_poses([faulty])}, box frame)")
 
     def _check(self, box: str, slot: str, part_type: str, target: Pose, image_after_s: float) -> None:
-        """A belt camera image taken after ``image_after_s`` must show a ``part_type`` within
-        tolerance of the slot (compared in the box frame the place aimed at)."""
+        """A belt camera image taken after ``image_after_s`` must show a ``part_type`` at the slot's
+        pose by ARIAC's checks (3 cm, not flipped, yaw within 0.1 rad; compared in the box frame the
+        place aimed at). Otherwise the place failed: the re-sense reads the product as a stray."""
         io = self.cell.io
         box_pose = io.frame_pose(f"{box}_frame", BOX_FRAME_MAX_AGE_S)
         if box_pose is None:
@@ -139,13 +141,18 @@ class UrPlace(ActionHandler):
         view = io.camera_view(camera, newer_than_s=image_after_s, timeout_s=CHECK_TIMEOUT_S)
         if view is None:
             return                       # sensors silent (blackout): nothing to check against
-        slot_xyz = relative(box_pose, target)[0]
-        best = math.inf
+        slot_local = relative(box_pose, target)
+        best, best_quat = math.inf, None
         for model_type, world in world_products([view]):
             if model_type != part_type:
                 continue
             local = relative(box_pose, world)
-            best = min(best, planar_distance(local[0], slot_xyz))
+            gap = planar_distance(local[0], slot_local[0])
+            if gap < best:
+                best, best_quat = gap, local[1]
         if best > SLOT_POSITION_TOLERANCE_M:
             raise ActionFailure(f"{camera} sees no {part_type} within {SLOT_POSITION_TOLERANCE_M * 100:.0f} cm of "
                                 f"{slot} (nearest {best * 100:.1f} cm)")
+        if not orientation_ok(best_quat, slot_local[1]):
+            off = yaw_difference(best_quat, slot_local[1])
+            raise ActionFailure(f"{camera} sees the {part_type} at {slot} turned or flipped (yaw off by {off:.2f} rad)")

@@ -32,7 +32,7 @@ from agile_cell.planning.pddl.model import Metric, Special
 
 DYNAMIC_PREDICATES: Tuple[str, ...] = (
     "arm_at", "gripper_free", "holding", "in_bin", "belt_at", "belt_idle", "slot_empty", "filled",
-    "box_on_belt", "shipped", "drone_ready", "stray_in", "checked", "belt_can_move")
+    "box_on_belt", "shipped", "drone_ready", "stray_in", "checked", "box_idle", "belt_can_move")
 DYNAMIC_FUNCTIONS: Tuple[str, ...] = ("unfilled", "belt_max_offset", "strays")
 
 
@@ -126,15 +126,24 @@ def backward_moves(belt: BeltModel) -> Tuple[Fact, ...]:
 
 
 def needs_backward_moves(belt: BeltModel, offset: Optional[int], boxes_on_belt: Iterable[str],
-                         strays_by_box: Mapping[str, int], open_by_box: Mapping[str, int]) -> bool:
-    """A repair needs the belt to move back: a box on the belt holds a stray, or has open slots
-    but no offset from ``offset`` on puts it where a station can place into it."""
+                         strays_by_box: Mapping[str, int], open_by_box: Mapping[str, int],
+                         unchecked: Iterable[str] = ()) -> bool:
+    """A repair needs the belt to move back: a box on the belt holds a stray, or has open slots but
+    no offset from ``offset`` on puts it where a station can place into it, or is not checked but
+    no offset from ``offset`` on puts it under a quality-control sensor."""
     placeable = {position for _, position in belt.layout.can_place}
+    checkable = set(belt.layout.quality_control_positions)
+    unchecked = set(unchecked)
+
+    def ahead(box: str, positions: Set[str]) -> bool:
+        return offset is None or any(belt.position_at(box, k) in positions for k in belt.offsets if k >= offset)
+
     for box in boxes_on_belt:
         if strays_by_box.get(box, 0) > 0:
             return True
-        if open_by_box.get(box, 0) > 0 and offset is not None and not any(
-                belt.position_at(box, k) in placeable for k in belt.offsets if k >= offset):
+        if open_by_box.get(box, 0) > 0 and not ahead(box, placeable):
+            return True
+        if box in unchecked and not ahead(box, checkable):
             return True
     return False
 
@@ -290,10 +299,11 @@ def sensed_knowledge(state: WorldState, belt: BeltModel, slots: Sequence[Slot],
                 facts.add(Fact("belt_at", (naming.offset_name(state.offset),)))
     shipped = set(shipped_before)
     if state.boxes_on_belt is not None:
-        covered_predicates.update(("box_on_belt", "shipped"))
+        covered_predicates.update(("box_on_belt", "shipped", "box_idle"))
         for box in all_boxes:
             if box in state.boxes_on_belt:
                 facts.add(Fact("box_on_belt", (box,)))
+                facts.add(Fact("box_idle", (box,)))     # sensed while the cell is still
             else:
                 facts.add(Fact("shipped", (box,)))
                 shipped.add(box)

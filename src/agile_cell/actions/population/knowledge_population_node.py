@@ -312,8 +312,9 @@ class KnowledgePopulationNode:
         if not self._sync_strays():
             return False
         sensed = sensed_knowledge(state, self.belt, self._active_slots(), self.boxes, shipped_before)
-        updates = sensed_updates(self._current_facts(), sensed)
-        updates += self._backward_move_updates(state)
+        facts = self._current_facts()
+        updates = sensed_updates(facts, sensed)
+        updates += self._backward_move_updates(state, {f.args[0] for f in facts if f.predicate == "checked"})
         removed = [str(u.item) for u in updates if u.update_type == UpdateType.REMOVE_KNOWLEDGE]
         added = [str(u.item) for u in updates if u.update_type == UpdateType.ADD_KNOWLEDGE
                  and isinstance(u.item, Fact)]
@@ -351,7 +352,7 @@ class KnowledgePopulationNode:
         self._refresh_can_place()
         return ok
 
-    def _backward_move_updates(self, state: WorldState) -> List[Update]:
+    def _backward_move_updates(self, state: WorldState, checked: Set[str]) -> List[Update]:
         """Allow or forbid moves of the belt back (see the class docstring)."""
         if state.boxes_on_belt is None or not state.box_strays:
             return []
@@ -360,7 +361,8 @@ class KnowledgePopulationNode:
             if state.filled_slots.get(slot.name) is False:
                 open_by_box[slot.box] = open_by_box.get(slot.box, 0) + 1
         strays_by_box = {box: len(names) for box, names in state.box_strays.items()}
-        needed = needs_backward_moves(self.belt, state.offset, state.boxes_on_belt, strays_by_box, open_by_box)
+        needed = needs_backward_moves(self.belt, state.offset, state.boxes_on_belt, strays_by_box, open_by_box,
+                                      [box for box in state.boxes_on_belt if box not in checked])
         if needed == self._backward_allowed:
             return []
         self._backward_allowed = needed
