@@ -14,11 +14,12 @@ class ScriptedSteps:
     """Steps whose outcomes come from lists (one entry per call)."""
 
     def __init__(self, goal_holds=(False,), plans=(PlanOutcome(True, 10.0, 1.0),),
-                 dispatches=(DispatchOutcome(True, True),), parse_errors=()):
+                 dispatches=(DispatchOutcome(True, True),), parse_errors=(), problems=(None,)):
         self.goal_answers = list(goal_holds)
         self.plans = list(plans)
         self.dispatches = list(dispatches)
         self.parse_errors = list(parse_errors)
+        self.problems = list(problems)
         self.calls: List[str] = []
 
     @staticmethod
@@ -31,6 +32,7 @@ class ScriptedSteps:
 
     def generate(self):
         self.calls.append("generate")
+        return self._next(self.problems)
 
     def plan(self):
         self.calls.append("plan")
@@ -96,6 +98,20 @@ def test_no_plan_is_followed_by_a_resense_before_the_replan():
     assert outcome.goal_achieved and outcome.replans == 1
     assert resensed == [3]                     # after goal, generate, plan; before the next cycle
     assert steps.calls[3:] == ["goal", "generate", "plan", "parse", "dispatch"]
+
+
+def test_the_same_problem_without_a_plan_after_a_resense_ends_the_run_at_once():
+    resensed = []
+    steps = ScriptedSteps(plans=(PlanOutcome(False, message="goal unreachable"),), problems=("(define a)",))
+    outcome, reports = run(steps, max_replans=10, resense=lambda: resensed.append(1))
+    assert not outcome.goal_achieved and outcome.replans == 1 and len(resensed) == 1
+    assert reports[-1].gave_up and "same as the last one without a plan" in reports[-1].message
+
+
+def test_a_changed_problem_after_a_resense_is_planned_again():
+    steps = ScriptedSteps(plans=(PlanOutcome(False), PlanOutcome(True, 5.0, 1.0)), problems=("(define a)", "(define b)"))
+    outcome, _ = run(steps, max_replans=10, resense=lambda: None)
+    assert outcome.goal_achieved and outcome.replans == 1
 
 
 def test_a_failed_dispatch_needs_no_resense_from_the_loop():

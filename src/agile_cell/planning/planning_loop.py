@@ -6,7 +6,9 @@ a plan executed without reaching the goal) is followed by a replan, at most ``ma
 times. A cycle interrupted because the goals changed (``goals_changed()``) is followed by a new
 cycle that does not count as a replan. A cycle that found no plan is followed by ``resense()``
 (if given) before the replan: an incomplete sensed state is the usual cause, and planning the same
-problem again would fail the same way. A run that uses up its replans reports ``gave_up``.
+problem again would fail the same way; when the re-sensed problem is the same text as the last one
+without a plan, the run gives up at once (the same failure would repeat). A run that uses up its
+replans reports ``gave_up``.
 A cycle that fails because a peer's service is gone (``PeerLostError``: the node died) is not the
 plan's fault and uses up no replan: the loop waits for the peer to come back (``wait_for_peer``,
 e.g. a respawned planner), re-senses and starts a new cycle; a peer that does not come back, or is
@@ -100,8 +102,8 @@ class LoopSteps(Protocol):
     def goal_holds(self) -> bool:
         """True if every goal holds in the KB now (no goals: True)."""
 
-    def generate(self) -> None:
-        """Write the problem from the KB's current state."""
+    def generate(self) -> Optional[str]:
+        """Write the problem from the KB's current state; its text if known (None: not known)."""
 
     def plan(self) -> PlanOutcome:
         """Plan for the problem just generated."""
@@ -137,6 +139,8 @@ class PlanningLoop:
         self.should_stop = should_stop
         self.clock = clock
         self.resense = resense
+        self._problem: Optional[str] = None        # the text of the last problem generated
+        self._unsolved: Optional[str] = None       # that of the last one without a plan
         self.wait_for_peer = wait_for_peer
         self.max_peer_losses = max_peer_losses
 
@@ -188,7 +192,13 @@ class PlanningLoop:
                 message = f"{outcome.message}; giving up after {replans} replan(s)"
                 self.report(replace(outcome, phase=PHASE_FAILED, message=message, gave_up=True))
                 return RunOutcome(False, cycle + 1, replans, message)
+            if not outcome.plan_found and self._problem is not None and self._problem == self._unsolved:
+                message = (f"{outcome.message}; the re-sensed problem is the same as the last one without a plan: "
+                           f"giving up after {replans} replan(s)")
+                self.report(replace(outcome, phase=PHASE_FAILED, message=message, gave_up=True))
+                return RunOutcome(False, cycle + 1, replans, message)
             if not outcome.plan_found:
+                self._unsolved = self._problem
                 self._resense(cycle)
             self.report(replace(outcome, phase=PHASE_FAILED, message=outcome.message + "; replanning",
                                 replanning=True))
@@ -201,7 +211,7 @@ class PlanningLoop:
             self.report(report)
             if self.steps.goal_holds():
                 return replace(report, goal_achieved=True, message="the goal holds")
-            self.steps.generate()
+            self._problem = self.steps.generate()
             report = replace(report, phase=PHASE_PLANNING)
             self.report(report)
             started = self.clock()

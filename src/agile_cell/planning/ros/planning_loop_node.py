@@ -121,12 +121,13 @@ class _ServiceSteps:
             raise LoopStepError(str(error)) from error
         return achieved
 
-    def generate(self) -> None:
+    def generate(self) -> Optional[str]:
         self.data_dir.mkdir(parents=True, exist_ok=True)
         response = self._call(self.generate_srv, problem_path=str(self.problem_path), problem_string_response=True)
         if not response.problem_generated:
             raise LoopStepError("problem generation failed (see /rosplan_problem_interface's log)")
         self.node.save_output("problem.pddl", response.problem_string)
+        return response.problem_string or None
 
     def plan(self) -> PlanOutcome:
         started = time.monotonic()
