@@ -1,6 +1,7 @@
 # The paper's cell (seed paper, section 4.3): 15 disk_part, 3 in each of the 5 bins, two
 # shipping boxes on the belt beside bin1 and bin2, two orders of 6 disks each announced at
-# the start, one shipment per order (one box per shipment).
+# the start, one shipment per order (one box per shipment). Exercises the nominal pick-and-place
+# loop. Achievable: 36 (both shipments complete, 6 x 3 each).
 time_limit: 500
 
 options:

@@ -1,5 +1,6 @@
 # Parts of all five ARIAC types, none flipped: 12 parts in the bins, two orders of 5
-# products each (the second announced 20 s after the start), one shipment per order.
+# products each (the second announced 20 s after the start), one shipment per order. Exercises
+# grasps and places of every type and an order announced mid-run. Achievable: 30 (2 x 5 x 3).
 time_limit: 500
 
 options:

@@ -1,6 +1,7 @@
 # The default cell, except that one disk in bin3 lies 5 cm off its grid place (3 cm in x,
 # -4 cm in y): the paper's motivating case, where a part is not where the plan expects it and
-# the cell must sense it rather than trust the nominal layout.
+# the cell must sense it rather than trust the nominal layout. Achievable: 36 (both shipments
+# complete, 6 x 3 each).
 time_limit: 500
 
 options:

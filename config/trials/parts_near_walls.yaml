@@ -2,7 +2,9 @@
 # case where a pick from one fixed station per bin failed: "no clear pick ... closest obstacles:
 # bin5/wall+x, bin5/wall+y"). One order of 6 products: 4 gears (bin5 holds 5 gears, every one
 # near a wall), a disk and a piston rod (bin4, near its walls). Every pose is one the trial
-# loader accepts (footprint inside the 2 cm walls).
+# loader accepts (footprint inside the 2 cm walls). One gear (bin5's +x/+y corner) is out of reach
+# of every grasp and rail position: it is reported once and another gear is used.
+# Achievable: 18 (the order complete, 6 x 3).
 time_limit: 500
 
 options:

@@ -1,7 +1,7 @@
 # Three orders and three shipping boxes (no box is spawned during a run, so one box per
 # shipment), starting away from the default places: one in the left no-man's land, two beside
 # bin3 and bin4. 9 disks and 6 gears in the bins; 11 products ordered; the third order is
-# announced 60 s after the start.
+# announced 60 s after the start. Achievable: 33 (11 products x 3, every shipment complete).
 time_limit: 500
 
 options:

@@ -1,0 +1,79 @@
+# Agility: ARIAC's dropped products (faulty gripper). The paper's cell (default.yaml: 15 disks,
+# 3 per bin, boxes at bin1 and bin2, two orders of 6 disks), but the gripper drops the first disk
+# it carries down into shipping_box_1 (the region: the box's inner area up to 0.3 m above its
+# base, in the box's own frame, so it moves with the box). ARIAC teleports the dropped disk to the
+# destination, here (0.0, 0.1) in the box frame at yaw 0.6, 5 cm above the base: it lands between
+# the four middle slots, filling none and blocking none (0.134 m from each, more than a disk's
+# width). As in ARIAC, a type drops once per trial, so the disk can be picked out of the box
+# again and placed in a slot (or discarded and replaced). 15 disks for 12 slots.
+# Achievable: 36 (both shipments complete, 6 x 3 each).
+time_limit: 500
+
+options:
+  insert_models_over_bins: true
+
+# Each bin: a 1 x 3 row of disks along the belt (y), 0.18 m apart, across the middle of the
+# bin floor (x = 0.25 m from the corner = the bin centre line). Names: disk_part_1..3 in bin1,
+# disk_part_4..6 in bin2, ... disk_part_13..15 in bin5.
+models_over_bins:
+  bin1:
+    models:
+      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+                  num_models_x: 1, num_models_y: 3}
+  bin2:
+    models:
+      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+                  num_models_x: 1, num_models_y: 3}
+  bin3:
+    models:
+      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+                  num_models_x: 1, num_models_y: 3}
+  bin4:
+    models:
+      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+                  num_models_x: 1, num_models_y: 3}
+  bin5:
+    models:
+      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+                  num_models_x: 1, num_models_y: 3}
+
+# Extension: boxes and their starting logical belt positions (this is also the default).
+shipping_boxes:
+  - {name: shipping_box_0, position: bin1}
+  - {name: shipping_box_1, position: bin2}
+
+# Each order: 6 disks in a 2 x 3 grid in the box frame (x across the belt, y along it),
+# 0.18 m apart across and 0.20 m along (disks are 0.126 m wide).
+orders:
+  order_0:
+    announcement_condition: time
+    announcement_condition_value: 0.0
+    shipment_count: 1
+    products:
+      disk_0: {type: disk_part, pose: {xyz: [-0.09, -0.2, 0], rpy: [0, 0, 0]}}
+      disk_1: {type: disk_part, pose: {xyz: [0.09, -0.2, 0], rpy: [0, 0, 0]}}
+      disk_2: {type: disk_part, pose: {xyz: [-0.09, 0.0, 0], rpy: [0, 0, 0]}}
+      disk_3: {type: disk_part, pose: {xyz: [0.09, 0.0, 0], rpy: [0, 0, 0]}}
+      disk_4: {type: disk_part, pose: {xyz: [-0.09, 0.2, 0], rpy: [0, 0, 0]}}
+      disk_5: {type: disk_part, pose: {xyz: [0.09, 0.2, 0], rpy: [0, 0, 0]}}
+  order_1:
+    announcement_condition: time
+    announcement_condition_value: 0.0
+    shipment_count: 1
+    products:
+      disk_0: {type: disk_part, pose: {xyz: [-0.09, -0.2, 0], rpy: [0, 0, 0]}}
+      disk_1: {type: disk_part, pose: {xyz: [0.09, -0.2, 0], rpy: [0, 0, 0]}}
+      disk_2: {type: disk_part, pose: {xyz: [-0.09, 0.0, 0], rpy: [0, 0, 0]}}
+      disk_3: {type: disk_part, pose: {xyz: [0.09, 0.0, 0], rpy: [0, 0, 0]}}
+      disk_4: {type: disk_part, pose: {xyz: [-0.09, 0.2, 0], rpy: [0, 0, 0]}}
+      disk_5: {type: disk_part, pose: {xyz: [0.09, 0.2, 0], rpy: [0, 0, 0]}}
+
+# ARIAC's drop regions: an attached disk entering the region is let go at the destination.
+drops:
+  drop_regions:
+    into_shipping_box_1:
+      frame: shipping_box_1::box_base
+      min: {xyz: [-0.2, -0.3, 0.0]}
+      max: {xyz: [0.2, 0.3, 0.3]}
+      destination: {xyz: [0.0, 0.1, 0.05], rpy: [0, 0, 0.6]}
+      product_type_to_drop: disk_part

@@ -1,0 +1,73 @@
+# Agility: ARIAC's faulty products. The paper's cell (default.yaml: 15 disks, 3 per bin, boxes
+# at bin1 and bin2, two orders of 6 disks) with two faulty disks among the bin parts:
+# disk_part_5 (bin2, the middle one) and disk_part_11 (bin4, the middle one), in bins the default
+# plan takes its disks from. A faulty disk looks like any other to the bin and belt cameras; only
+# the quality-control sensors over belt positions bin3 and bin5 report it (as type "model") once
+# it lies in a box resting there. The cell must check each box there before shipping it, take a
+# faulty disk out, discard it and put a good one in its slot. 13 good disks for 12 slots (bin1's
+# three are the spares). Achievable: 36 (both shipments complete, 6 x 3 each).
+time_limit: 500
+
+options:
+  insert_models_over_bins: true
+
+# Each bin: a 1 x 3 row of disks along the belt (y), 0.18 m apart, across the middle of the
+# bin floor (x = 0.25 m from the corner = the bin centre line). Names: disk_part_1..3 in bin1,
+# disk_part_4..6 in bin2, ... disk_part_13..15 in bin5.
+models_over_bins:
+  bin1:
+    models:
+      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+                  num_models_x: 1, num_models_y: 3}
+  bin2:
+    models:
+      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+                  num_models_x: 1, num_models_y: 3}
+  bin3:
+    models:
+      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+                  num_models_x: 1, num_models_y: 3}
+  bin4:
+    models:
+      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+                  num_models_x: 1, num_models_y: 3}
+  bin5:
+    models:
+      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+                  num_models_x: 1, num_models_y: 3}
+
+# Extension: boxes and their starting logical belt positions (this is also the default).
+shipping_boxes:
+  - {name: shipping_box_0, position: bin1}
+  - {name: shipping_box_1, position: bin2}
+
+# Each order: 6 disks in a 2 x 3 grid in the box frame (x across the belt, y along it),
+# 0.18 m apart across and 0.20 m along (disks are 0.126 m wide).
+orders:
+  order_0:
+    announcement_condition: time
+    announcement_condition_value: 0.0
+    shipment_count: 1
+    products:
+      disk_0: {type: disk_part, pose: {xyz: [-0.09, -0.2, 0], rpy: [0, 0, 0]}}
+      disk_1: {type: disk_part, pose: {xyz: [0.09, -0.2, 0], rpy: [0, 0, 0]}}
+      disk_2: {type: disk_part, pose: {xyz: [-0.09, 0.0, 0], rpy: [0, 0, 0]}}
+      disk_3: {type: disk_part, pose: {xyz: [0.09, 0.0, 0], rpy: [0, 0, 0]}}
+      disk_4: {type: disk_part, pose: {xyz: [-0.09, 0.2, 0], rpy: [0, 0, 0]}}
+      disk_5: {type: disk_part, pose: {xyz: [0.09, 0.2, 0], rpy: [0, 0, 0]}}
+  order_1:
+    announcement_condition: time
+    announcement_condition_value: 0.0
+    shipment_count: 1
+    products:
+      disk_0: {type: disk_part, pose: {xyz: [-0.09, -0.2, 0], rpy: [0, 0, 0]}}
+      disk_1: {type: disk_part, pose: {xyz: [0.09, -0.2, 0], rpy: [0, 0, 0]}}
+      disk_2: {type: disk_part, pose: {xyz: [-0.09, 0.0, 0], rpy: [0, 0, 0]}}
+      disk_3: {type: disk_part, pose: {xyz: [0.09, 0.0, 0], rpy: [0, 0, 0]}}
+      disk_4: {type: disk_part, pose: {xyz: [-0.09, 0.2, 0], rpy: [0, 0, 0]}}
+      disk_5: {type: disk_part, pose: {xyz: [0.09, 0.2, 0], rpy: [0, 0, 0]}}
+
+# ARIAC: these models fail quality control (no points, and they cost the all-products bonus).
+faulty_products:
+  - disk_part_5
+  - disk_part_11
