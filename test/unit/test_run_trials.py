@@ -3,7 +3,7 @@ import math
 import os
 
 from agile_cell.sim.run_trials import RUN_DEMO, TrialRun, achievable_score, format_table
-from agile_cell.sim.trial import load_trial
+from agile_cell.sim.trial import load_trial, load_trial_text
 
 TRIALS = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
                       "config", "trials")
@@ -26,3 +26,42 @@ def test_the_table_has_one_row_per_trial_and_the_runner_exists():
     assert lines[2] == "| default | 36 / 36 | 89.4 | 0 | 101 |"
     assert lines[3].startswith("| broken | nan / 18 (exit 1) |")
     assert RUN_DEMO.is_file()
+
+
+def _trial_text(name):
+    with open(os.path.join(TRIALS, name), encoding="utf-8") as stream:
+        return stream.read()
+
+
+def test_faulty_products_do_not_count_toward_the_achievable_maximum():
+    # two faulty disks of 15, 12 slots: 13 good disks suffice
+    assert achievable_score(load_trial(os.path.join(TRIALS, "faulty_products.yaml"))) == 36.0
+    # four faulty disks: 11 good disks, order_1 gets 5 of its 6 (5 x 2, no bonus)
+    four = _trial_text("default.yaml") + ("\nfaulty_products: [disk_part_1, disk_part_2, disk_part_3, "
+                                          "disk_part_4]\n")
+    assert achievable_score(load_trial_text(four)) == 18.0 + 10.0
+
+
+def test_drops_change_nothing_in_the_achievable_maximum():
+    # a dropped product is still a good product: it can be picked again
+    drop = load_trial(os.path.join(TRIALS, "drop_in_box.yaml"))
+    assert drop.drop_regions
+    assert achievable_score(drop) == achievable_score(load_trial(os.path.join(TRIALS, "default.yaml"))) == 36.0
+
+
+def test_an_unreachable_part_counts_once_even_when_it_is_also_faulty():
+    combined = load_trial(os.path.join(TRIALS, "agility_combined.yaml"))
+    corner_gear = [p for p in combined.bin_parts if p.name == "gear_part_3"][0]
+
+    def reachable(bin_name, part_type, xyz, yaw):
+        del bin_name, part_type, yaw
+        return tuple(xyz) != tuple(corner_gear.xyz_in_bin)
+
+    assert achievable_score(combined) == 30.0          # every gear counted: both orders complete
+    assert achievable_score(combined, reachable) == 23.0
+    faulty_disk = [p for p in combined.bin_parts if combined.is_faulty(p.name)][0]
+
+    def neither(bin_name, part_type, xyz, yaw):
+        return reachable(bin_name, part_type, xyz, yaw) and tuple(xyz) != tuple(faulty_disk.xyz_in_bin)
+
+    assert achievable_score(combined, neither) == 23.0
