@@ -60,7 +60,13 @@ NOISE_SIGMA_ROT_RAD = 0.01
 QC_NEAR_M = 0.73                     # ARIAC's quality-control frustum
 QC_FAR_M = 0.78
 QC_HFOV_RAD = 0.7
-QC_ASPECT = 0.35
+#: Deviation from ARIAC's aspect 0.35: that view is ~1.6 m long along the belt, which in ARIAC
+#: (boxes ~2.4 m apart) holds one box, but here belt positions are 0.81 m apart and it would see
+#: into the boxes at the neighbouring positions too. The view is shortened so that at the far
+#: plane it spans one box's outer length along the belt (a product in a neighbouring box lies at
+#: least 0.49 m from the sensor's axis): a sensor reads the box resting under it, as in ARIAC.
+QC_VIEW_HALF_LENGTH_M = layout.SHIPPING_BOX_OUTER_M[1] / 2.0
+QC_ASPECT = QC_FAR_M * math.tan(QC_HFOV_RAD / 2.0) / QC_VIEW_HALF_LENGTH_M
 QC_HEIGHT_ABOVE_BOX_BASE_M = 0.755   # box base top in the middle of [near, far]
 QC_POSITIONS: Tuple[str, ...] = layout.QUALITY_CONTROL_POSITIONS
 QC_MODEL_TYPE = "model"
@@ -280,8 +286,8 @@ def default_camera_specs() -> List[CameraSpec]:
 def quality_control_specs() -> List[CameraSpec]:
     """``quality_control_sensor_1``/``_2`` above the belt positions in QC_POSITIONS.
 
-    ARIAC's thin frustum (near 0.73, far 0.78, hfov 0.7, aspect 0.35) looking straight down
-    with the long image axis along the belt so a whole box base fits.
+    ARIAC's thin frustum (near 0.73, far 0.78, hfov 0.7) looking straight down with the long
+    image axis along the belt so a whole box base fits, and no more (``QC_ASPECT``).
     """
     base_top_z = layout.BELT_TOP_Z_M + layout.SHIPPING_BOX_BASE_THICKNESS_M
     quat = quat_from_axes((0, 0, -1), (1, 0, 0))   # image height (camera z) along -y
