@@ -8,13 +8,17 @@ the region is let go and lies at the destination, in the box frame.
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 from typing import Iterator
 
+import numpy as np
 import pybullet as p
 import pytest
 
 from agile_cell.cell import layout
+from agile_cell.cell.poses import yaw_of_quat
+from agile_cell.kinematics import grasp as grasp_math, motion, ur10
 from agile_cell.sim.cell import Cell
 from agile_cell.sim.sensors import QC_MODEL_TYPE
 from agile_cell.sim.trial import BoxStart, Trial, load_trial
@@ -88,3 +92,61 @@ def test_quality_control_reports_nothing_for_good_products_or_boxes_elsewhere(qc
     assert len(cell.box_contents("shipping_box_2")) == 2
     assert cell.quality_control(1).models == []
     assert cell.quality_control(2).models == []
+
+
+def run_path(cell: Cell, path, until=None, grace_s: float = 1.0) -> bool:
+    """Command a planned path and step until it is done (or ``until`` holds); False on timeout."""
+    ok, message = cell.command_arm(ur10.JOINT_NAMES, path.points)
+    assert ok, message
+    start_s = cell.sim_time_s
+
+    def done() -> bool:
+        if until is not None and until():
+            return True
+        q = np.array(cell.joint_state()[1])
+        return cell.sim_time_s >= start_s + path.duration_s and float(np.max(np.abs(q - path.end))) < 0.004
+
+    return cell.step_until(done, path.duration_s + grace_s)
+
+
+def test_a_disk_carried_into_the_drop_region_is_dropped_in_the_box_at_the_destination():
+    base = trial("drop_in_box.yaml")
+    (region,) = base.drop_regions
+    assert (region.frame, region.product_type_to_drop) == ("shipping_box_1::box_base", "disk_part")
+    cell = Cell(base, settle_s=0.3)
+    try:
+        rail = motion.station_rail_position("bin2")                 # box_1 rests at bin2
+        cell.arm.reset_joints(motion.transport_pose(rail, motion.FACING_BINS, cell.joint_state()[1]))
+        assert cell.start_competition()[0]
+        cell.step()
+        part = grasp_math.as_matrix(cell.part_poses()["disk_part_5"])
+        pick = motion.plan_pick(np.array(cell.joint_state()[1]), part, "disk_part")
+        assert run_path(cell, pick.approach)
+        cell.set_gripper(True)
+        run_path(cell, pick.descend, until=lambda: cell.gripper_state()[1], grace_s=0.3)
+        assert cell.gripper_state() == (True, True)
+        q = np.array(cell.joint_state()[1])
+        held = motion.grasp_from_poses(ur10.suction_face_pose_world(q), cell.part_poses()["disk_part_5"],
+                                       "disk_part")
+        assert run_path(cell, pick.lift)
+        assert cell.drop_challenge.drops == []                      # not over the box yet
+        box = grasp_math.as_matrix(cell.box_poses()["shipping_box_1"])
+        slot = cell.trial.orders[0].products[0]
+        place = motion.plan_place(np.array(cell.joint_state()[1]),
+                                  box @ grasp_math.as_matrix((slot.xyz, slot.quat_xyzw)), held, [box])
+        assert run_path(cell, place.approach, until=lambda: not cell.gripper_state()[1])
+        run_path(cell, place.descend, until=lambda: not cell.gripper_state()[1])
+        # dropped on entering the region; suction stays on and does not take the disk again
+        assert cell.drop_challenge.drops == [("disk_part_5", "into_shipping_box_1")]
+        assert cell.gripper_state() == (True, False)
+        assert run_path(cell, place.retreat)
+        assert cell.step_until(lambda: [i.name for i in cell.box_contents("shipping_box_1")] == ["disk_part_5"], 1.0)
+        cell.step(int(SETTLE_S / cell.physics_dt_s))
+        (item,) = cell.box_contents("shipping_box_1")
+        assert item.xyz[:2] == pytest.approx(region.destination_xyz[:2], abs=0.01)
+        assert yaw_of_quat(item.quat_xyzw) == pytest.approx(region.destination_rpy[2], abs=0.05)
+        assert all(math.hypot(item.xyz[0] - s.xyz[0], item.xyz[1] - s.xyz[1]) > 0.10
+                   for s in cell.trial.orders[0].products)         # in no slot's place
+        assert cell.gripper_state() == (True, False)
+    finally:
+        cell.close()
