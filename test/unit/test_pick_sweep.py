@@ -5,12 +5,17 @@ types, planned from the bin's station folded toward the belt (as after a place) 
 and rail shifts the action interface uses.
 """
 import math
+import os
 
 import pytest
 
 from agile_cell.cell.parts import PART_TYPES, part_shape
 from agile_cell.kinematics import motion, pick_sweep
 from agile_cell.kinematics.grasp import rotation_about_z
+from agile_cell.sim.trial import load_trial
+
+TRIALS = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
+                      "config", "trials")
 
 #: Per type, poses against each wall at an odd yaw (bin frame x, y as a fraction of the loader's
 #: limit). The full grid sweep (positions x yaws, every bin) is ``python -m
@@ -61,3 +66,54 @@ def test_a_part_near_a_wall_is_picked_off_centre_and_the_lift_returns_to_the_sta
     assert off_axis > 0.005 or tilt > math.radians(5.0)     # not the centred grasp (its wrist hits the wall)
     assert tilt < math.radians(18.0)                          # ARIAC's gripper takes it
     assert abs(float(pick.lift.end[0]) - rail) < 1e-6        # the arm ends where it started
+
+
+def test_a_gear_picked_tilted_near_a_wall_is_placed_into_a_box_corner_slot():
+    # agility_combined's failure: "no clear place of the gear_part at [0.68, 2.527, 0.59] from rail
+    # 1.520 m" (station bin5, box at bin5, slot (-0.12, -0.22) after a tilted grasp near bin5's wall)
+    rail = motion.ARM_STATIONS["bin5"]
+    part = motion.bin_frame("bin5") @ motion.translation((0.191, -0.251, 0.0)) @ rotation_about_z(1.6)
+    pick = motion.plan_pick(motion.folded_pose(rail), part, "gear_part", rail_shifts_m=motion.PICK_RAIL_SHIFTS_M)
+    tilt = math.acos(min(1.0, abs(float(pick.nominal_grasp.part_to_face[2, 2]))))
+    assert tilt > math.radians(5.0)                                  # held tilted
+    box = motion.box_frame_at("bin5")
+    target = box @ motion.translation((-0.12, -0.22, 0.0))
+    place = motion.plan_place(pick.lift.end, target, pick.nominal_grasp, [box], rail_shifts_m=motion.PICK_RAIL_SHIFTS_M)
+    assert place.release_height_m <= max(motion.PLACE_EXTRA_RELEASE_HEIGHTS_M) + 1e-9
+    released = pick.nominal_grasp.part_pose(place.release_face_pose)
+    assert released[:2, 3] == pytest.approx(target[:2, 3], abs=1e-6)  # the part right above its slot
+    assert abs(float(place.retreat.end[0]) - rail) < 1e-6            # the arm ends where it started
+
+
+def _trial_slots(trial, part_type):
+    return sorted({(p.xyz[0], p.xyz[1], p.rpy[2]) for order in trial.orders for p in order.products
+                   if p.type == part_type})
+
+
+def test_every_reachable_gear_of_the_combined_trial_is_placed_into_every_gear_slot():
+    trial = load_trial(os.path.join(TRIALS, "agility_combined.yaml"))
+    rail = motion.ARM_STATIONS["bin5"]
+    box = motion.box_frame_at("bin5")
+    failed, placed = [], 0
+    for part in trial.parts_in_bin("bin5"):
+        pose = (motion.bin_frame("bin5") @ motion.translation((part.xyz_in_bin[0], part.xyz_in_bin[1], 0.0))
+                @ rotation_about_z(part.rpy[2]))
+        try:
+            pick = motion.plan_pick(motion.folded_pose(rail), pose, part.type, rail_shifts_m=motion.PICK_RAIL_SHIFTS_M)
+        except motion.MotionError:
+            continue                                                   # gear_part_3: out of reach
+        start = motion.transport_pose(rail, motion.FACING_BINS, pick.lift.end)
+        for x, y, yaw in _trial_slots(trial, part.type):
+            target = box @ motion.translation((x, y, 0.0)) @ rotation_about_z(yaw)
+            try:
+                motion.plan_place(start, target, pick.nominal_grasp, [box], rail_shifts_m=motion.PICK_RAIL_SHIFTS_M)
+                placed += 1
+            except motion.MotionError as error:
+                failed.append((part.name, (x, y, yaw), str(error)))
+    assert failed == [] and placed >= 4 * 3
+
+
+def test_the_pick_place_sweep_reports_the_rate_per_belt_position():
+    (result,) = pick_sweep.sweep_pick_place("bin3", "disk_part", ["bin3"], grid=2, yaws_rad=(0.3,),
+                                            slots=pick_sweep.PLACE_SLOTS[:1])
+    assert (result.position, result.tried, result.succeeded, result.failed, result.rate) == ("bin3", 4, 4, (), 1.0)

@@ -700,12 +700,15 @@ def plan_place(q_now7: Sequence[float], target_part_pose_world: PoseLike, grasp:
 
     The target is e.g. box frame pose x order product pose (z on the box floor). The rail stays
     unless the place needs one of ``rail_shifts_m`` (a part held off-centre or tilted, see
-    :func:`plan_pick`); the retreat then brings it back, so the arm ends where it started.
+    :func:`plan_pick`), or, when those allow the rail to move, one of ``PLACE_EXTRA_RAIL_SHIFTS_M``;
+    the retreat then brings it back, so the arm ends where it started. A release that needs the
+    other wrist configuration is approached through the folded pose (:func:`_connect_folded`).
     ``box_poses_world``: the shipping boxes to keep clear of, the target box included (default
     None: one box centred at the logical belt position nearest the target; ``[]``: no box, e.g.
     to put a part back into a bin). The part is released ``RELEASE_HEIGHT_M`` above the target,
-    or a little higher where the wrist would otherwise touch a box wall
-    (``PlaceMotion.release_height_m``). Raises MotionError when no clear motion exists.
+    or a little higher where the wrist would otherwise touch a box wall (``RELEASE_HEIGHTS_M``,
+    then ``PLACE_EXTRA_RELEASE_HEIGHTS_M``; ``PlaceMotion.release_height_m``). Raises MotionError
+    when no clear motion exists.
     """
     q_now = _checked_q7(q_now7)
     target = as_matrix(target_part_pose_world)
@@ -716,20 +719,36 @@ def plan_place(q_now7: Sequence[float], target_part_pose_world: PoseLike, grasp:
         boxes = list(box_poses_world)
     checker = _Checker(_clearance_for(boxes), limits)
     home_rail = float(q_now[0])
-    for rail_shift in rail_shifts_m:
-        rail = home_rail + float(rail_shift)
+    for rail_shift, release_height in _place_search(rail_shifts_m):
+        rail = home_rail + rail_shift
         if not ur10.LOWER_LIMITS[0] <= rail <= ur10.UPPER_LIMITS[0]:
             continue
-        for release_height in RELEASE_HEIGHTS_M:
-            release_pose = grasp.face_pose_for(translation((0.0, 0.0, release_height)) @ target)
-            for q_release in ik_candidates(release_pose, rail, q_now):
-                if not checker.is_clear(q_release, grasp):
-                    continue
-                motion = _place_from(checker, q_now, q_release, release_pose, release_height, grasp, home_rail)
-                if motion is not None:
-                    return motion
+        release_pose = grasp.face_pose_for(translation((0.0, 0.0, release_height)) @ target)
+        for q_release in ik_candidates(release_pose, rail, q_now):
+            if not checker.is_clear(q_release, grasp):
+                continue
+            motion = _place_from(checker, q_now, q_release, release_pose, release_height, grasp, home_rail)
+            if motion is not None:
+                return motion
     raise MotionError(f"no clear place of the {grasp.part_type} at {np.round(target[:3, 3], 3).tolist()} "
                       f"from rail {home_rail:.3f} m")
+
+
+#: A place that finds no motion with the caller's rail shifts and ``RELEASE_HEIGHTS_M`` (a part held
+#: off-centre or tilted near a box wall) tries these too: further rail shifts (only when the caller
+#: lets the rail move at all), then a higher release (the part drops a little further, flat).
+PLACE_EXTRA_RAIL_SHIFTS_M: Tuple[float, ...] = (-0.1, 0.1, -0.5, 0.5)
+PLACE_EXTRA_RELEASE_HEIGHTS_M: Tuple[float, ...] = (0.05, 0.06)
+
+
+def _place_search(rail_shifts_m: Sequence[float]) -> List[Tuple[float, float]]:
+    """(rail shift, release height) in the order a place tries them: the caller's shifts at the usual
+    heights (as before, so the usual place is planned as quickly), then the extra shifts, then every
+    shift at the extra heights."""
+    shifts = [float(shift) for shift in rail_shifts_m]
+    extra = [shift for shift in PLACE_EXTRA_RAIL_SHIFTS_M if shift not in shifts] if any(shifts) else []
+    order = [(shift, height) for shift in shifts + extra for height in RELEASE_HEIGHTS_M]
+    return order + [(shift, height) for shift in shifts + extra for height in PLACE_EXTRA_RELEASE_HEIGHTS_M]
 
 
 def _place_from(checker: _Checker, q_now: np.ndarray, q_release: np.ndarray, release_pose: np.ndarray,
@@ -745,6 +764,8 @@ def _place_from(checker: _Checker, q_now: np.ndarray, q_release: np.ndarray, rel
         return None
     approach = _connect(checker, q_now, q_pre, _raised(pre_pose, VIA_RISE_M), grasp)
     if approach is None:
+        approach = _connect_folded(checker, q_now, q_pre, pre_pose, grasp)
+    if approach is None:
         return None
     retreat_top = _raised(release_pose, RETREAT_HEIGHT_M)
     rise = _cartesian_piece(q_release, release_pose, retreat_top, LIFT_SPEED_MPS, LIFT_ACCELERATION_MPS2, "retreat-up")
@@ -755,6 +776,29 @@ def _place_from(checker: _Checker, q_now: np.ndarray, q_release: np.ndarray, rel
     if retreat is None:
         return None
     return PlaceMotion(approach, descend, retreat, release_height, release_pose)
+
+
+def _connect_folded(checker: _Checker, q_now: np.ndarray, q_pre: np.ndarray, pre_pose: np.ndarray,
+                    grasp: GraspOffset) -> Optional[JointPath]:
+    """An approach for a part held off-centre or tilted, whose release needs the other wrist
+    configuration: turn (rail, wrist and all) into the folded transport pose over the target's side
+    with the release's wrist configuration and cup yaw, high above everything, then go down to the
+    pre-place pose directly or through a via above it (the direct turn would swing the part low)."""
+    try:
+        fold = transport_pose(float(q_pre[0]), _side_of(pre_pose), q_pre)
+    except MotionError:
+        return None
+    fold[6] = q_pre[6]
+    tries: List[List[Piece]] = [[Piece.line(q_now, fold, "fold"), Piece.line(fold, q_pre, "fold-to-goal")]]
+    down = _cartesian_piece_into(q_pre, _raised(pre_pose, VIA_RISE_M), _face_pose(q_pre), LIFT_SPEED_MPS,
+                                 LIFT_ACCELERATION_MPS2, "via-down")
+    if down is not None:
+        tries.append([Piece.line(q_now, fold, "fold"), Piece.line(fold, down.start, "fold-to-via"), down])
+    for pieces in tries:
+        path = checker.timed(q_now, pieces, grasp)
+        if path is not None:
+            return path
+    return None
 
 
 # ---- what each station reaches, and how long things take -----------------------------------
