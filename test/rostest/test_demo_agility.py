@@ -10,6 +10,7 @@ import rospkg
 import rospy
 import rostest
 
+from agile_cell.cell.naming import FAULTY_KIND
 from test_demo_default import TRIAL_TIMEOUT_S, DemoWatcher, wait_for
 
 PKG = "agile_cell"
@@ -41,8 +42,16 @@ class TestDemoAgility(unittest.TestCase):
         self.assertEqual(len(unreachable), 1, unreachable)
         given_up = [w for w in warnings if "insufficient products" in w]
         self.assertEqual(len(given_up), 1, given_up)
-        picks = Counter(a["action"] for a in report["actions"] if a["kind"] == "ur_pick" and not a["succeeded"])
-        self.assertTrue(all(n == 1 for n in picks.values()), f"a failed pick was dispatched again: {picks}")
+        actions = report["actions"]
+        failed = Counter(a["action"] for a in actions if not a["succeeded"])
+        self.assertTrue(all(n == 1 for n in failed.values()), f"a failed action was dispatched again: {failed}")
+        # the faulty disk (quality control) is taken out and discarded once, no more
+        discards = [a["action"] for a in actions if a["kind"] == "ur_discard" and a["succeeded"]
+                    and a["action"].rstrip(")").split()[-1] == FAULTY_KIND]
+        self.assertEqual(len(discards), rospy.get_param("~expected_faulty_discards"), discards)
+        # the disk dropped half on its slot is taken off it
+        cleared = [a["action"] for a in actions if a["kind"] == "ur_clear_slot" and a["succeeded"]]
+        self.assertGreaterEqual(len(cleared), 1, [a["action"] for a in actions])
 
 
 if __name__ == "__main__":
