@@ -719,7 +719,7 @@ def plan_place(q_now7: Sequence[float], target_part_pose_world: PoseLike, grasp:
         boxes = list(box_poses_world)
     checker = _Checker(_clearance_for(boxes), limits)
     home_rail = float(q_now[0])
-    for rail_shift, release_height in _place_search(rail_shifts_m):
+    for rail_shift, release_height, approaches in _place_search(rail_shifts_m):
         rail = home_rail + rail_shift
         if not ur10.LOWER_LIMITS[0] <= rail <= ur10.UPPER_LIMITS[0]:
             continue
@@ -727,7 +727,8 @@ def plan_place(q_now7: Sequence[float], target_part_pose_world: PoseLike, grasp:
         for q_release in ik_candidates(release_pose, rail, q_now):
             if not checker.is_clear(q_release, grasp):
                 continue
-            motion = _place_from(checker, q_now, q_release, release_pose, release_height, grasp, home_rail)
+            motion = _place_from(checker, q_now, q_release, release_pose, release_height, grasp, home_rail,
+                                 approaches)
             if motion is not None:
                 return motion
     raise MotionError(f"no clear place of the {grasp.part_type} at {np.round(target[:3, 3], 3).tolist()} "
@@ -741,18 +742,26 @@ PLACE_EXTRA_RAIL_SHIFTS_M: Tuple[float, ...] = (-0.1, 0.1, -0.5, 0.5)
 PLACE_EXTRA_RELEASE_HEIGHTS_M: Tuple[float, ...] = (0.05, 0.06)
 
 
-def _place_search(rail_shifts_m: Sequence[float]) -> List[Tuple[float, float]]:
-    """(rail shift, release height) in the order a place tries them: the caller's shifts at the usual
-    heights (as before, so the usual place is planned as quickly), then the extra shifts, then every
+_DIRECT, _FOLDED = "direct", "folded"     # approaches: _connect, _connect_folded
+
+
+def _place_search(rail_shifts_m: Sequence[float]) -> List[Tuple[float, float, Tuple[str, ...]]]:
+    """(rail shift, release height, approaches) in the order a place tries them: the caller's shifts
+    at the usual heights with the direct approaches (exactly as before, so the usual place is planned
+    as before and as quickly), the same through the folded pose, then the extra shifts, then every
     shift at the extra heights."""
     shifts = [float(shift) for shift in rail_shifts_m]
     extra = [shift for shift in PLACE_EXTRA_RAIL_SHIFTS_M if shift not in shifts] if any(shifts) else []
-    order = [(shift, height) for shift in shifts + extra for height in RELEASE_HEIGHTS_M]
-    return order + [(shift, height) for shift in shifts + extra for height in PLACE_EXTRA_RELEASE_HEIGHTS_M]
+    order = [(shift, height, (_DIRECT,)) for shift in shifts for height in RELEASE_HEIGHTS_M]
+    order += [(shift, height, (_FOLDED,)) for shift in shifts for height in RELEASE_HEIGHTS_M]
+    order += [(shift, height, (_DIRECT, _FOLDED)) for shift in extra for height in RELEASE_HEIGHTS_M]
+    return order + [(shift, height, (_DIRECT, _FOLDED)) for shift in shifts + extra
+                    for height in PLACE_EXTRA_RELEASE_HEIGHTS_M]
 
 
 def _place_from(checker: _Checker, q_now: np.ndarray, q_release: np.ndarray, release_pose: np.ndarray,
-                release_height: float, grasp: GraspOffset, home_rail: Optional[float] = None) -> Optional[PlaceMotion]:
+                release_height: float, grasp: GraspOffset, home_rail: Optional[float] = None,
+                approaches: Sequence[str] = (_DIRECT,)) -> Optional[PlaceMotion]:
     pre_pose = _raised(release_pose, PLACE_APPROACH_HEIGHT_M)
     descend_piece = _cartesian_piece_into(q_release, pre_pose, release_pose, DESCEND_SPEED_MPS,
                                           DESCEND_ACCELERATION_MPS2, "descend")
@@ -762,8 +771,10 @@ def _place_from(checker: _Checker, q_now: np.ndarray, q_release: np.ndarray, rel
     descend = checker.timed(q_pre, [descend_piece], grasp)
     if descend is None:
         return None
-    approach = _connect(checker, q_now, q_pre, _raised(pre_pose, VIA_RISE_M), grasp)
-    if approach is None:
+    approach = None
+    if _DIRECT in approaches:
+        approach = _connect(checker, q_now, q_pre, _raised(pre_pose, VIA_RISE_M), grasp)
+    if approach is None and _FOLDED in approaches:
         approach = _connect_folded(checker, q_now, q_pre, pre_pose, grasp)
     if approach is None:
         return None
