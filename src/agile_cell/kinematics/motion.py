@@ -31,6 +31,7 @@ blends are dropped where they would cut a corner into an obstacle.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Sequence, Tuple
 
@@ -704,7 +705,7 @@ def _connect_from_pieces(checker: _Checker, start: np.ndarray, head: Sequence[Pi
 def plan_place(q_now7: Sequence[float], target_part_pose_world: PoseLike, grasp: GraspOffset,
                box_poses_world: Optional[Sequence[PoseLike]] = None,
                limits: MotionLimits = MotionLimits(),
-               rail_shifts_m: Sequence[float] = (0.0,)) -> PlaceMotion:
+               rail_shifts_m: Sequence[float] = (0.0,), budget_s: Optional[float] = None) -> PlaceMotion:
     """Plan putting the held part (``grasp``) down with its bottom-centre frame at ``target_part_pose_world``.
 
     The target is e.g. box frame pose x order product pose (z on the box floor). The rail stays
@@ -716,9 +717,12 @@ def plan_place(q_now7: Sequence[float], target_part_pose_world: PoseLike, grasp:
     None: one box centred at the logical belt position nearest the target; ``[]``: no box, e.g.
     to put a part back into a bin). The part is released ``RELEASE_HEIGHT_M`` above the target,
     or a little higher where the wrist would otherwise touch a box wall (``RELEASE_HEIGHTS_M``,
-    then ``PLACE_EXTRA_RELEASE_HEIGHTS_M``; ``PlaceMotion.release_height_m``). Raises MotionError
-    when no clear motion exists.
+    then ``PLACE_EXTRA_RELEASE_HEIGHTS_M``; ``PlaceMotion.release_height_m``). ``budget_s``: wall s
+    the search may take (None: no limit); the usual place is found in a fraction of a second, a
+    place that needs the long search is then given up like one with no motion. Raises MotionError
+    when no clear motion exists (or none was found within the budget).
     """
+    deadline = None if budget_s is None else time.monotonic() + budget_s
     q_now = _checked_q7(q_now7)
     target = as_matrix(target_part_pose_world)
     if box_poses_world is None:
@@ -734,6 +738,9 @@ def plan_place(q_now7: Sequence[float], target_part_pose_world: PoseLike, grasp:
             continue
         release_pose = grasp.face_pose_for(translation((0.0, 0.0, release_height)) @ target)
         for q_release in ik_candidates(release_pose, rail, q_now):
+            if deadline is not None and time.monotonic() > deadline:
+                raise MotionError(f"no clear place of the {grasp.part_type} at {np.round(target[:3, 3], 3).tolist()} "
+                                  f"from rail {home_rail:.3f} m found within {budget_s:.1f} s")
             if not checker.is_clear(q_release, grasp):
                 continue
             motion = _place_from(checker, q_now, q_release, release_pose, release_height, grasp, home_rail,

@@ -9,9 +9,11 @@ logical position).
 """
 from __future__ import annotations
 
+import contextlib
 import threading
+from collections import Counter
 from dataclasses import dataclass
-from typing import Callable, Dict, List, Optional, Tuple
+from typing import Callable, Dict, Iterator, List, Optional, Tuple
 
 import rospy
 from std_msgs.msg import String
@@ -54,6 +56,8 @@ class SharedCell:
         self._held_pub = rospy.Publisher(HELD_TYPE_TOPIC, String, queue_size=1, latch=True)
         self._lookahead: Optional[Lookahead] = None
         self._lock = threading.Lock()
+        self._box_changed = threading.Condition()
+        self._busy_boxes: Counter = Counter()
         self._held: Optional[HeldPart] = None
         self._excluded_pub = rospy.Publisher(EXCLUDED_PARTS_TOPIC, String, queue_size=1, latch=True)
         self._excluded: List[str] = []
@@ -116,6 +120,23 @@ class SharedCell:
             names = " ".join(self._excluded)
         self._excluded_pub.publish(String(data=names))
 
+    @contextlib.contextmanager
+    def box_work(self, box: str) -> Iterator[None]:
+        """Mark ``box`` busy (the arm works in it) for the duration of the block."""
+        with self._box_changed:
+            self._busy_boxes[box] += 1
+        try:
+            yield
+        finally:
+            with self._box_changed:
+                self._busy_boxes[box] -= 1
+                self._box_changed.notify_all()
+
+    def wait_box_idle(self, box: str, timeout_s: float) -> bool:
+        """Wait (wall s) until no arm action works in ``box``; False on timeout."""
+        with self._box_changed:
+            return self._box_changed.wait_for(lambda: self._busy_boxes[box] <= 0, timeout_s)
+
     def box_poses(self, exclude: str = "") -> Dict[str, tuple]:
         """World poses of the boxes still on the belt (from TF), optionally without one."""
         names = [n for n in self.io.known_box_names() if n != exclude]
@@ -123,10 +144,15 @@ class SharedCell:
 
 
 class ActionHandler:
-    """Base of the per-operator handlers (``OPERATORS``: more than one operator served by one handler)."""
+    """Base of the per-operator handlers (``OPERATORS``: more than one operator served by one handler).
+
+    ``WORKS_IN_BOX``: the operator's second-to-last argument is a box the arm puts something into
+    or takes something out of; while it runs the box is busy (:meth:`SharedCell.box_work`).
+    """
 
     OPERATOR = ""
     OPERATORS: Tuple[str, ...] = ()
+    WORKS_IN_BOX = False
 
     @classmethod
     def operators(cls) -> Tuple[str, ...]:

@@ -9,6 +9,7 @@ have the world re-sensed before anyone reports (see :mod:`agile_cell.actions.int
 """
 from __future__ import annotations
 
+import contextlib
 import sys
 import time
 from dataclasses import dataclass
@@ -152,7 +153,8 @@ class CellActionsNode(ActionInterface):
 
         status, message = ActionStatus.FAILED, ""
         try:
-            message = handler.run(action, should_stop)
+            with self.cell.box_work(action.args[-2]) if handler.WORKS_IN_BOX else contextlib.nullcontext():
+                message = handler.run(action, should_stop)
             status = ActionStatus.SUCCEEDED
         except ActionCancelled as stop:
             status = ActionStatus.HALTED

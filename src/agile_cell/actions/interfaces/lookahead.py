@@ -13,6 +13,7 @@ from agile_cell.kinematics.motion import PICK_RAIL_SHIFTS_M, plan_pick, plan_pla
 from agile_cell.planning.ros.action_interface import DispatchedAction
 
 IDLE_POWER = 0.0
+PREFETCH_PLACE_BUDGET_S = 8.0     # wall s; beyond it the place handler plans (and gives up) itself
 
 
 def next_arm_action_planner(cell: SharedCell) -> Lookahead:
@@ -46,7 +47,8 @@ def next_arm_action_planner(cell: SharedCell) -> Lookahead:
                     target, boxes = ur_place.place_target(cell, slot, box, part_type)
                 except ActionFailure:
                     return None
-                motion = plan_place(q_start, target, grasp, box_poses_world=boxes, rail_shifts_m=PICK_RAIL_SHIFTS_M)
+                motion = plan_place(q_start, target, grasp, box_poses_world=boxes, rail_shifts_m=PICK_RAIL_SHIFTS_M,
+                                    budget_s=PREFETCH_PLACE_BUDGET_S)
                 return Prefetched(q_start, target, motion, (grasp,))
 
             cell.prefetcher.submit(step.action_id, place_job)

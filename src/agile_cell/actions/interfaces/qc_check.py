@@ -1,6 +1,7 @@
 """``qc_check ?x ?o``: a quality-control sensor reads box ``?x`` at rest under it (belt at ``?o``).
 
-The box's current pose comes from TF; it must rest under a sensor (``box_checks.sensor_over``:
+It first waits for any place or take-out still working in the box to end (the plan may let the
+check end just after one). The box's current pose comes from TF; it must rest under a sensor (``box_checks.sensor_over``:
 a belt position of ``layout.QUALITY_CONTROL_POSITIONS``). An image newer than the action's start
 must come within ``IMAGE_TIMEOUT_S`` (sensors silent, e.g. a blackout: the check fails, a box
 never ships unchecked); any model it reports on the box's base is a faulty product: the check
@@ -16,6 +17,9 @@ from agile_cell.actions.interfaces.action_base import ActionHandler, StopFn
 from agile_cell.planning.ros.action_interface import DispatchedAction
 
 BOX_FRAME_MAX_AGE_S = 0.3
+#: wall s to wait for a place or take-out into the box to end (the plan may let the check end just
+#: after one; the reading must show what that action left)
+BOX_BUSY_TIMEOUT_S = 4.0
 IMAGE_TIMEOUT_S = 3.0          # sim s to wait for a quality-control image before giving up
 
 
@@ -27,6 +31,8 @@ class QcCheck(ActionHandler):
     def run(self, action: DispatchedAction, should_stop: StopFn) -> str:
         box, _offset = action.args
         io = self.cell.io
+        if not self.cell.wait_box_idle(box, BOX_BUSY_TIMEOUT_S):
+            raise ActionFailure(f"the arm still works in {box} after {BOX_BUSY_TIMEOUT_S:.0f} s: not checked")
         started_s = now_s()
         box_pose = io.frame_pose(f"{box}_frame", BOX_FRAME_MAX_AGE_S)
         if box_pose is None:

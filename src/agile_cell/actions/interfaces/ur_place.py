@@ -31,6 +31,9 @@ from agile_cell.cell.poses import rpy_to_quat
 RELEASE_TIMEOUT_S = 0.5
 BOX_FRAME_MAX_AGE_S = 0.3
 CHECK_TIMEOUT_S = 1.0
+#: wall s the place's motion search may take before it counts as impossible from here (the usual
+#: place takes a fraction of a second; the dispatcher's deadline is about 3.6 x the planned time)
+PLACE_PLANNING_BUDGET_S = 4.0
 SETTLE_S = 0.2                     # the released part has settled in the box after this
 
 
@@ -57,6 +60,7 @@ class UrPlace(ActionHandler):
     """Place at the slot pose in the box's sensed frame, release, confirm, check the result."""
 
     OPERATOR = "ur_place"
+    WORKS_IN_BOX = True
 
     def run(self, action: DispatchedAction, should_stop: StopFn) -> str:
         _, station, part_type, slot, box, offset = action.args
@@ -73,7 +77,8 @@ class UrPlace(ActionHandler):
             motion, how = ready.motion, "prefetched"
         else:
             try:
-                motion = plan_place(q_now, target, held.grasp, box_poses_world=boxes, rail_shifts_m=PICK_RAIL_SHIFTS_M)
+                motion = plan_place(q_now, target, held.grasp, box_poses_world=boxes, rail_shifts_m=PICK_RAIL_SHIFTS_M,
+                                    budget_s=PLACE_PLANNING_BUDGET_S)
             except MotionError as error:
                 # geometric: this part, held as it is, goes into this box from nowhere near here
                 self.cell.exclude_place(station, box, offset)

@@ -38,6 +38,7 @@ class UrTakeOut(ActionHandler):
 
     OPERATOR = "ur_take_out"
     OPERATORS = ("ur_take_out", "ur_clear_slot")
+    WORKS_IN_BOX = True
 
     def run(self, action: DispatchedAction, should_stop: StopFn) -> str:
         station, stray_name, kind, box, offset = (action.args[1], action.args[2], action.args[3],

@@ -32,7 +32,7 @@ from agile_cell.planning.pddl.model import Metric, Special
 
 DYNAMIC_PREDICATES: Tuple[str, ...] = (
     "arm_at", "gripper_free", "holding", "in_bin", "belt_at", "belt_idle", "slot_empty", "filled",
-    "box_on_belt", "shipped", "drone_ready", "stray_in", "checked", "box_idle", "belt_can_move")
+    "box_on_belt", "shipped", "drone_ready", "stray_in", "checked", "belt_can_move")
 DYNAMIC_FUNCTIONS: Tuple[str, ...] = ("unfilled", "belt_max_offset", "strays")
 
 
@@ -299,11 +299,10 @@ def sensed_knowledge(state: WorldState, belt: BeltModel, slots: Sequence[Slot],
                 facts.add(Fact("belt_at", (naming.offset_name(state.offset),)))
     shipped = set(shipped_before)
     if state.boxes_on_belt is not None:
-        covered_predicates.update(("box_on_belt", "shipped", "box_idle"))
+        covered_predicates.update(("box_on_belt", "shipped"))
         for box in all_boxes:
             if box in state.boxes_on_belt:
                 facts.add(Fact("box_on_belt", (box,)))
-                facts.add(Fact("box_idle", (box,)))     # sensed while the cell is still
             else:
                 facts.add(Fact("shipped", (box,)))
                 shipped.add(box)
