@@ -5,6 +5,7 @@ from typing import List
 
 import pytest
 
+from agile_cell.planning.outcomes import ReplanCause
 from agile_cell.planning.planning_loop import (DispatchOutcome, LoopStepError, PeerLostError, PlanningLoop, PlanOutcome,
                                                node_of_service,
                                                PHASE_DISPATCHING, PHASE_DONE, PHASE_FAILED, PHASE_GENERATING)
@@ -207,3 +208,48 @@ def test_a_peer_lost_again_and_again_ends_the_run():
 def test_the_node_of_a_service_follows_rosplans_naming():
     assert node_of_service("/rosplan_planner_interface/planning_server") == "/rosplan_planner_interface"
     assert node_of_service("/a/b/c") == "/a/b"
+
+
+# ---- the typed cause of each replan (PlanningCycle.cause, kpi.json replan_causes) ---------------
+
+def failed_causes(reports):
+    return [r.cause for r in reports if r.phase == PHASE_FAILED]
+
+
+@pytest.mark.parametrize("dispatch, cause", [
+    (DispatchOutcome(False, False, "action 3: not attached", action_failed=True), ReplanCause.ACTION_FAILED),
+    (DispatchOutcome(False, False, "timed out"), ReplanCause.DISPATCH_FAILED),
+    (DispatchOutcome(True, False), ReplanCause.GOAL_NOT_ACHIEVED),
+])
+def test_a_replan_after_a_dispatch_names_its_cause(dispatch, cause):
+    outcome, reports = run(ScriptedSteps(dispatches=(dispatch, DispatchOutcome(True, True))))
+    assert outcome.goal_achieved and failed_causes(reports) == [cause]
+
+
+def test_a_replan_after_no_plan_names_it():
+    _, reports = run(ScriptedSteps(plans=(PlanOutcome(False), PlanOutcome(True, 5.0, 0.5)), problems=("a", "b")))
+    assert failed_causes(reports) == [ReplanCause.NO_PLAN]
+
+
+def test_a_failed_parse_is_a_step_failure():
+    _, reports = run(ScriptedSteps(parse_errors=(True, False)))
+    assert failed_causes(reports) == [ReplanCause.STEP_FAILED]
+
+
+def test_changed_goals_override_the_dispatch_failure_they_caused():
+    steps = ScriptedSteps(dispatches=(DispatchOutcome(False, False, action_failed=True), DispatchOutcome(True, True)))
+
+    def goals_changed():
+        return steps.calls.count("goal") == 1 and "dispatch" in steps.calls
+    _, reports = run(steps, goals_changed=goals_changed)
+    assert failed_causes(reports) == [ReplanCause.GOALS_CHANGED]
+
+
+def test_a_lost_peer_is_its_own_cause():
+    _, reports = run(PeerDiesOnce("plan"), wait_for_peer=lambda s: True)
+    assert failed_causes(reports) == [ReplanCause.PEER_LOST]
+
+
+def test_reports_of_a_cycle_that_succeeds_carry_no_cause():
+    _, reports = run(ScriptedSteps())
+    assert all(r.cause is None for r in reports)

@@ -35,3 +35,15 @@ class ActionStatus(Enum):
     SUCCEEDED = "succeeded"
     FAILED = "failed"                  # the action's own checks failed
     HALTED = "halted"                  # stopped at a safe point (cancel, or another action failed)
+
+
+class ReplanCause(Enum):
+    """Why a cycle of the planning loop was followed by another (PlanningCycle ``cause``)."""
+
+    ACTION_FAILED = "action_failed"            # an action reported ACTION_FAILED / PRECONDITION_FALSE
+    DISPATCH_FAILED = "dispatch_failed"        # the dispatch failed with no failed action (timeout, cancel)
+    GOAL_NOT_ACHIEVED = "goal_not_achieved"    # the plan ran to its end but the goal does not hold
+    NO_PLAN = "no_plan"                        # the planner gave no (valid) plan
+    GOALS_CHANGED = "goals_changed"            # the goals changed (a new order, an update)
+    PEER_LOST = "peer_lost"                    # a peer node's service is gone (it came back)
+    STEP_FAILED = "step_failed"                # generating or parsing failed

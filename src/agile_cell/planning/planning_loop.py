@@ -13,7 +13,8 @@ A cycle that fails because a peer's service is gone (``PeerLostError``: the node
 plan's fault and uses up no replan: the loop waits for the peer to come back (``wait_for_peer``,
 e.g. a respawned planner), re-senses and starts a new cycle; a peer that does not come back, or is
 lost more than ``max_peer_losses`` times, ends the run (``gave_up``, naming the node).
-``report(CycleReport)`` is called at every phase change.
+``report(CycleReport)`` is called at every phase change; the failed report of a cycle that another
+follows carries its typed ``cause`` (:class:`~agile_cell.planning.outcomes.ReplanCause`).
 The ROS node (``ros/planning_loop_node.py``) provides the steps as service calls.
 """
 from __future__ import annotations
@@ -24,6 +25,7 @@ from dataclasses import dataclass, replace
 from typing import Callable, Optional, Protocol
 
 from agile_cell.planning.errors import PlanningError
+from agile_cell.planning.outcomes import ReplanCause
 
 _log = logging.getLogger(__name__)
 
@@ -64,10 +66,12 @@ class PlanOutcome:
 
 @dataclass(frozen=True)
 class DispatchOutcome:
-    """What dispatching gave (DispatchService's ``success`` and ``goal_achieved``)."""
+    """What dispatching gave (DispatchService's ``success`` and ``goal_achieved``; ``action_failed``:
+    an action reported ACTION_FAILED or PRECONDITION_FALSE during it)."""
     success: bool
     goal_achieved: bool
     message: str = ""
+    action_failed: bool = False
 
 
 @dataclass(frozen=True)
@@ -84,6 +88,7 @@ class CycleReport:
     replanning: bool = False
     gave_up: bool = False
     lost_service: str = ""
+    cause: Optional[ReplanCause] = None
 
 
 @dataclass(frozen=True)
@@ -169,7 +174,7 @@ class PlanningLoop:
                 self.report(replace(outcome, phase=PHASE_FAILED, message=outcome.message + "; stopped"))
                 return RunOutcome(False, cycle + 1, replans, "stopped", stopped=True)
             if self.goals_changed():
-                self.report(replace(outcome, phase=PHASE_FAILED,
+                self.report(replace(outcome, phase=PHASE_FAILED, cause=ReplanCause.GOALS_CHANGED,
                                     message=outcome.message + "; goals changed: new cycle"))
                 cycle += 1
                 continue
@@ -184,7 +189,7 @@ class PlanningLoop:
                     self.report(replace(outcome, phase=PHASE_FAILED, message=message, gave_up=True))
                     return RunOutcome(False, cycle + 1, replans, message)
                 self._resense(cycle)
-                self.report(replace(outcome, phase=PHASE_FAILED,
+                self.report(replace(outcome, phase=PHASE_FAILED, cause=ReplanCause.PEER_LOST,
                                     message=f"{outcome.message}; {node} is back: new cycle (not a replan)"))
                 cycle += 1
                 continue
@@ -219,9 +224,10 @@ class PlanningLoop:
             report = replace(report, plan_found=planned.found, plan_makespan_s=planned.makespan_s,
                              planning_time_s=planned.planning_time_s or self.clock() - started)
             if not planned.found:
-                return replace(report, message=f"no plan: {planned.message}" if planned.message else "no plan")
+                return replace(report, cause=ReplanCause.NO_PLAN,
+                               message=f"no plan: {planned.message}" if planned.message else "no plan")
             if self.goals_changed():
-                return replace(report, message="goals changed while planning")
+                return replace(report, cause=ReplanCause.GOALS_CHANGED, message="goals changed while planning")
             report = replace(report, phase=PHASE_PARSING)
             self.report(report)
             self.steps.parse()
@@ -230,12 +236,20 @@ class PlanningLoop:
             dispatched = self.steps.dispatch()
         except PeerLostError as error:
             _log.warning("cycle %d: %s", report.cycle, error)
-            return replace(report, message=str(error), lost_service=error.service)
+            return replace(report, message=str(error), lost_service=error.service, cause=ReplanCause.PEER_LOST)
         except LoopStepError as error:
             _log.warning("cycle %d: %s", report.cycle, error)
-            return replace(report, message=str(error))
+            return replace(report, message=str(error), cause=ReplanCause.STEP_FAILED)
         report = replace(report, dispatch_success=dispatched.success, goal_achieved=dispatched.goal_achieved)
         if dispatched.goal_achieved:
             return replace(report, message="goal achieved")
         what = "plan executed but the goal does not hold" if dispatched.success else "dispatch failed"
-        return replace(report, message=f"{what}: {dispatched.message}" if dispatched.message else what)
+        return replace(report, cause=dispatch_cause(dispatched),
+                       message=f"{what}: {dispatched.message}" if dispatched.message else what)
+
+
+def dispatch_cause(dispatched: DispatchOutcome) -> ReplanCause:
+    """The cause of a replan after a dispatch that did not achieve the goal."""
+    if dispatched.success:
+        return ReplanCause.GOAL_NOT_ACHIEVED
+    return ReplanCause.ACTION_FAILED if dispatched.action_failed else ReplanCause.DISPATCH_FAILED

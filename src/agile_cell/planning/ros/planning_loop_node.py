@@ -191,7 +191,8 @@ class _ServiceSteps:
         finally:
             self.node.set_dispatching(False)
         return DispatchOutcome(response.success, response.goal_achieved,
-                               "" if response.success else self.node.dispatch_failure())
+                               "" if response.success else self.node.dispatch_failure(),
+                               action_failed=not response.success and self.node.dispatch_action_failed())
 
     def cancel_dispatch(self) -> None:
         try:
@@ -234,7 +235,7 @@ class PlanningLoopNode:
     ROS Publishers:
         * **~cycle** (agile_cell/PlanningCycle, latched): at every phase of every cycle (generating,
           planning, parsing, dispatching, then done or failed; a failed one says ``replanning`` or
-          ``gave_up``), also logged.
+          ``gave_up`` and its typed ``cause``, a ``planning.outcomes.ReplanCause`` value), also logged.
 
     ROS Subscribers:
         * **/<knowledge_base>/status/update** (rosplan_knowledge_msgs/StatusUpdate): goal changes.
@@ -329,6 +330,11 @@ class PlanningLoopNode:
         with self._lock:
             return self._failure or ""
 
+    def dispatch_action_failed(self) -> bool:
+        """True if an action reported ACTION_FAILED / PRECONDITION_FALSE (not a cancel) in the last dispatch."""
+        with self._lock:
+            return self._failure is not None
+
     def _on_kb_update(self, _msg: StatusUpdate) -> None:
         self._kb_changed.set()
         with self._lock:
@@ -397,7 +403,8 @@ class PlanningLoopNode:
             cycle=report.cycle, phase=report.phase, plan_found=report.plan_found,
             plan_makespan_s=report.plan_makespan_s, planning_time_s=report.planning_time_s,
             dispatch_success=report.dispatch_success, goal_achieved=report.goal_achieved, message=report.message,
-            replanning=report.replanning, gave_up=report.gave_up))
+            replanning=report.replanning, gave_up=report.gave_up,
+            cause=report.cause.value if report.cause is not None else ""))
         stopping = self._stop.is_set() or rospy.is_shutdown()
         log = rospy.logwarn if report.phase == "failed" and not stopping else rospy.loginfo
         details = ""
