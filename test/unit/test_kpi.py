@@ -3,6 +3,7 @@ import json
 
 import pytest
 
+from agile_cell.actions.demo.replans import Replan, ReplanTimeline
 from agile_cell.actions.demo.calibration import factors_from_kpi, fit_duration_model, timings_from_kpi
 from agile_cell.actions.duration_model import DurationModel, load_duration_model
 from agile_cell.actions.errors import ConfigError
@@ -117,3 +118,73 @@ def test_kpi_json_feeds_the_calibration():
     assert timings == [_timing("ur_place", 3.0, 3.3)]
     base = factors_from_kpi(data)
     assert fit_duration_model(base, timings).factor("ur_place") == pytest.approx(1.65)
+
+
+# ---- replans: typed causes and the latency from the event to the next plan's first dispatch ----
+
+def test_an_action_failure_is_timed_from_its_feedback_to_the_next_plans_first_dispatch():
+    timeline = ReplanTimeline()
+    timeline.on_cycle_start(0.0)
+    timeline.on_dispatch(1.0, plan_id=1)
+    timeline.on_action_failed(20.0)
+    timeline.on_action_failed(20.4)                       # a halted action reporting after it
+    timeline.on_cycle_failed(20.5, cycle=0, cause="action_failed", gave_up=False)
+    timeline.on_cycle_start(20.5)
+    timeline.on_dispatch(21.7, plan_id=2)
+    timeline.on_dispatch(25.0, plan_id=2)                 # not the first action of the plan
+    assert timeline.finish() == [Replan(0, "action_failed", 20.0, pytest.approx(1.7))]
+
+
+def test_a_goal_change_is_timed_from_the_order_that_caused_it():
+    timeline = ReplanTimeline()
+    timeline.on_order(0.0)
+    timeline.on_cycle_start(0.1)
+    timeline.on_dispatch(1.0, plan_id=1)
+    timeline.on_order(15.0)
+    timeline.on_cycle_failed(15.8, cycle=0, cause="goals_changed", gave_up=False)
+    timeline.on_dispatch(17.0, plan_id=2)
+    [replan] = timeline.finish()
+    assert replan.cause == "goals_changed" and replan.event_s == 15.0 and replan.latency_s == pytest.approx(2.0)
+
+
+def test_a_chain_of_failed_cycles_gives_one_replan_each_timed_to_the_plan_that_ran():
+    timeline = ReplanTimeline()
+    timeline.on_dispatch(1.0, plan_id=1)
+    timeline.on_action_failed(10.0)
+    timeline.on_cycle_failed(10.2, cycle=0, cause="action_failed", gave_up=False)
+    timeline.on_cycle_failed(12.0, cycle=1, cause="no_plan", gave_up=False)
+    timeline.on_dispatch(13.0, plan_id=2)
+    replans = timeline.finish()
+    assert [(r.cause, r.latency_s) for r in replans] == [("action_failed", pytest.approx(3.0)),
+                                                         ("no_plan", pytest.approx(1.0))]
+
+
+def test_a_run_that_gives_up_is_no_replan_and_a_replan_without_a_plan_has_no_latency():
+    timeline = ReplanTimeline()
+    timeline.on_dispatch(1.0, plan_id=1)
+    timeline.on_cycle_failed(5.0, cycle=0, cause="no_plan", gave_up=False)
+    timeline.on_cycle_failed(6.0, cycle=1, cause="no_plan", gave_up=True)
+    assert timeline.finish() == [Replan(0, "no_plan", 5.0, None)]
+
+
+def test_an_order_after_a_finished_run_counts_as_a_goal_change():
+    timeline = ReplanTimeline()
+    timeline.on_dispatch(1.0, plan_id=1)
+    timeline.on_run_done()
+    timeline.on_order(40.0)
+    timeline.on_dispatch(41.5, plan_id=2)
+    assert [(r.cause, r.latency_s) for r in timeline.finish()] == [("goals_changed", pytest.approx(1.5))]
+
+
+def test_kpi_json_lists_replan_latencies_causes_and_their_median():
+    report = KpiReport(replan_events=[Replan(0, "action_failed", 20.0, 1.2), Replan(1, "no_plan", 30.0, None),
+                                      Replan(2, "goals_changed", 40.0, 0.8), Replan(3, "action_failed", 50.0, 3.0)])
+    data = json.loads(json.dumps(report.as_dict()))
+    assert data["replan_latency_s"] == [1.2, 0.8, 3.0] and data["replan_latency_median_s"] == 1.2
+    assert data["replan_causes"] == ["action_failed", "no_plan", "goals_changed", "action_failed"]
+    assert data["replan_details"][1] == {"cycle": 1, "cause": "no_plan", "event_s": 30.0, "latency_s": None}
+
+
+def test_kpi_json_without_replans_has_empty_lists():
+    data = KpiReport().as_dict()
+    assert data["replan_latency_s"] == [] and data["replan_causes"] == [] and data["replan_latency_median_s"] is None

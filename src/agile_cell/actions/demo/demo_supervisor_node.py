@@ -20,6 +20,7 @@ from agile_cell.actions.duration_model import load_duration_model
 from agile_cell.actions.errors import ActionsError
 from agile_cell.actions.demo.kpi import (ActionTiming, CycleRecord, KpiReport, max_score_of_orders,
                                          parse_score_report)
+from agile_cell.actions.demo.replans import ReplanTimeline
 from agile_cell.actions.messages import order_spec_of
 from agile_cell.msg import PlanningCycle
 from osrf_gear.msg import Order
@@ -106,6 +107,7 @@ class DemoSupervisorNode:
         self._orders: List[Any] = []
         self._running: Dict[Tuple[int, int], _Running] = {}
         self._gave_up = threading.Event()
+        self._replans = ReplanTimeline()
         self._start_srv = rospy.ServiceProxy("/ariac/start_competition", Trigger)
         self._end_srv = rospy.ServiceProxy("/ariac/end_competition", Trigger)
         self._subs = [
@@ -149,6 +151,7 @@ class DemoSupervisorNode:
         spec = order_spec_of(msg)
         with self._lock:
             self._orders.append(spec)
+            self._replans.on_order(rospy.get_rostime().to_sec())
         self.say(f"order {spec.order_id}: " + "; ".join(
             f"{s.shipment_type} ({len(s.products)} products: "
             f"{', '.join(sorted(set(p.type for p in s.products)))})" for s in spec.shipments))
@@ -157,6 +160,14 @@ class DemoSupervisorNode:
         self.report.current_score = float(msg.data)
 
     def _on_cycle(self, msg: PlanningCycle) -> None:
+        now_s = rospy.get_rostime().to_sec()
+        with self._lock:
+            if msg.phase == "generating":
+                self._replans.on_cycle_start(now_s)
+            elif msg.phase == "failed":
+                self._replans.on_cycle_failed(now_s, msg.cycle, msg.cause, msg.gave_up)
+            elif msg.phase == "done":
+                self._replans.on_run_done()
         if msg.phase == "planning":
             self.say(f"planning (cycle {msg.cycle}) ...")
         elif msg.phase == "parsing":
@@ -180,21 +191,25 @@ class DemoSupervisorNode:
         if msg.name == "cancel_action":
             return
         signature = "(" + " ".join([msg.name] + [kv.value for kv in msg.parameters]) + ")"
+        now_s = rospy.get_rostime().to_sec()
         with self._lock:
-            self._running[(msg.plan_id, msg.action_id)] = _Running(signature, msg.name, float(msg.duration),
-                                                                   rospy.get_rostime().to_sec())
+            self._running[(msg.plan_id, msg.action_id)] = _Running(signature, msg.name, float(msg.duration), now_s)
+            self._replans.on_dispatch(now_s, msg.plan_id)
         self.say(f"dispatch #{msg.action_id} {signature} [{msg.duration:.2f} s]")
 
     def _on_feedback(self, msg: ActionFeedback) -> None:
         if msg.status not in (ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE, ActionFeedback.ACTION_FAILED,
                               ActionFeedback.ACTION_PRECONDITION_FALSE):
             return
+        ok = msg.status == ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE
+        now_s = rospy.get_rostime().to_sec()
         with self._lock:
             running = self._running.pop((msg.plan_id, msg.action_id), None)
+            if not ok and running is not None:
+                self._replans.on_action_failed(now_s)
         if running is None:
             return
-        executed = rospy.get_rostime().to_sec() - running.dispatched_s
-        ok = msg.status == ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE
+        executed = now_s - running.dispatched_s
         self.report.timings.append(ActionTiming(running.signature, running.kind, running.planned_s, executed, ok))
         if ok:
             self.say(f"done     #{msg.action_id} {running.kind} in {executed:.2f} s (planned {running.planned_s:.2f})")
@@ -278,6 +293,7 @@ class DemoSupervisorNode:
         self.report.competition_state = self._state
         with self._lock:
             self.report.max_score = max_score_of_orders(self._orders) if self._orders else math.nan
+            self.report.replan_events = self._replans.finish()
         self._finish()
         return 0 if ended and not self._gave_up.is_set() else 1
 
@@ -297,6 +313,9 @@ class DemoSupervisorNode:
         self.say(f"game score {data['game_score']} / {data['max_score']}, total process time "
                  f"{data['total_process_time']} s, product travel time {data['product_travel_time']} s, "
                  f"{data['replans']} replan(s), planning {data['planning_time_s']} s, wall {data['wall_time_s']} s")
+        if data.get("replan_causes"):
+            self.say(f"  replans: {', '.join(data['replan_causes'])}; latency {data['replan_latency_s']} s "
+                     f"(median {data['replan_latency_median_s']} s)")
         for kind, stats in ratios.items():
             self.say(f"  {kind}: executed/planned {stats['ratio']:.3f} over {stats['samples']} "
                      f"({100 * stats['within_10_percent']:.0f} % within 10 %)")

@@ -8,7 +8,10 @@ one; a new cycle for changed goals is not a replan),
 ``{action, kind, planned_s, executed_s, succeeded}``) and ``duration_ratios`` (per action kind:
 executed / planned over the successful actions, with the sample count), plus
 ``duration_factors`` (the calibration factors the plans were made with), ``trial`` and
-``competition_state`` (at the end).
+``competition_state`` (at the end), and the replans' causes and latencies (see
+:mod:`agile_cell.actions.demo.replans`): ``replan_causes`` (one per failed cycle another followed,
+changed goals included), ``replan_latency_s`` (event to the next plan's first dispatch, sim s),
+``replan_latency_median_s`` and ``replan_details``.
 """
 from __future__ import annotations
 
@@ -16,6 +19,8 @@ import math
 import re
 from dataclasses import dataclass, field
 from typing import Dict, Iterable, List, Mapping, Optional, Sequence
+
+from agile_cell.actions.demo.replans import Replan, latency_summary
 
 _FIELD = re.compile(r"^(Total game score|Total process time|Product travel time):\s*\[([^\]]*)\]",
                     re.MULTILINE)
@@ -110,6 +115,7 @@ class KpiReport:
     replans: int = 0
     achieved_real_time_factor: float = math.nan
     planning_gave_up: str = ""
+    replan_events: List[Replan] = field(default_factory=list)
 
     def as_dict(self) -> Dict[str, object]:
         """The kpi.json content (NaN becomes null)."""
@@ -133,6 +139,7 @@ class KpiReport:
             "duration_factors": dict(self.duration_factors),
             "actions": [t.as_dict() for t in self.timings],
             "duration_ratios": duration_ratios(self.timings),
+            **latency_summary(self.replan_events),
         }
         return {key: _json_number(value) for key, value in data.items()}
 
