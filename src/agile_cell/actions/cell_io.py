@@ -216,6 +216,12 @@ class CellIO:
             return None
         return view_of_msg(cache.get().msg)
 
+    def last_image_times_s(self) -> List[Optional[float]]:
+        """ROS time the latest image of each camera and quality-control sensor came (None: none yet)."""
+        caches = list(self.cameras.values()) + list(self.quality_control.values())
+        latest = [cache.get() for cache in caches]
+        return [None if stamped is None else stamped.received_s for stamped in latest]
+
     def frame_pose(self, frame: str, max_age_s: Optional[float] = None) -> Optional[Pose]:
         """World pose of a TF frame (latest), None if unknown or older than ``max_age_s``."""
         try:

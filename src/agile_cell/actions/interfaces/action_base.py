@@ -16,12 +16,13 @@ from typing import Callable, Dict, List, Optional, Tuple
 import rospy
 from std_msgs.msg import String
 
-from agile_cell.actions.cell_io import CellIO
+from agile_cell.actions.cell_io import CellIO, now_s
 from agile_cell.actions.cell_model import CellLayout
 from agile_cell.actions.errors import ActionCancelled, ActionFailure
 from agile_cell.actions.interfaces.motion_executor import MotionExecutor
 from agile_cell.actions.interfaces.prefetch import PlanFollower, Prefetcher
 from agile_cell.actions.interfaces.world_listener import WorldModelListener
+from agile_cell.actions.sensor_silence import DispatchTimeouts, silent_since_s
 from agile_cell.actions.world_model import (EXCLUDED_PARTS_TOPIC, EXCLUDED_PLACES_TOPIC, EXCLUDED_TAKE_OUTS_TOPIC,
                                             HELD_TYPE_TOPIC)
 from agile_cell.planning.ros.action_interface import DispatchedAction
@@ -42,11 +43,18 @@ class HeldPart:
 
 
 class SharedCell:
-    """One per process: the I/O, the arm executor, the layout, the population's model and the held part."""
+    """One per process: the I/O, the arm executor, the layout, the population's model and the held part.
 
-    def __init__(self, io: CellIO, layout: CellLayout, prefetch: bool = True) -> None:
+    ``timeouts``: the plan dispatcher's per-action timeout (an action's own deadline);
+    ``max_blackout_s``: the longest sensor blackout a handler waits out (see ``sensor_silence``).
+    """
+
+    def __init__(self, io: CellIO, layout: CellLayout, prefetch: bool = True,
+                 timeouts: DispatchTimeouts = DispatchTimeouts(), max_blackout_s: float = 60.0) -> None:
         self.io = io
         self.layout = layout
+        self.timeouts = timeouts
+        self.max_blackout_s = max_blackout_s
         self.arm = MotionExecutor(io)
         self.plan = PlanFollower() if prefetch else None
         self.prefetcher = Prefetcher()
@@ -115,6 +123,10 @@ class SharedCell:
                 self._excluded.append(part)
             names = " ".join(self._excluded)
         self._excluded_pub.publish(String(data=names))
+
+    def sensors_silent_since(self) -> Optional[float]:
+        """When every camera and quality-control sensor went silent (a blackout), None if they speak."""
+        return silent_since_s(self.io.last_image_times_s(), now_s())
 
     def box_poses(self, exclude: str = "") -> Dict[str, tuple]:
         """World poses of the boxes still on the belt (from TF), optionally without one."""

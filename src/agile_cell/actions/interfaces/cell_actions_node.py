@@ -24,6 +24,7 @@ from agile_cell.actions.interfaces.coordination import HaltCoordinator
 from agile_cell.actions.errors import ActionCancelled, ActionFailure, ActionsError
 from agile_cell.actions.model_source import layout_only
 from agile_cell.actions.box_checks import quality_control_sensors
+from agile_cell.actions.sensor_silence import DispatchTimeouts
 from agile_cell.actions.interfaces.qc_check import QcCheck
 from agile_cell.actions.interfaces.ship_box import ShipBox
 from agile_cell.actions.interfaces.shippingbox_move import ShippingboxMove
@@ -51,11 +52,22 @@ class CellActionsConfig:
     resense_service: str = text("/knowledge_population/resense", empty_is_default=True)
     resense_timeout_s: float = seconds(10.0)
     setup_timeout_s: float = seconds(120.0)
+    plan_dispatcher: str = text("/rosplan_plan_dispatcher", empty_is_default=True)
+    max_blackout_s: float = seconds(60.0)
 
     @classmethod
     def from_params(cls, get_param: GetParam = rospy.get_param) -> "CellActionsConfig":
         """Read and validate the parameters (ParamError: one breaks its rule)."""
         return read_params(cls, get_param)
+
+
+def dispatcher_timeouts(dispatcher: str, get_param: GetParam = rospy.get_param) -> DispatchTimeouts:
+    """The plan dispatcher's per-action timeout (its ``~timeout_actions``, ``~action_timeout_factor``,
+    ``~action_timeout_margin_s``; its defaults when it has not set them)."""
+    default = DispatchTimeouts()
+    return DispatchTimeouts(factor=float(get_param(f"{dispatcher}/action_timeout_factor", default.factor)),
+                            margin_s=float(get_param(f"{dispatcher}/action_timeout_margin_s", default.margin_s)),
+                            enabled=bool(get_param(f"{dispatcher}/timeout_actions", default.enabled)))
 
 
 class CellActionsNode(ActionInterface):
@@ -68,13 +80,18 @@ class CellActionsNode(ActionInterface):
     (target break beam silent for planned x 1.5 + 3 s, overshoot), ``ship_box`` (drone not
     ready, refused, box still there), ``ur_take_out`` / ``ur_clear_slot`` (stray not seen, no motion:
     excluded, not attached, lost), ``ur_discard`` (nothing held, not released), ``qc_check`` (no
-    sensor over the box, no image: blackout, faulty products). Then every running action halts at
-    a safe point, the last one calls ``~resense_service`` and only then do they report.
+    sensor over the box, no image even after waiting out a blackout, faulty products). A silent
+    camera (sensor blackout) fails no pick or take-out: the registered pose is used. Then every
+    running action halts at a safe point, the last one calls ``~resense_service`` and only then do they report.
 
     ROS Parameters (besides the base's ~knowledge_base and feedback/dispatch topics):
         * **~resense_service** (str, "/knowledge_population/resense"): std_srvs/Trigger.
         * **~resense_timeout_s** (float, 10): wall s to wait for it.
         * **~setup_timeout_s** (float, 120): wall s to wait for the KB, the cell and that service.
+        * **~plan_dispatcher** (str, "/rosplan_plan_dispatcher"): whose per-action timeout parameters
+          bound an action's own waits (a qc_check waiting out a sensor blackout).
+        * **~max_blackout_s** (float, 60; GEAR's samples black out for 50 s): the longest sensor
+          blackout a qc_check waits out (see ``actions.sensor_silence``).
 
     Topics and services of the cell: see :class:`~agile_cell.actions.cell_io.CellIO`.
     ROS Subscribers: /knowledge_population/cell_model (agile_cell/CellModel, latched): the
@@ -101,7 +118,8 @@ class CellActionsNode(ActionInterface):
         self.io = CellIO(cameras=[f"logical_camera_{b}" for b in layout.bins]
                          + [f"logical_camera_belt_{p}" for p in layout.belt_positions],
                          beam_positions=layout.belt_positions, quality_control=quality_control_sensors())
-        self.cell = SharedCell(self.io, layout)
+        self.cell = SharedCell(self.io, layout, timeouts=dispatcher_timeouts(config.plan_dispatcher),
+                               max_blackout_s=config.max_blackout_s)
         self.cell.set_lookahead(lookahead.next_arm_action_planner(self.cell))
         self.handlers: Dict[str, ActionHandler] = {}
         for handler_class in HANDLERS:

@@ -4,11 +4,13 @@ from __future__ import annotations
 from typing import Optional
 
 import numpy as np
+import rospy
 
 from agile_cell.actions.errors import ActionFailure
 from agile_cell.actions.interfaces import ur_pick, ur_place
 from agile_cell.actions.interfaces.action_base import Lookahead, SharedCell
 from agile_cell.actions.interfaces.prefetch import Prefetched
+from agile_cell.actions.sensor_silence import PoseSource
 from agile_cell.kinematics.motion import PICK_RAIL_SHIFTS_M, plan_pick, plan_place
 from agile_cell.planning.ros.action_interface import DispatchedAction
 
@@ -30,7 +32,11 @@ def next_arm_action_planner(cell: SharedCell) -> Lookahead:
 
             def pick_job() -> Optional[Prefetched]:
                 record = ur_pick.part_record(cell, part, part_type, bin_name)
-                target = ur_pick.sense_part(cell, record, bin_name, wait=False)
+                located = ur_pick.sense_part(cell, record, bin_name, wait=False)
+                if located.source is PoseSource.REGISTERED:
+                    rospy.loginfo("%s: prefetch of [%d] ur_pick: logical_camera_%s silent (sensor blackout?): "
+                                  "%s taken at its last sensed pose", rospy.get_name(), step.action_id, bin_name, part)
+                target = located.pose
                 motion = plan_pick(q_start, target, part_type, box_poses_world=list(cell.box_poses().values()),
                                    rail_shifts_m=PICK_RAIL_SHIFTS_M)
                 return Prefetched(q_start, target, motion)

@@ -1,7 +1,11 @@
 """``ur_pick ?a ?s ?p ?k ?b``: pick part ``?p`` (type ``?k``) from bin ``?b``, standing at ``?s``.
 
 The part is where the bin's logical camera sees it now (the detection of type ``?k`` nearest
-the registered pose of ``?p``: the plan follows the sensed world, not the nominal layout).
+the registered pose of ``?p``: the plan follows the sensed world, not the nominal layout). When
+the camera reports nothing (ARIAC's sensor blackout) the part is where the population last
+sensed it (its registered pose: parts in a bin do not move on their own; see
+``actions.sensor_silence``), and the log says so; a camera that reports and shows no such part
+near there fails the pick.
 The motion tries the centred grasp, then off-centre and slightly tilted grasps and rail shifts
 (``kinematics.motion.plan_pick``); when none is clear the part is unreachable by any means: it is
 excluded (``SharedCell.exclude_part``, the population then drops its ``in_bin``), so the next
@@ -19,6 +23,7 @@ from agile_cell.actions.cell_io import now_s, wait_until
 from agile_cell.actions.errors import ActionCancelled, ActionFailure
 from agile_cell.actions.parts import PartRecord, nearest_sighting
 from agile_cell.actions.sensing import bin_sightings
+from agile_cell.actions.sensor_silence import Located, PoseSource, locate
 from agile_cell.kinematics import ur10
 from agile_cell.kinematics.grasp import MotionError, grasp_from_poses
 from agile_cell.kinematics.motion import PICK_RAIL_SHIFTS_M, plan_pick
@@ -42,27 +47,41 @@ def part_record(cell: SharedCell, part: str, part_type: str, bin_name: str) -> P
     return record
 
 
-def sense_part(cell: SharedCell, record: PartRecord, bin_name: str, wait: bool = True):
-    """World pose of the bin camera's detection of ``record``'s type nearest its registered pose.
+def sense_part(cell: SharedCell, record: PartRecord, bin_name: str, wait: bool = True) -> Located:
+    """World pose of the bin camera's detection of ``record``'s type nearest its registered pose,
+    or the registered pose itself when the camera is silent (a blackout).
 
-    ``wait``: wait for an image at most IMAGE_MAX_AGE_S old; else take the latest one.
+    ``wait``: wait for an image at most IMAGE_MAX_AGE_S old; else take the latest one. During a
+    known blackout (no sensor spoke for ``sensor_silence.SILENT_AFTER_S``) no image is waited for.
     """
     io = cell.io
     camera = f"logical_camera_{bin_name}"
     if camera not in io.cameras:
         raise ActionFailure(f"no logical camera over {bin_name}")
-    newer_than = now_s() - IMAGE_MAX_AGE_S if wait else None
-    view = io.camera_view(camera, newer_than_s=newer_than, timeout_s=CAMERA_TIMEOUT_S)
-    if view is None:
-        raise ActionFailure(f"{camera} reported nothing for {CAMERA_TIMEOUT_S:.1f} s")
-    bin_frame = io.frame_pose(f"{bin_name}_frame")
-    if bin_frame is None:
-        raise ActionFailure(f"TF has no {bin_name}_frame")
-    sighting = nearest_sighting(record, bin_sightings(bin_name, view, bin_frame), MAX_SIGHTING_DISTANCE_M)
-    if sighting is None:
+    silent_since = cell.sensors_silent_since()
+    view = None
+    if silent_since is None:
+        newer_than = now_s() - IMAGE_MAX_AGE_S if wait else None
+        view = io.camera_view(camera, newer_than_s=newer_than, timeout_s=CAMERA_TIMEOUT_S)
+    sighting = None
+    if view is not None:
+        bin_frame = io.frame_pose(f"{bin_name}_frame")
+        if bin_frame is None:
+            raise ActionFailure(f"TF has no {bin_name}_frame")
+        found = nearest_sighting(record, bin_sightings(bin_name, view, bin_frame), MAX_SIGHTING_DISTANCE_M)
+        sighting = None if found is None else (found.xyz, found.quat)
+    located = locate(view is not None, sighting, (record.xyz, record.quat))
+    if located is None:
         raise ActionFailure(f"{camera} sees no {record.type} within {MAX_SIGHTING_DISTANCE_M * 100:.0f} cm of "
                             f"where {record.name} was registered")
-    return sighting.xyz, sighting.quat
+    return located
+
+
+def describe_source(located: Located, camera: str) -> str:
+    """How the log names where a target pose came from."""
+    if located.source is PoseSource.SENSED:
+        return "seen"
+    return f"not seen ({camera} silent: sensor blackout?), taken at its last sensed pose"
 
 
 class UrPick(ActionHandler):
@@ -77,7 +96,8 @@ class UrPick(ActionHandler):
         if io.attached():
             raise ActionFailure("the gripper already holds something")
         record = part_record(self.cell, part, part_type, bin_name)
-        target = sense_part(self.cell, record, bin_name)
+        located = sense_part(self.cell, record, bin_name)
+        target = located.pose
         q_now = self.cell.arm.current_q()
         ready = self.cell.prefetcher.take(action.action_id)
         if ready is not None and ready.usable(q_now, target):
@@ -93,8 +113,9 @@ class UrPick(ActionHandler):
                                     f"the next problems (unreachable by any grasp or rail position)") from None
             how = "planned"
         offset_mm = 1000.0 * float(np.linalg.norm(np.subtract(target[0], record.xyz)))
-        self.say(action, f"{part} seen at {np.round(target[0], 3).tolist()} ({offset_mm:.0f} mm from its "
-                         f"registered pose); pick {motion.duration_s:.2f} s {how}")
+        self.say(action, f"{part} {describe_source(located, f'logical_camera_{bin_name}')} at "
+                         f"{np.round(target[0], 3).tolist()} ({offset_mm:.0f} mm from its registered pose); "
+                         f"pick {motion.duration_s:.2f} s {how}")
         self.cell.arm.run(motion.approach, "pick approach")
         self.check_stop(should_stop, "above the part")
         if not io.set_suction(True):

@@ -3,7 +3,10 @@
 
 The stray is the population's (CellModel ``strays``: type and pose in the box frame); it is
 located now with the belt camera over the box's current position: the detection of its type
-nearest its recorded pose in the box frame composed with the box's TF frame. The pick is
+nearest its recorded pose in the box frame composed with the box's TF frame; when the camera
+reports nothing (ARIAC's sensor blackout: box frames go on, cameras do not) the stray is taken
+at that recorded pose (it moves only with its box; see ``actions.sensor_silence``), and the log
+says so. The pick is
 ``kinematics.motion.plan_pick`` with the box's walls as obstacles (off-centre and tilted grasps,
 rail shifts). When no motion exists (geometric) the take-out is excluded
 (``SharedCell.exclude_take_out``) and fails, so it is not planned again the same way.
@@ -20,6 +23,7 @@ from agile_cell.actions.cell_io import now_s, wait_until
 from agile_cell.actions.errors import ActionCancelled, ActionFailure
 from agile_cell.actions.interfaces.action_base import ActionHandler, HeldPart, StopFn
 from agile_cell.actions.sensing import world_products
+from agile_cell.actions.sensor_silence import Located, PoseSource, locate
 from agile_cell.cell.poses import Pose
 from agile_cell.kinematics import ur10
 from agile_cell.kinematics.grasp import MotionError, grasp_from_poses
@@ -50,7 +54,8 @@ class UrTakeOut(ActionHandler):
         box_pose = io.frame_pose(f"{box}_frame", BOX_FRAME_MAX_AGE_S)
         if box_pose is None:
             raise ActionFailure(f"TF has no recent {box}_frame (shipped?)")
-        target = self._sense(stray, box_pose)
+        located = self._sense(stray, box_pose)
+        target = located.pose
         boxes = [box_pose] + list(self.cell.box_poses(exclude=box).values())
         try:
             motion = plan_pick(self.cell.arm.current_q(), target, stray.type, box_poses_world=boxes,
@@ -60,7 +65,9 @@ class UrTakeOut(ActionHandler):
             self.cell.exclude_take_out(stray.name, station, box, offset)
             raise ActionFailure(f"no take-out of {stray.name} ({stray.type}) from {box} at {station}, {offset}: "
                                 f"{error}; this take-out is excluded from the next problems") from None
-        self.say(action, f"{stray.name} ({stray.kind}) seen at {np.round(target[0], 3).tolist()}; "
+        seen = ("seen" if located.source is PoseSource.SENSED
+                else "not seen (belt camera silent: sensor blackout?), taken at its recorded pose")
+        self.say(action, f"{stray.name} ({stray.kind}) {seen} at {np.round(target[0], 3).tolist()}; "
                          f"take-out {motion.duration_s:.2f} s")
         self.cell.arm.run(motion.approach, "take-out approach")
         self.check_stop(should_stop, "above the stray")
@@ -98,19 +105,22 @@ class UrTakeOut(ActionHandler):
             raise ActionFailure(f"{name} is a {stray.kind} in {stray.box}, not a {kind} in {box}")
         return stray
 
-    def _sense(self, stray: Stray, box_pose: Pose) -> Pose:
-        """World pose of the belt camera's detection of the stray's type nearest its recorded pose."""
+    def _sense(self, stray: Stray, box_pose: Pose) -> Located:
+        """World pose of the belt camera's detection of the stray's type nearest its recorded pose
+        (the recorded pose on the box's current frame when the camera is silent)."""
         io = self.cell.io
         position = self.cell.layout.belt_positions[self.cell.layout.nearest_position_index(box_pose[0][1])]
         camera = f"logical_camera_belt_{position}"
         if camera not in io.cameras:
             raise ActionFailure(f"no logical camera over belt position {position}")
-        view = io.camera_view(camera, newer_than_s=now_s() - IMAGE_MAX_AGE_S, timeout_s=CAMERA_TIMEOUT_S)
-        if view is None:
-            raise ActionFailure(f"{camera} reported nothing for {CAMERA_TIMEOUT_S:.1f} s")
         expected = stray_world_pose(box_pose, (stray.xyz, stray.quat))
-        found = nearest_product(world_products([view]), stray.type, expected, MAX_SIGHTING_DISTANCE_M)
-        if found is None:
+        view = None
+        if self.cell.sensors_silent_since() is None:
+            view = io.camera_view(camera, newer_than_s=now_s() - IMAGE_MAX_AGE_S, timeout_s=CAMERA_TIMEOUT_S)
+        found = None if view is None else nearest_product(world_products([view]), stray.type, expected,
+                                                          MAX_SIGHTING_DISTANCE_M)
+        located = locate(view is not None, found, expected)
+        if located is None:
             raise ActionFailure(f"{camera} sees no {stray.type} within {MAX_SIGHTING_DISTANCE_M * 100:.0f} cm of "
                                 f"where {stray.name} was recorded in {stray.box}")
-        return found
+        return located

@@ -1,0 +1,72 @@
+"""What the action handlers do when the sensors are silent (ARIAC's sensor blackout), as pure decisions."""
+import math
+
+import pytest
+
+from agile_cell.actions.interfaces.cell_actions_node import dispatcher_timeouts
+from agile_cell.actions.sensor_silence import (SILENT_AFTER_S, DispatchTimeouts, Located, PoseSource, locate,
+                                               qc_wait_until_s, silent_since_s)
+
+REGISTERED = ((1.0, 2.0, 0.7), (0.0, 0.0, 0.0, 1.0))
+SEEN = ((1.004, 2.001, 0.7), (0.0, 0.0, 0.01, 1.0))
+
+
+def test_a_silent_camera_means_the_part_is_where_it_was_last_sensed():
+    assert locate(False, None, REGISTERED) == Located(REGISTERED, PoseSource.REGISTERED)
+
+
+def test_a_camera_that_reports_the_part_gives_the_sensed_pose():
+    assert locate(True, SEEN, REGISTERED) == Located(SEEN, PoseSource.SENSED)
+
+
+def test_a_camera_that_reports_without_the_part_means_it_is_gone():
+    assert locate(True, None, REGISTERED) is None
+
+
+def test_the_sensors_are_silent_when_none_spoke_for_a_while():
+    assert silent_since_s([10.0, 10.05, None], now_s=10.05 + SILENT_AFTER_S + 0.01) == 10.05
+
+
+def test_one_recent_image_means_no_blackout():
+    assert silent_since_s([3.0, 10.0], now_s=10.1) is None
+
+
+def test_no_image_ever_is_not_a_blackout():
+    assert silent_since_s([None, None], now_s=100.0) is None
+    assert silent_since_s([], now_s=100.0) is None
+
+
+def test_outside_a_blackout_a_check_waits_the_usual_image_timeout():
+    assert qc_wait_until_s(50.0, 1.0, DispatchTimeouts(), None, 60.0, 3.0) == pytest.approx(53.0)
+
+
+def test_during_a_blackout_a_check_waits_until_its_own_deadline_at_most():
+    # dispatcher: 1 s x 2 + 5 s = 7 s; fail 1 s before it
+    assert qc_wait_until_s(50.0, 1.0, DispatchTimeouts(2.0, 5.0), 48.0, 60.0, 3.0) == pytest.approx(56.0)
+
+
+def test_during_a_blackout_a_check_waits_for_the_sensors_at_most_the_longest_blackout():
+    no_timeouts = DispatchTimeouts(enabled=False)
+    assert qc_wait_until_s(50.0, 1.0, no_timeouts, 40.0, 30.0, 3.0) == pytest.approx(70.0)
+    long_deadline = DispatchTimeouts(2.0, 100.0)
+    assert qc_wait_until_s(50.0, 1.0, long_deadline, 40.0, 30.0, 3.0) == pytest.approx(70.0)
+
+
+def test_a_blackout_nearly_over_still_gets_the_usual_wait():
+    assert qc_wait_until_s(50.0, 1.0, DispatchTimeouts(enabled=False), 0.0, 30.0, 3.0) == pytest.approx(53.0)
+
+
+def test_a_deadline_already_passed_waits_no_more():
+    assert qc_wait_until_s(50.0, 0.0, DispatchTimeouts(1.0, 0.5), 49.0, 60.0, 3.0) == 50.0
+
+
+def test_the_dispatcher_timeout_is_off_or_planned_times_factor_plus_margin():
+    assert DispatchTimeouts(2.0, 5.0).timeout_s(3.0) == 11.0
+    assert DispatchTimeouts(enabled=False).timeout_s(3.0) == math.inf
+
+
+def test_the_dispatchers_own_timeout_parameters_are_read():
+    params = {"/d/action_timeout_factor": 1.5, "/d/action_timeout_margin_s": 2.0, "/d/timeout_actions": False}
+    assert dispatcher_timeouts("/d", lambda name, default: params.get(name, default)) == DispatchTimeouts(1.5, 2.0,
+                                                                                                          False)
+    assert dispatcher_timeouts("/d", lambda name, default: default) == DispatchTimeouts()
