@@ -51,8 +51,11 @@ def to_box_product(item: ContentItem) -> BoxProduct:
 
 
 def product_counts(order: OrderSpec, items: Sequence[ContentItem]) -> Tuple[int, int]:
-    """(wanted, unwanted): non-faulty items of one box that are / are not in ``order``."""
-    remaining = Counter(product.type for product in order.products)
+    """(wanted, unwanted): non-faulty items of one box that are / are not in ``order``.
+
+    As ARIAC's task manager: the order's products over all its ``shipment_count`` shipments, each
+    matched by at most one item of the box."""
+    remaining = Counter(product.type for product in order.products for _ in range(order.shipment_count))
     wanted = unwanted = 0
     for item in items:
         if item.is_faulty:
