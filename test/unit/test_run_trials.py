@@ -65,3 +65,49 @@ def test_an_unreachable_part_counts_once_even_when_it_is_also_faulty():
         return reachable(bin_name, part_type, xyz, yaw) and tuple(xyz) != tuple(faulty_disk.xyz_in_bin)
 
     assert achievable_score(combined, neither) == 23.0
+
+
+def test_an_update_scores_its_own_products_not_its_base_orders():
+    # order_0 becomes 4 disks (12), order_1 stays 6 (18)
+    assert achievable_score(load_trial(os.path.join(TRIALS, "order_update.yaml"))) == 30.0
+
+
+def test_orders_announced_later_or_on_a_condition_count_in_full():
+    # ARIAC announces a condition order at once when no order is in progress: it always comes
+    assert achievable_score(load_trial(os.path.join(TRIALS, "priority_order.yaml"))) == 27.0
+    assert achievable_score(load_trial(os.path.join(TRIALS, "condition_order.yaml"))) == 27.0
+
+
+def test_a_blackout_changes_nothing_in_the_achievable_maximum():
+    assert achievable_score(load_trial(os.path.join(TRIALS, "sensor_blackout.yaml"))) == 36.0
+
+
+def test_every_shipment_of_an_order_counts_and_uses_its_own_parts():
+    assert achievable_score(load_trial(os.path.join(TRIALS, "two_shipments.yaml"))) == 36.0
+    text = TWO_SHIPMENTS_OF_FOUR_WITH_SIX_DISKS
+    # shipment 0 complete (4 x 3), shipment 1 gets the 2 disks left (2 x 2, no bonus)
+    assert achievable_score(load_trial_text(text)) == 16.0
+
+
+TWO_SHIPMENTS_OF_FOUR_WITH_SIX_DISKS = """
+options: {insert_models_over_bins: true}
+models_over_bins:
+  bin1:
+    models:
+      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+                  num_models_x: 1, num_models_y: 3}
+  bin2:
+    models:
+      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+                  num_models_x: 1, num_models_y: 3}
+orders:
+  order_0:
+    announcement_condition: time
+    announcement_condition_value: 0.0
+    shipment_count: 2
+    products:
+      disk_0: {type: disk_part, pose: {xyz: [-0.09, -0.2, 0], rpy: [0, 0, 0]}}
+      disk_1: {type: disk_part, pose: {xyz: [0.09, -0.2, 0], rpy: [0, 0, 0]}}
+      disk_2: {type: disk_part, pose: {xyz: [-0.09, 0.2, 0], rpy: [0, 0, 0]}}
+      disk_3: {type: disk_part, pose: {xyz: [0.09, 0.2, 0], rpy: [0, 0, 0]}}
+"""

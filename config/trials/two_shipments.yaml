@@ -1,0 +1,51 @@
+# Agility II (ARIAC's shipment_count): one order of 6 disks with shipment_count 2: two shipments
+# with the same products (order_0_shipment_0 and _1), one box each, so the cell's two boxes hold
+# one shipment each (a third shipment would wait for a box). 15 disks for the 12 needed.
+# Achievable: 36 (two complete shipments, 6 x 3 each).
+time_limit: 500
+
+options:
+  insert_models_over_bins: true
+
+# Each bin: a 1 x 3 row of disks along the belt (y), 0.18 m apart, across the middle of the
+# bin floor (x = 0.25 m from the corner = the bin centre line). Names: disk_part_1..3 in bin1,
+# disk_part_4..6 in bin2, ... disk_part_13..15 in bin5.
+models_over_bins:
+  bin1:
+    models:
+      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+                  num_models_x: 1, num_models_y: 3}
+  bin2:
+    models:
+      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+                  num_models_x: 1, num_models_y: 3}
+  bin3:
+    models:
+      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+                  num_models_x: 1, num_models_y: 3}
+  bin4:
+    models:
+      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+                  num_models_x: 1, num_models_y: 3}
+  bin5:
+    models:
+      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+                  num_models_x: 1, num_models_y: 3}
+
+# Extension: boxes and their starting logical belt positions (this is also the default).
+shipping_boxes:
+  - {name: shipping_box_0, position: bin1}
+  - {name: shipping_box_1, position: bin2}
+
+orders:
+  order_0:
+    announcement_condition: time
+    announcement_condition_value: 0.0
+    shipment_count: 2
+    products:
+      disk_0: {type: disk_part, pose: {xyz: [-0.09, -0.2, 0], rpy: [0, 0, 0]}}
+      disk_1: {type: disk_part, pose: {xyz: [0.09, -0.2, 0], rpy: [0, 0, 0]}}
+      disk_2: {type: disk_part, pose: {xyz: [-0.09, 0.0, 0], rpy: [0, 0, 0]}}
+      disk_3: {type: disk_part, pose: {xyz: [0.09, 0.0, 0], rpy: [0, 0, 0]}}
+      disk_4: {type: disk_part, pose: {xyz: [-0.09, 0.2, 0], rpy: [0, 0, 0]}}
+      disk_5: {type: disk_part, pose: {xyz: [0.09, 0.2, 0], rpy: [0, 0, 0]}}
