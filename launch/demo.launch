@@ -13,6 +13,7 @@
   <arg name="real_time_factor" default="1.0" doc="sim s per wall s (0 = as fast as it can); planning time counts in sim time"/>
   <arg name="max_planning_time_s" default="3" doc="wall s of anytime planning per cycle (LPG finds its best default-trial plan in ~1.2 s)"/>
   <arg name="planner_workers" default="0" doc="parallel planner runs (0 = number of cores)"/>
+  <arg name="planner_restart_s" default="1.5" doc="budget of each planner run, then the next seed (0 = no restarts)"/>
   <arg name="duration_model" default="$(find agile_cell)/config/duration_model.yaml" doc="calibrated duration factors"/>
   <arg name="seed" default="0" doc="seed of the sensor noise"/>
   <arg name="max_replans" default="10"/>
@@ -32,6 +33,7 @@
     <arg name="domain_path" value="$(find agile_cell)/pddl/domain.pddl"/>
     <arg name="max_planning_time_s" value="$(arg max_planning_time_s)"/>
     <arg name="workers" value="$(arg planner_workers)"/>
+    <arg name="restart_s" value="$(arg planner_restart_s)"/>
     <arg name="use_simulated_actions" value="false"/>
     <arg name="max_replans" value="$(arg max_replans)"/>
     <arg name="output_dir" value="$(arg output_dir)"/>

@@ -15,6 +15,7 @@
        doc="planner command template (no shell): DOMAIN PROBLEM TIMEOUT SEED OUTPUT"/>
   <arg name="max_planning_time_s" default="10" doc="anytime planning budget (wall s)"/>
   <arg name="workers" default="0" doc="parallel planner runs (0 = number of cores)"/>
+  <arg name="restart_s" default="0" doc="budget of each planner run, then the next seed (0 = no restarts)"/>
   <arg name="allowed_planners" default="" doc="program basenames planner commands may run, e.g. 'lpg' ('' = any, as ROSPlan)"/>
   <arg name="plan_type" default="esterel" doc="esterel or simple"/>
   <arg name="use_simulated_actions" default="true" doc="start simulated action interfaces for every operator"/>
@@ -43,6 +44,7 @@
     <arg name="planner_command" value="$(arg planner_command)"/>
     <arg name="max_planning_time_s" value="$(arg max_planning_time_s)"/>
     <arg name="workers" value="$(arg workers)"/>
+    <arg name="restart_s" value="$(arg restart_s)"/>
     <arg name="allowed_planners" value="$(arg allowed_planners)"/>
   </include>
   <include file="$(find agile_cell)/launch/includes/parsing_interface.launch">

@@ -11,6 +11,7 @@
        doc="command template (no shell): DOMAIN PROBLEM TIMEOUT SEED OUTPUT"/>
   <arg name="max_planning_time_s" default="10" doc="wall-clock budget of one planning call"/>
   <arg name="workers" default="0" doc="parallel planner runs (0 = number of cores)"/>
+  <arg name="restart_s" default="0" doc="budget of each planner run, then the next seed (0 = no restarts)"/>
   <arg name="allowed_planners" default="" doc="program basenames planner commands may run, e.g. 'lpg' ('' = any, as ROSPlan)"/>
 
   <node name="$(arg node_name)" pkg="agile_cell" type="planner_interface" output="screen"
@@ -23,6 +24,7 @@
     <param name="planner_command" type="str" value="$(arg planner_command)"/>
     <param name="max_planning_time_s" value="$(arg max_planning_time_s)"/>
     <param name="workers" value="$(arg workers)"/>
+    <param name="restart_s" value="$(arg restart_s)"/>
     <param name="allowed_planners" type="str" value="$(arg allowed_planners)"/>
   </node>
 </launch>

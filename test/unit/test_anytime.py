@@ -107,6 +107,18 @@ def test_planners_are_stopped_at_the_deadline():
     assert result.runs and all(run.cancelled for run in result.runs)
 
 
+def test_restarts_give_each_seed_a_short_run_and_keep_the_best():
+    # one worker, runs that never end by themselves: without restarts only seed 1 would run
+    planner = AnytimePlanner(fake_template("--hang", *replays((1, "minicell_n5_seed1"), (2, "minicell_n5_seed4"))),
+                             validate=accept_short_plans(100.0), max_planning_time_s=4.0, workers=1, seeds=[1, 2],
+                             restart_s=1.0)
+    result = planner.plan(DOMAIN, PROBLEM)
+    assert len(result.runs) == 2 and result.success
+    assert result.metric == pytest.approx(9.0025)
+    with pytest.raises(ValueError):
+        AnytimePlanner(fake_template(), max_planning_time_s=4.0, restart_s=0.0)
+
+
 def test_stop_at_metric_ends_the_search_early():
     planner = AnytimePlanner(fake_template("--hang", *replays((1, "minicell_n5_seed1"))),
                              validate=accept_short_plans(100.0), max_planning_time_s=60.0, seeds=[1],

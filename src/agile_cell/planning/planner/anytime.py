@@ -2,7 +2,10 @@
 
 Within ``max_planning_time_s`` (wall clock) up to ``workers`` planner processes run at once, each
 with the next seed and the remaining time as its budget (TIMEOUT); when one ends early another
-seed starts. Every plan is validated as it appears; an invalid plan is repaired if a repairer is
+seed starts. With ``restart_s``, each run gets at most that budget and the next seed starts after it
+(restarts: LPG-td's local search finds its best plan for a seed early, and the best of several short
+runs beats fewer long ones; default trial, LPG alone, 10 seeds: nearly every seed's plan at 3 s is
+already there at 1.5 s). Every plan is validated as it appears; an invalid plan is repaired if a repairer is
 given (LPG's stale durations, see ``repair.py``) and its candidates are validated in turn. The best
 valid plan (by the validator's metric value, else the makespan) is kept, and
 ``on_improvement(elapsed_s, plan, metric)`` is called for every improvement. All planners are
@@ -28,6 +31,8 @@ from agile_cell.planning.planner.command import template_placeholders
 from agile_cell.planning.planner.repair import make_duration_evaluator, make_repairer, make_validator
 
 _NO_MORE_SEEDS = object()
+#: wall s a restarted run may overrun its CPU budget (LPG counts CPU time; on a busy machine it lags)
+RESTART_GRACE_S = 0.2
 ImprovementCallback = Callable[[float, Plan, float], None]
 Validator = Callable[[Plan], object]  # returns an object with .valid, .reason and optional .metric_value
 Repairer = Callable[[Plan], List[Plan]]
@@ -104,9 +109,12 @@ class AnytimePlanner:
                  on_improvement: Optional[ImprovementCallback] = None, work_dir: Optional[str] = None,
                  minimize: bool = True, stop_at_metric: Optional[float] = None, min_run_budget_s: float = 0.2,
                  clock: Callable[[], float] = time.monotonic,
-                 exact_durations: Optional[Callable[[Plan], Plan]] = None):
+                 exact_durations: Optional[Callable[[Plan], Plan]] = None, restart_s: Optional[float] = None):
         if not (math.isfinite(max_planning_time_s) and max_planning_time_s > 0):  # NaN too (issue 12)
             raise ValueError("max_planning_time_s must be finite and > 0")
+        if restart_s is not None and not (math.isfinite(restart_s) and restart_s > 0):
+            raise ValueError("restart_s must be finite and > 0 (or None: no restarts)")
+        self.restart_s = restart_s
         self.command_template = command_template
         self.validate = validate
         self.max_planning_time_s = max_planning_time_s
@@ -158,8 +166,9 @@ class AnytimePlanner:
             def on_plan(found_at_s: float, plan: Plan) -> None:
                 events.put(("plan", seed, offset_s + found_at_s, plan))
             try:
+                grace_s = 1.0 if self.restart_s is None else RESTART_GRACE_S
                 run = run_planner(self.command_template, domain_path, problem_path, budget_s, seed=seed,
-                                  wall_timeout_s=budget_s + 1.0, work_dir=self.work_dir, on_plan=on_plan,
+                                  wall_timeout_s=budget_s + grace_s, work_dir=self.work_dir, on_plan=on_plan,
                                   cancel_event=stop)
                 events.put(("done", run_id, run))
             except Exception as error:  # e.g. PlannerError: re-raised in the caller's thread
@@ -182,7 +191,8 @@ class AnytimePlanner:
                     seeds_left = False
                     break
                 run_id = next(run_ids)
-                thread = threading.Thread(target=launch, args=(run_id, seed, now - started, remaining),
+                budget = remaining if self.restart_s is None else min(remaining, self.restart_s)
+                thread = threading.Thread(target=launch, args=(run_id, seed, now - started, budget),
                                           name=f"planner-seed-{seed}", daemon=True)
                 active[run_id] = thread
                 thread.start()

@@ -53,6 +53,7 @@ class PlannerInterfaceConfig:
     planner_command: str = text(ANYTIME_LPG_COMMAND, empty_is_default=True)
     max_planning_time_s: float = seconds(10.0)
     workers: int = integer(0, ge=0, le=MAX_WORKERS, then=_cores)
+    restart_s: float = seconds(0.0, positive=False)
     epsilon_s: float = number(0.001, ge=0.0, le=1.0)
     repair_plans: bool = flag(True)
     allowed_planners: Tuple[str, ...] = items((), split=True)
@@ -121,6 +122,8 @@ class PlannerInterfaceNode:
         * **~max_planning_time_s** (float, 10): wall-clock budget of one planning call, from the request
           (reading and parsing the domain and problem included) to the answer.
         * **~workers** (int, number of cores): parallel planner runs.
+        * **~restart_s** (float, 0): with a SEED placeholder, each run gets at most this budget and the
+          next seed starts after it (restarts); 0: every run gets the remaining budget.
         * **~epsilon_s** (float, 0.001): validator tolerance; **~repair_plans** (bool, true).
         * **~allowed_planners** (list of str, or a comma-separated string; [] = any): program basenames
           a planner command (the parameter's or a request's) may run, e.g. ``[lpg]``. Empty, the
@@ -256,7 +259,7 @@ class PlannerInterfaceNode:
         planner = make_checked_planner(domain, problem, request.planner_command, remaining_s,
                                        epsilon_s=self._config.epsilon_s, repair_plans=self._config.repair_plans,
                                        workers=self._config.workers, work_dir=request.data_path,
-                                       on_improvement=on_improvement)
+                                       on_improvement=on_improvement, restart_s=self._config.restart_s or None)
         try:
             result: AnytimeResult = planner.plan(request.domain_path, request.problem_path,
                                                  cancel_event=self._shutdown)
