@@ -13,7 +13,7 @@
   <arg name="real_time_factor" default="1.0" doc="sim s per wall s (0 = as fast as it can); planning time counts in sim time"/>
   <arg name="max_planning_time_s" default="3" doc="wall s of anytime planning per cycle (LPG finds its best default-trial plan in ~1.2 s)"/>
   <arg name="planner_workers" default="0" doc="parallel planner runs (0 = number of cores)"/>
-  <arg name="planner_restart_s" default="1.5" doc="budget of each planner run, then the next seed (0 = no restarts)"/>
+  <arg name="planner_restart_s" default="0" doc="budget of each planner run, then the next seed (0 = no restarts; 1.5 s runs gave no better default-trial plan at real time on 2 cores: 101.7 vs 100.3)"/>
   <arg name="duration_model" default="$(find agile_cell)/config/duration_model.yaml" doc="calibrated duration factors"/>
   <arg name="seed" default="0" doc="seed of the sensor noise"/>
   <arg name="max_replans" default="10"/>

@@ -3,9 +3,10 @@
 Within ``max_planning_time_s`` (wall clock) up to ``workers`` planner processes run at once, each
 with the next seed and the remaining time as its budget (TIMEOUT); when one ends early another
 seed starts. With ``restart_s``, each run gets at most that budget and the next seed starts after it
-(restarts: LPG-td's local search finds its best plan for a seed early, and the best of several short
-runs beats fewer long ones; default trial, LPG alone, 10 seeds: nearly every seed's plan at 3 s is
-already there at 1.5 s). Every plan is validated as it appears; an invalid plan is repaired if a repairer is
+(restarts: LPG-td's local search finds its best plan for a seed early; default trial, LPG alone on an
+idle core, 10 seeds: nearly every seed's 3 s plan is already there at 1.5 s, so best-of-4 short runs
+beat best-of-2 long ones there; in the demo at real time on 2 cores, where the runs share the cores
+with the cell, they did not: 101.7 vs 100.3). Every plan is validated as it appears; an invalid plan is repaired if a repairer is
 given (LPG's stale durations, see ``repair.py``) and its candidates are validated in turn. The best
 valid plan (by the validator's metric value, else the makespan) is kept, and
 ``on_improvement(elapsed_s, plan, metric)`` is called for every improvement. All planners are
