@@ -70,3 +70,14 @@ def test_the_dispatchers_own_timeout_parameters_are_read():
     assert dispatcher_timeouts("/d", lambda name, default: params.get(name, default)) == DispatchTimeouts(1.5, 2.0,
                                                                                                           False)
     assert dispatcher_timeouts("/d", lambda name, default: default) == DispatchTimeouts()
+
+
+def test_a_belt_move_in_a_blackout_stops_where_tf_shows_the_leading_box():
+    from agile_cell.actions.sensor_silence import positions_reached
+    ys = {"bin2": 0.32, "bin3": 1.13, "bin4": 1.94}
+    ahead = ["bin3", "bin4"]
+    assert positions_reached(0.9, +1, ahead, ys) == []
+    assert positions_reached(1.115, +1, ahead, ys) == ["bin3"]            # 1.5 cm short: reached
+    assert positions_reached(1.95, +1, ahead, ys) == ["bin3", "bin4"]     # past both
+    assert positions_reached(1.96, -1, ["bin3", "bin2"], ys) == []        # moving back, not there yet
+    assert positions_reached(1.14, -1, ["bin3", "bin2"], ys) == ["bin3"]

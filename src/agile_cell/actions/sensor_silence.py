@@ -1,7 +1,8 @@
 """What the action handlers decide when the sensors are silent (ARIAC's sensor blackout) (pure).
 
 During ARIAC's ``sensor_blackout`` every logical camera, quality-control sensor and break beam
-stops publishing for a while (GEAR's samples: 50 s once N products are in boxes); the competitor
+stops publishing for a while (a belt move then stops on the boxes' TF frames instead of the break
+beams: :func:`positions_reached`) (GEAR's samples: 50 s once N products are in boxes); the competitor
 is not told, nor for how long. A silent camera is not evidence that a part is gone: parts in a bin
 do not move on their own and a stray in a box moves only with the box. So a pick or take-out
 whose camera reports nothing aims at the pose the population last sensed (its CellModel) and
@@ -24,7 +25,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import Enum
-from typing import Iterable, Optional
+from typing import Iterable, List, Mapping, Optional
 
 from agile_cell.cell.poses import Pose
 
@@ -92,3 +93,15 @@ def qc_wait_until_s(started_s: float, planned_s: float, timeouts: DispatchTimeou
     usual = started_s + image_timeout_s
     end = usual if silent_since is None else max(usual, silent_since + max_blackout_s)
     return max(started_s, min(deadline, end))
+
+
+#: a box whose centre is this close short of a position has reached it (the break beams' window)
+TF_STOP_SHORT_M = 0.02
+
+
+def positions_reached(lead_y_m: float, direction: int, ahead: Iterable[str],
+                      position_y_m: Mapping[str, float], short_m: float = TF_STOP_SHORT_M) -> List[str]:
+    """The belt positions in ``ahead`` the leading box (world ``y``, moving ``direction`` +1 toward +y
+    or -1) has reached: within ``short_m`` short of them or past them. A belt move stops on these
+    when the break beams are silent (the boxes' TF frames still come)."""
+    return [p for p in ahead if direction * (position_y_m[p] - lead_y_m) <= short_m]

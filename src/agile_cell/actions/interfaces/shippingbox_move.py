@@ -4,7 +4,8 @@ The leading box (the one nearest the end the boxes move toward) goes from the lo
 position it is at (TF) to that plus ``to - from``; the belt runs at full power in that direction
 (negative power: toward +y) and stops on the rising edge of the target position's break beam.
 It fails when the beam has not fired after ``planned x 1.5 + 3 s``, or when the beam does not
-report the box afterwards. Asked to stop, it stops at the next logical position instead.
+report the box afterwards. During a sensor blackout (the beams silent too) it stops when the boxes'
+TF frames show the leading box at the target instead. Asked to stop, it stops at the next logical position instead.
 """
 from __future__ import annotations
 
@@ -17,6 +18,7 @@ from agile_cell.cell import naming
 from agile_cell.actions.interfaces.action_base import ActionHandler, StopFn
 from agile_cell.actions.cell_io import now_s, wait_until
 from agile_cell.actions.errors import ActionCancelled, ActionFailure
+from agile_cell.actions.sensor_silence import positions_reached
 from agile_cell.planning.ros.action_interface import DispatchedAction
 
 FULL_POWER = 100.0
@@ -24,6 +26,7 @@ TIMEOUT_FACTOR = 1.5
 TIMEOUT_MARGIN_S = 3.0
 SETTLE_TIMEOUT_S = 0.5
 HALT_TIMEOUT_S = 10.0
+TF_POLL_S = 0.02                 # sim s between TF reads of the box poses during a blackout
 
 
 class ShippingboxMove(ActionHandler):
@@ -71,7 +74,12 @@ class ShippingboxMove(ActionHandler):
             stop_at: Optional[str] = None
             halted_after: Optional[int] = None       # how many beams had fired when asked to stop
             deadline = now_s() + timeout_s
+            next_tf_s = 0.0
             while True:
+                silent = self.cell.sensors_silent_since() is not None
+                if silent and now_s() >= next_tf_s:        # blackout: the beams say nothing, TF does
+                    next_tf_s = now_s() + TF_POLL_S
+                    fired += [p for p in self._reached_by_tf(direction, ahead) if p not in fired]
                 if halted_after is None and should_stop():
                     halted_after = len(fired)
                     deadline = min(deadline, now_s() + HALT_TIMEOUT_S)
@@ -94,6 +102,14 @@ class ShippingboxMove(ActionHandler):
         rospy.sleep(0.15)                        # the belt's 0.1 s stop ramp, then one beam sample
         if stop_at != target:
             raise ActionCancelled(f"belt stopped early at {stop_at}")
-        if io.beam_detected(target) is False:
+        if self.cell.sensors_silent_since() is None and io.beam_detected(target) is False:
             raise ActionFailure(f"the leading box overshot {target} (its break beam is clear after the stop)")
         return f"leading box at {target}"
+
+    def _reached_by_tf(self, direction: int, ahead: List[str]) -> List[str]:
+        """The positions in ``ahead`` the leading box has reached, from the boxes' TF frames."""
+        ys = [pose[0][1] for pose in self.cell.box_poses().values()]
+        if not ys:
+            return []
+        lead_y = max(ys) if direction > 0 else min(ys)
+        return positions_reached(lead_y, direction, ahead, self.cell.layout.belt_position_y_m)
