@@ -234,12 +234,15 @@ def test_a_place_exclusion_holds_until_the_held_part_changes_and_a_take_out_one_
     exclusions = PlaceExclusions()
     place = ("station_bin5", BOX, "belt_offset_2")
     assert exclusions.set_places(parse_lines("station_bin5 shipping_box_0 belt_offset_2\nbad line", 3)) == [place]
-    assert exclusions.changes([]) == ([place], [])
+    can_place = Fact("can_place", place)
+    assert exclusions.changes([]) == ([can_place], [])
     assert exclusions.changes([]) == ([], [])                                # nothing new: no update
     take_out = ("stray_1", "station_bin1", BOX, "belt_offset_0")
     assert exclusions.add_take_outs([take_out]) == [take_out]
     assert exclusions.add_take_outs([take_out]) == []                        # said once
-    assert exclusions.changes(["stray_1"]) == ([take_out[1:]], [])
-    exclusions.set_places([])                                                # the gripper holds another part
-    assert exclusions.changes(["stray_1"]) == ([], [place])
-    assert exclusions.changes([]) == ([], [take_out[1:]])                    # the stray is gone
+    take_out_place = Fact("can_place", take_out[1:])
+    assert exclusions.changes(["stray_1"]) == ([take_out_place], [])
+    assert exclusions.set_places([], ["station_bin3"]) == [("station_bin3",)]   # another part, no discard
+    assert exclusions.changes(["stray_1"]) == ([Fact("can_discard", ("station_bin3",))], [can_place])
+    exclusions.set_places([])
+    assert exclusions.changes([]) == ([], [Fact("can_discard", ("station_bin3",)), take_out_place])

@@ -25,8 +25,9 @@ HELD_TYPE_TOPIC = "/cell_actions/held_type"
 #: space separated, every one so far); the population keeps them out of ``in_bin``.
 EXCLUDED_PARTS_TOPIC = "/cell_actions/excluded_parts"
 #: Places the action interfaces found impossible with the part the gripper holds now (latched
-#: std_msgs/String: one ``station box offset`` per line, '' once the gripper holds another part or
-#: none); the population removes those ``can_place`` facts meanwhile.
+#: std_msgs/String: one ``station box offset`` per line, or a ``station`` alone for a discard there,
+#: '' once the gripper holds another part or none); the population removes those ``can_place`` (and
+#: ``can_discard``) facts meanwhile.
 EXCLUDED_PLACES_TOPIC = "/cell_actions/excluded_places"
 #: Take-outs the action interfaces found impossible (latched std_msgs/String: one
 #: ``stray station box offset`` per line, every one so far): no grasp or rail shift takes that

@@ -811,6 +811,9 @@ def _place_from(checker: _Checker, q_now: np.ndarray, q_release: np.ndarray, rel
 #: Release heights (the part's bottom above the floor) tried in turn at a discard point.
 DISCARD_RELEASE_HEIGHTS_M: Tuple[float, ...] = (layout.DISCARD_RELEASE_Z_M, layout.DISCARD_RELEASE_Z_M + 0.1,
                                                  layout.DISCARD_RELEASE_Z_M + 0.2)
+#: Turns of the held part about the vertical tried at a discard point (its yaw there does not matter;
+#: a part held off-centre or tilted may be clear only at another wrist angle).
+DISCARD_YAW_TURNS_RAD: Tuple[float, ...] = (0.0, math.pi / 2, -math.pi / 2, math.pi)
 
 
 @dataclass(frozen=True, eq=False)
@@ -864,9 +867,10 @@ def plan_discard(q_now7: Sequence[float], grasp: GraspOffset, station_name: str,
     """Plan carrying the held part (``grasp``) from where the arm is to the discard point of the
     station beside bin ``station_name`` (``layout.discard_point``) and folding back after the release.
 
-    The arm stays at its rail position (a discard point lies beside its station); the part is
-    held level with its current yaw, ``DISCARD_RELEASE_HEIGHTS_M`` above the floor (the lowest
-    clear one). ``box_poses_world``: shipping boxes to keep clear of. Raises MotionError when
+    The arm stays at its rail position (a discard point lies beside its station), else goes to the
+    station's; the part is held level, with its current yaw or turned by ``DISCARD_YAW_TURNS_RAD``
+    (where a discarded part lies does not matter), ``DISCARD_RELEASE_HEIGHTS_M`` above the floor
+    (the lowest clear one), first found first taken. ``box_poses_world``: shipping boxes to keep clear of. Raises MotionError when
     no clear motion exists (unknown station, out of reach).
     """
     q_now = _checked_q7(q_now7)
@@ -877,16 +881,19 @@ def plan_discard(q_now7: Sequence[float], grasp: GraspOffset, station_name: str,
     held_now = _face_pose(q_now) @ grasp.face_to_part
     yaw = math.atan2(float(held_now[1, 0]), float(held_now[0, 0]))
     x, y, floor_z = layout.discard_point(station_name)
-    for height in DISCARD_RELEASE_HEIGHTS_M:
-        part_pose = translation((x, y, floor_z + height)) @ rotation_about_z(yaw)
+    station_rail = ARM_STATIONS.get(station_name, rail)
+    tries = [(r, height, turn) for r in dict.fromkeys((rail, station_rail)) for turn in DISCARD_YAW_TURNS_RAD
+             for height in DISCARD_RELEASE_HEIGHTS_M]
+    for try_rail, height, turn in tries:
+        part_pose = translation((x, y, floor_z + height)) @ rotation_about_z(yaw + turn)
         release_face = grasp.face_pose_for(part_pose)
-        for q_release in ik_candidates(release_face, rail, q_now):
+        for q_release in ik_candidates(release_face, try_rail, q_now):
             if not checker.is_clear(q_release, grasp):
                 continue
             approach = _discard_approach(checker, q_now, q_release, release_face, grasp)
             if approach is None:
                 continue
-            home = transport_pose(rail, FACING_BINS, q_release)
+            home = transport_pose(try_rail, FACING_BINS, q_release)
             retreat = checker.timed(q_release, [Piece.line(q_release, home, "discard-retreat")], None)
             if retreat is None:
                 rise = _cartesian_piece(q_release, release_face, _raised(release_face, DISCARD_DROP_FROM_M),

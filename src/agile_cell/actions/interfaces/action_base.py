@@ -106,6 +106,11 @@ class SharedCell:
         ``station box offset`` per line), so the population drops those can_place facts meanwhile."""
         self._publish_exclusion(self._excluded_places, self._excluded_places_pub, f"{station} {box} {offset}")
 
+    def exclude_discard(self, station: str) -> None:
+        """No discard of the held part at ``station``: published with the excluded places (a line
+        with the station alone), cleared with them, so the population drops that can_discard."""
+        self._publish_exclusion(self._excluded_places, self._excluded_places_pub, station)
+
     def exclude_take_out(self, stray: str, station: str, box: str, offset: str) -> None:
         """No take-out of ``stray`` from ``box`` at ``station`` / ``offset``: publish every one so far
         (latched ``/cell_actions/excluded_take_outs``, one ``stray station box offset`` per line)."""

@@ -36,7 +36,9 @@ class UrDiscard(ActionHandler):
             motion = plan_discard(self.cell.arm.current_q(), held.grasp, naming.station_bin(station),
                                   box_poses_world=list(self.cell.box_poses().values()))
         except (MotionError, ValueError) as error:
-            raise ActionFailure(f"no discard of {held.name} at {station}: {error}") from None
+            self.cell.exclude_discard(station)
+            raise ActionFailure(f"no discard of {held.name} at {station}: {error}; that discard is excluded "
+                                f"while the gripper holds it") from None
         self.say(action, f"{held.name} ({held.type}) -> discard point of {station}, {motion.duration_s:.2f} s")
         lost = []
 

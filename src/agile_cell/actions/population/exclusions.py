@@ -4,15 +4,19 @@ Two sources (latched topics of the action interfaces, see :mod:`agile_cell.actio
 
 * place exclusions ``(station, box, offset)``: no place of the part held now from that station into
   that box at that offset; they hold until the gripper holds another part (the topic is cleared);
+* discard exclusions ``station`` (lines of one word on the place topic): no discard of the part held
+  now at that station; ``can_discard`` is withdrawn until the gripper holds another part;
 * take-out exclusions ``(stray, station, box, offset)``: no take-out of that stray from there; since
   the domain ties a take-out to ``can_place``, that place is withdrawn while the stray is in a box.
 
 :meth:`PlaceExclusions.changes` says which facts to remove and which to give back so that the
-knowledge base withdraws exactly the ones excluded now.
+knowledge base withdraws exactly the ones excluded now (``can_place`` and ``can_discard`` facts).
 """
 from __future__ import annotations
 
 from typing import Iterable, List, Set, Tuple
+
+from agile_cell.planning.knowledge.items import Fact
 
 Place = Tuple[str, str, str]
 TakeOut = Tuple[str, str, str, str]
@@ -29,14 +33,15 @@ class PlaceExclusions:
 
     def __init__(self) -> None:
         self.places: Set[Place] = set()
+        self.discards: Set[str] = set()
         self.take_outs: Set[TakeOut] = set()
-        self.withdrawn: Set[Place] = set()
+        self.withdrawn: Set[Fact] = set()
 
-    def set_places(self, places: Iterable[Place]) -> List[Place]:
-        """Replace the place exclusions (the topic holds all of them); returns the new ones."""
-        places = set(places)
-        new = sorted(places - self.places)
-        self.places = places
+    def set_places(self, places: Iterable[Place], discards: Iterable[str] = ()) -> List[Tuple[str, ...]]:
+        """Replace the place and discard exclusions (the topic holds all of them); returns the new ones."""
+        places, discards = set(places), set(discards)
+        new = sorted(places - self.places) + [(station,) for station in sorted(discards - self.discards)]
+        self.places, self.discards = places, discards
         return new
 
     def add_take_outs(self, take_outs: Iterable[TakeOut]) -> List[TakeOut]:
@@ -45,11 +50,12 @@ class PlaceExclusions:
         self.take_outs |= set(new)
         return new
 
-    def changes(self, strays_present: Iterable[str]) -> Tuple[List[Place], List[Place]]:
-        """(``can_place`` facts to withdraw, to give back) given the strays in boxes now."""
+    def changes(self, strays_present: Iterable[str]) -> Tuple[List[Fact], List[Fact]]:
+        """(facts to withdraw, to give back) given the strays in boxes now."""
         present = set(strays_present)
-        wanted = set(self.places) | {(s, x, o) for r, s, x, o in self.take_outs if r in present}
-        withdraw = sorted(wanted - self.withdrawn)
-        give_back = sorted(self.withdrawn - wanted)
+        places = set(self.places) | {(s, x, o) for r, s, x, o in self.take_outs if r in present}
+        wanted = {Fact("can_place", place) for place in places} | {Fact("can_discard", (s,)) for s in self.discards}
+        withdraw = sorted(wanted - self.withdrawn, key=str)
+        give_back = sorted(self.withdrawn - wanted, key=str)
         self.withdrawn = wanted
         return withdraw, give_back

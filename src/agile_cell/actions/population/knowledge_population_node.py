@@ -447,11 +447,15 @@ class KnowledgePopulationNode:
 
     def _on_excluded_places(self, msg: String) -> None:
         with self._lock:
-            added = self._exclusions.set_places(parse_lines(msg.data, 3))
+            added = self._exclusions.set_places(parse_lines(msg.data, 3), [w[0] for w in parse_lines(msg.data, 1)])
             self._refresh_can_place()
-        for station, box, offset in added:
-            rospy.logwarn("%s: no place into %s at %s from %s with the part held now: left out until the "
-                          "gripper holds another part", rospy.get_name(), box, offset, station)
+        for words in added:
+            if len(words) == 1:
+                rospy.logwarn("%s: no discard at %s with the part held now: left out until the gripper holds "
+                              "another part", rospy.get_name(), words[0])
+            else:
+                rospy.logwarn("%s: no place into %s at %s from %s with the part held now: left out until the "
+                              "gripper holds another part", rospy.get_name(), words[1], words[2], words[0])
 
     def _on_excluded_take_outs(self, msg: String) -> None:
         with self._lock:
@@ -466,8 +470,8 @@ class KnowledgePopulationNode:
         if self.belt is None:
             return
         removed, restored = self._exclusions.changes(self._strays_in_kb)
-        updates = [Update(UpdateType.REMOVE_KNOWLEDGE, Fact("can_place", place)) for place in removed]
-        updates += [Update(UpdateType.ADD_KNOWLEDGE, Fact("can_place", place)) for place in restored]
+        updates = [Update(UpdateType.REMOVE_KNOWLEDGE, fact) for fact in removed]
+        updates += [Update(UpdateType.ADD_KNOWLEDGE, fact) for fact in restored]
         if updates and not self.kb.update(updates):
             rospy.logerr("%s: the knowledge base rejected the place exclusions", rospy.get_name())
 
