@@ -40,7 +40,7 @@ models_over_bins:
   bin5:   # gear_part_2..6 (gear_part_3 is out of reach)
     extra_models:
       gear_plus_y_wall: {type: gear_part, pose: {xyz: [0.25, 0.555, 0], rpy: [0, 0, -0.8]}}
-      gear_plus_x_plus_y: {type: gear_part, pose: {xyz: [0.43, 0.55, 0], rpy: [0, 0, 2.3]}}
+      gear_plus_x_plus_y: {type: gear_part, pose: {xyz: [0.44, 0.56, 0], rpy: [0, 0, 2.3]}}
       gear_far_wall: {type: gear_part, pose: {xyz: [0.065, 0.30, 0], rpy: [0, 0, 1.1]}}
       gear_minus_y_corner: {type: gear_part, pose: {xyz: [0.435, 0.065, 0], rpy: [0, 0, 0.4]}}
       gear_far_minus_y: {type: gear_part, pose: {xyz: [0.07, 0.07, 0], rpy: [0, 0, 2.9]}}
