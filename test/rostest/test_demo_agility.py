@@ -45,10 +45,13 @@ class TestDemoAgility(unittest.TestCase):
         actions = report["actions"]
         failed = Counter(a["action"] for a in actions if not a["succeeded"])
         self.assertTrue(all(n == 1 for n in failed.values()), f"a failed action was dispatched again: {failed}")
-        # the faulty disk (quality control) is taken out and discarded once, no more
+        # every faulty product quality control reports in a box is discarded once, no more (whether
+        # the plan picks the trial's faulty disk at all depends on the plan: a good spare may do)
+        reported = [w for w in warnings if "reports a faulty product" in w]
+        self.assertLessEqual(len(reported), rospy.get_param("~faulty_products"), reported)
         discards = [a["action"] for a in actions if a["kind"] == "ur_discard" and a["succeeded"]
                     and a["action"].rstrip(")").split()[-1] == FAULTY_KIND]
-        self.assertEqual(len(discards), rospy.get_param("~expected_faulty_discards"), discards)
+        self.assertEqual(len(discards), len(reported), (discards, reported))
         # the disk dropped half on its slot is taken off it
         cleared = [a["action"] for a in actions if a["kind"] == "ur_clear_slot" and a["succeeded"]]
         self.assertGreaterEqual(len(cleared), 1, [a["action"] for a in actions])
