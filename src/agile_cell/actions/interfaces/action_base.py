@@ -183,6 +183,15 @@ class ActionHandler:
         """Carry out ``action``; the success message. Raises ActionFailure / ActionCancelled."""
         raise NotImplementedError
 
+    def held_part(self, kind: str) -> HeldPart:
+        """The part the gripper holds, which must be of ``kind`` (ActionFailure otherwise)."""
+        held = self.cell.held
+        if held is None or not self.cell.io.attached():
+            raise ActionFailure("the gripper holds no part (no confirmed pick, or it was lost)")
+        if held.type != kind:
+            raise ActionFailure(f"the gripper holds a {held.type}, not a {kind}")
+        return held
+
     @staticmethod
     def check_stop(should_stop: StopFn, where: str) -> None:
         """Raise ActionCancelled if a stop was requested (called at safe points)."""

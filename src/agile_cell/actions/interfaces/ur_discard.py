@@ -27,11 +27,7 @@ class UrDiscard(ActionHandler):
     def run(self, action: DispatchedAction, should_stop: StopFn) -> str:
         _, station, kind = action.args
         io = self.cell.io
-        held = self.cell.held
-        if held is None or not io.attached():
-            raise ActionFailure("the gripper holds no part (no confirmed pick, or it was lost)")
-        if held.type != kind:
-            raise ActionFailure(f"the gripper holds a {held.type}, not a {kind}")
+        held = self.held_part(kind)
         try:
             motion = plan_discard(self.cell.arm.current_q(), held.grasp, naming.station_bin(station),
                                   box_poses_world=list(self.cell.box_poses().values()))

@@ -18,19 +18,18 @@ from __future__ import annotations
 
 import numpy as np
 
+from agile_cell.actions.interfaces.suction import grasp_and_lift
 from agile_cell.actions.interfaces.action_base import ActionHandler, HeldPart, SharedCell, StopFn
-from agile_cell.actions.cell_io import now_s, wait_until
+from agile_cell.actions.cell_io import now_s
 from agile_cell.actions.errors import ActionCancelled, ActionFailure
 from agile_cell.actions.parts import PartRecord, nearest_sighting
 from agile_cell.actions.sensing import bin_sightings
 from agile_cell.actions.sensor_silence import Located, PoseSource, locate
-from agile_cell.kinematics import ur10
-from agile_cell.kinematics.grasp import MotionError, grasp_from_poses
+from agile_cell.kinematics.grasp import MotionError
 from agile_cell.kinematics.motion import PICK_RAIL_SHIFTS_M, plan_pick
 from agile_cell.planning.ros.action_interface import DispatchedAction
 
 MAX_SIGHTING_DISTANCE_M = 0.15       # the part must be within this of its registered pose
-ATTACH_GRACE_S = 0.1                 # after the descent, attached may still come this late
 CAMERA_TIMEOUT_S = 1.0
 IMAGE_MAX_AGE_S = 0.25               # parts lie still: a recent image is as good as a new one
 
@@ -116,29 +115,8 @@ class UrPick(ActionHandler):
         self.say(action, f"{part} {describe_source(located, f'logical_camera_{bin_name}')} at "
                          f"{np.round(target[0], 3).tolist()} ({offset_mm:.0f} mm from its registered pose); "
                          f"pick {motion.duration_s:.2f} s {how}")
-        self.cell.arm.run(motion.approach, "pick approach")
-        self.check_stop(should_stop, "above the part")
-        if not io.set_suction(True):
-            raise ActionFailure("/ariac/gripper/control refused to enable suction")
-        self.cell.arm.run(motion.descend, "pick descend", until=io.attached)
-        if not wait_until(io.attached, ATTACH_GRACE_S):
-            io.set_suction(False)
-            self.cell.arm.run(motion.lift, "back out after a missed grasp")
-            raise ActionFailure(f"{part} not attached after the descent (gripper attached=false)")
-        grasp = grasp_from_poses(ur10.suction_face_pose_world(self.cell.arm.current_q()), target, part_type)
-        self.cell.prefetch_next(action, motion.lift.end, grasp)
-        lost = []
-
-        def watch() -> None:
-            if not lost and not io.attached():
-                lost.append(now_s())
-
-        self.cell.arm.run(motion.lift, "pick lift", on_tick=watch)
-        watch()
-        if lost:
-            io.set_suction(False)
-            self.cell.set_held(None)
-            raise ActionFailure(f"{part} was lost during the lift (attached went false at t={lost[0]:.2f} s)")
+        grasp = grasp_and_lift(self.cell, motion, target, part_type, part, "pick", "above the part", should_stop,
+                               on_attached=lambda grasp: self.cell.prefetch_next(action, motion.lift.end, grasp))
         self.cell.set_held(HeldPart(part, part_type, grasp))
         if should_stop():
             raise ActionCancelled(f"stopped holding {part}")

@@ -65,11 +65,7 @@ class UrPlace(ActionHandler):
     def run(self, action: DispatchedAction, should_stop: StopFn) -> str:
         _, station, part_type, slot, box, offset = action.args
         io = self.cell.io
-        held = self.cell.held
-        if held is None or not io.attached():
-            raise ActionFailure("the gripper holds no part (no confirmed pick, or it was lost)")
-        if held.type != part_type:
-            raise ActionFailure(f"the gripper holds a {held.type}, not a {part_type}")
+        held = self.held_part(part_type)
         target, boxes = place_target(self.cell, slot, box, part_type)
         q_now = self.cell.arm.current_q()
         ready = self.cell.prefetcher.take(action.action_id)

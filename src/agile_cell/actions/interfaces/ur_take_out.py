@@ -19,19 +19,18 @@ import numpy as np
 
 from agile_cell.actions.box_checks import nearest_product, stray_world_pose
 from agile_cell.actions.box_contents import Stray
-from agile_cell.actions.cell_io import now_s, wait_until
+from agile_cell.actions.cell_io import now_s
 from agile_cell.actions.errors import ActionCancelled, ActionFailure
+from agile_cell.actions.interfaces.suction import grasp_and_lift
 from agile_cell.actions.interfaces.action_base import ActionHandler, HeldPart, StopFn
 from agile_cell.actions.sensing import world_products
 from agile_cell.actions.sensor_silence import Located, PoseSource, locate
 from agile_cell.cell.poses import Pose
-from agile_cell.kinematics import ur10
-from agile_cell.kinematics.grasp import MotionError, grasp_from_poses
+from agile_cell.kinematics.grasp import MotionError
 from agile_cell.kinematics.motion import PICK_RAIL_SHIFTS_M, plan_pick
 from agile_cell.planning.ros.action_interface import DispatchedAction
 
 MAX_SIGHTING_DISTANCE_M = 0.10      # the stray must be within this of its recorded pose
-ATTACH_GRACE_S = 0.1
 CAMERA_TIMEOUT_S = 1.0
 IMAGE_MAX_AGE_S = 0.25
 BOX_FRAME_MAX_AGE_S = 0.3
@@ -70,28 +69,8 @@ class UrTakeOut(ActionHandler):
                 else "not seen (belt camera silent: sensor blackout?), taken at its recorded pose")
         self.say(action, f"{stray.name} ({stray.kind}) {seen} at {np.round(target[0], 3).tolist()}; "
                          f"take-out {motion.duration_s:.2f} s")
-        self.cell.arm.run(motion.approach, "take-out approach")
-        self.check_stop(should_stop, "above the stray")
-        if not io.set_suction(True):
-            raise ActionFailure("/ariac/gripper/control refused to enable suction")
-        self.cell.arm.run(motion.descend, "take-out descend", until=io.attached)
-        if not wait_until(io.attached, ATTACH_GRACE_S):
-            io.set_suction(False)
-            self.cell.arm.run(motion.lift, "back out after a missed grasp")
-            raise ActionFailure(f"{stray.name} not attached after the descent (gripper attached=false)")
-        grasp = grasp_from_poses(ur10.suction_face_pose_world(self.cell.arm.current_q()), target, stray.type)
-        lost = []
-
-        def watch() -> None:
-            if not lost and not io.attached():
-                lost.append(now_s())
-
-        self.cell.arm.run(motion.lift, "take-out lift", on_tick=watch)
-        watch()
-        if lost:
-            io.set_suction(False)
-            self.cell.set_held(None)
-            raise ActionFailure(f"{stray.name} was lost during the lift (attached went false at t={lost[0]:.2f} s)")
+        grasp = grasp_and_lift(self.cell, motion, target, stray.type, stray.name, "take-out", "above the stray",
+                               should_stop)
         self.cell.set_held(HeldPart(stray.name, stray.kind, grasp))
         if should_stop():
             raise ActionCancelled(f"stopped holding {stray.name}")
