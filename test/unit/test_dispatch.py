@@ -4,7 +4,8 @@ import os
 import pytest
 
 from agile_cell.planning.dispatch import (ACTION_ENABLED, ACTION_FAILED, ACTION_SUCCEEDED_TO_GOAL_STATE,
-                                          EsterelDispatcher, SimpleDispatcher)
+                                          EsterelDispatcher, SimpleDispatcher, dispatch_deadline_s,
+                                          parse_extra_margins)
 from agile_cell.planning.esterel import NODE_ACTIVE, NODE_COMPLETED, NODE_FAILED, build_esterel_graph, to_dot
 from agile_cell.planning.pddl.parser import load_domain
 from agile_cell.planning.plan import make_plan, parse_plan_text
@@ -145,6 +146,33 @@ def test_action_running_too_long_times_out(graph):
     result = dispatcher.tick()
     assert not result.success and result.failed_action_id == 0 and "timed out" in result.reason
     assert result.status is DispatchStatus.TIMED_OUT
+
+
+def test_an_operator_that_waits_on_the_world_gets_its_extra_margin(graph):
+    clock, recorder = FakeClock(), Recorder()
+    dispatcher = esterel(graph, clock, recorder, per_action_timeout_factor=2.0, per_action_timeout_margin_s=1.0,
+                         extra_margin_s={"pick": 10.0})
+    dispatcher.tick()
+    succeed(dispatcher, clock, 1, 2.0)
+    clock.now_s = 13.9  # pick: 1.5 s x 2 + 1 s + 10 s = 14 s allowed
+    assert dispatcher.tick() is None
+    clock.now_s = 14.1
+    result = dispatcher.tick()
+    assert result.status is DispatchStatus.TIMED_OUT and result.failed_action_id == 0
+
+
+def test_the_dispatch_deadline_counts_the_extra_margins(graph):
+    actions = graph.plan.actions
+    plain = dispatch_deadline_s(actions, 2.0, 1.0, 0.0)
+    assert dispatch_deadline_s(actions, 2.0, 1.0, 0.0, extra_margin_s={"pick": 10.0}) == pytest.approx(plain + 10.0)
+
+
+def test_extra_margins_are_operator_seconds_pairs():
+    assert parse_extra_margins(["qc_check:60", " Pick : 1.5"]) == {"qc_check": 60.0, "pick": 1.5}
+    assert parse_extra_margins([]) == {}
+    for bad in (["qc_check"], ["qc_check:-1"], ["qc_check:nan"], [":3"], ["qc_check:x"], ["a:1", "a:2"]):
+        with pytest.raises(ValueError):
+            parse_extra_margins(bad)
 
 
 def test_timeouts_can_be_disabled(graph):

@@ -48,7 +48,11 @@ def test_dispatcher_timeouts_are_on_by_default_and_fraction_sets_the_factor():
     config = PlanDispatcherConfig.from_params(getter({}))
     assert config.timeout_actions and config.action_timeout_factor == 2.0 and config.time_scale == 1.0
     assert PlanDispatcherConfig.from_params(getter({"~action_timeout_fraction": 0.5})).action_timeout_factor == 1.5
-    for bad in ({"~plan_type": "x"}, {"~time_scale": 0}, {"~precondition_wait_s": -1}):
+    assert config.extra_margins_s == {}
+    extended = PlanDispatcherConfig.from_params(getter({"~action_timeout_extra_s": "qc_check:60"}))
+    assert extended.extra_margins_s == {"qc_check": 60.0}
+    for bad in ({"~plan_type": "x"}, {"~time_scale": 0}, {"~precondition_wait_s": -1},
+                {"~action_timeout_extra_s": "qc_check"}, {"~action_timeout_extra_s": ["qc_check:-2"]}):
         with pytest.raises(ParamError):
             PlanDispatcherConfig.from_params(getter(bad))
 

@@ -81,3 +81,13 @@ def test_a_belt_move_in_a_blackout_stops_where_tf_shows_the_leading_box():
     assert positions_reached(1.95, +1, ahead, ys) == ["bin3", "bin4"]     # past both
     assert positions_reached(1.96, -1, ["bin3", "bin2"], ys) == []        # moving back, not there yet
     assert positions_reached(1.14, -1, ["bin3", "bin2"], ys) == ["bin3"]
+
+
+def test_a_check_given_extra_margin_waits_out_a_long_blackout():
+    """The demo gives qc_check the blackout's length as extra dispatcher margin (action_timeout_extra_s)."""
+    plain = DispatchTimeouts(2.0, 5.0)
+    extended = DispatchTimeouts(2.0, 5.0, extra_s=(("qc_check", 60.0),))
+    assert qc_wait_until_s(50.0, 0.3, plain, 48.0, 60.0, 3.0) == pytest.approx(54.6)  # 0.3 x 2 + 5 s, less the 1 s guard
+    assert qc_wait_until_s(50.0, 0.3, extended, 48.0, 60.0, 3.0) == pytest.approx(108.0)
+    assert extended.timeout_s(0.3, "ur_pick") == pytest.approx(5.6)
+

@@ -25,7 +25,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import Enum
-from typing import Iterable, List, Mapping, Optional
+from typing import Iterable, List, Mapping, Optional, Tuple
 
 from agile_cell.cell.poses import Pose
 
@@ -74,22 +74,25 @@ class DispatchTimeouts:
     factor: float = 2.0
     margin_s: float = 5.0
     enabled: bool = True
+    extra_s: Tuple[Tuple[str, float], ...] = ()     # (operator, extra margin s): ~action_timeout_extra_s
 
-    def timeout_s(self, planned_s: float) -> float:
-        """How long the dispatcher lets an action planned ``planned_s`` run (inf when off)."""
-        return planned_s * self.factor + self.margin_s if self.enabled else math.inf
+    def timeout_s(self, planned_s: float, operator: str = "") -> float:
+        """How long the dispatcher lets an action of ``operator`` planned ``planned_s`` run (inf when off)."""
+        if not self.enabled:
+            return math.inf
+        return planned_s * self.factor + self.margin_s + dict(self.extra_s).get(operator, 0.0)
 
 
 def qc_wait_until_s(started_s: float, planned_s: float, timeouts: DispatchTimeouts,
                     silent_since: Optional[float], max_blackout_s: float, image_timeout_s: float,
-                    guard_s: float = DEADLINE_GUARD_S) -> float:
+                    guard_s: float = DEADLINE_GUARD_S, operator: str = "qc_check") -> float:
     """Until when (sim s) a quality-control check started at ``started_s`` waits for an image.
 
     Outside a blackout: ``image_timeout_s`` after the start. During one: until ``max_blackout_s``
     after the sensors went silent. Never past the action's own deadline (the dispatcher's timeout
     less ``guard_s``), and at least until the usual timeout when that deadline allows it.
     """
-    deadline = started_s + timeouts.timeout_s(planned_s) - guard_s
+    deadline = started_s + timeouts.timeout_s(planned_s, operator) - guard_s
     usual = started_s + image_timeout_s
     end = usual if silent_since is None else max(usual, silent_since + max_blackout_s)
     return max(started_s, min(deadline, end))

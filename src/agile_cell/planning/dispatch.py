@@ -9,7 +9,9 @@ what the callbacks are given. Differences from ROSPlan, all deliberate:
 * A false precondition ends the dispatch with "precondition false: ..." instead of waiting forever
   (ROSPlan#224); ``precondition_wait_s`` allows waiting up to that long first.
 * Per-action timeouts are on by default: an action running longer than
-  ``planned duration x per_action_timeout_factor + per_action_timeout_margin_s`` fails the dispatch.
+  ``planned duration x per_action_timeout_factor + per_action_timeout_margin_s`` (plus
+  ``extra_margin_s[operator]``, for operators that may wait on the world, e.g. a quality-control check
+  waiting out a sensor blackout) fails the dispatch.
 * SUCCEEDED is accepted even if ENABLED was never received.
 * With ``deadline_s`` (see ``dispatch_deadline_s``) the whole dispatch fails once it has run that long,
   whatever the actions report (issue 12: a dispatch must never block its service call unboundedly).
@@ -21,7 +23,7 @@ from __future__ import annotations
 import math
 import threading
 from dataclasses import dataclass
-from typing import Callable, Dict, List, NamedTuple, Optional, Sequence, Set, Tuple, Union
+from typing import Callable, Dict, List, Mapping, NamedTuple, Optional, Sequence, Set, Tuple, Union
 
 from agile_cell.planning.esterel import (ACTION_END, ACTION_START, NODE_ACTIVE, NODE_CANCELLED, NODE_COMPLETED,
                                          NODE_FAILED, NODE_PENDING, PLAN_START, START_END_ACTION_EDGE,
@@ -89,15 +91,41 @@ def _condition_outcome(result: ConditionResult) -> Tuple[bool, str]:
     return bool(result), ""
 
 
+def parse_extra_margins(entries: Sequence[str]) -> Dict[str, float]:
+    """``("qc_check:40", ...)`` -> ``{"qc_check": 40.0}``: extra timeout margin (s) per operator.
+
+    Raises:
+        ValueError: an entry is not ``operator:seconds`` with a finite, non-negative number, or an
+            operator is named twice.
+    """
+    margins: Dict[str, float] = {}
+    for entry in entries:
+        name, sep, value = str(entry).partition(":")
+        name = name.strip().lower()
+        try:
+            seconds_ = float(value) if sep else math.nan
+        except ValueError:
+            seconds_ = math.nan
+        if not name or not math.isfinite(seconds_) or seconds_ < 0:
+            raise ValueError(f"{entry!r} is not operator:seconds (a finite number >= 0)")
+        if name in margins:
+            raise ValueError(f"operator {name!r} is named twice")
+        margins[name] = seconds_
+    return margins
+
+
 def dispatch_deadline_s(actions: Sequence[PlannedAction], per_action_timeout_factor: float,
                         per_action_timeout_margin_s: float, precondition_wait_s: float,
-                        lower_bounds_s: Sequence[float] = ()) -> float:
+                        lower_bounds_s: Sequence[float] = (),
+                        extra_margin_s: Optional[Mapping[str, float]] = None) -> float:
     """A bound on how long a dispatch of ``actions`` can legitimately take (seconds): the latest
-    planned start, plus every action's timeout and precondition wait, plus every finite edge lower
-    bound, as if nothing overlapped. Generous, but finite for any well-formed plan."""
+    planned start, plus every action's timeout (with its operator's extra margin) and precondition
+    wait, plus every finite edge lower bound, as if nothing overlapped. Generous, but finite for any
+    well-formed plan."""
+    extra = extra_margin_s or {}
     total = max((a.start_s for a in actions), default=0.0)
-    total += sum(a.duration_s * per_action_timeout_factor + per_action_timeout_margin_s + precondition_wait_s
-                 for a in actions)
+    total += sum(a.duration_s * per_action_timeout_factor + per_action_timeout_margin_s + extra.get(a.name, 0.0)
+                 + precondition_wait_s for a in actions)
     total += sum(b for b in lower_bounds_s if math.isfinite(b))
     return max(total, 1.0)
 
@@ -110,9 +138,11 @@ class _DispatcherBase:
                  per_action_timeout_factor: float = 2.0, timeouts_enabled: bool = True,
                  per_action_timeout_margin_s: float = 5.0, precondition_wait_s: float = 0.0,
                  cancel_fn: Optional[Callable[[PlannedAction], None]] = None,
-                 deadline_s: Optional[float] = None):
-        if not (per_action_timeout_factor > 0 and per_action_timeout_margin_s >= 0 and precondition_wait_s >= 0):
-            raise ValueError("timeout factor must be > 0, margin and precondition wait >= 0")
+                 deadline_s: Optional[float] = None, extra_margin_s: Optional[Mapping[str, float]] = None):
+        extra = dict(extra_margin_s or {})
+        if not (per_action_timeout_factor > 0 and per_action_timeout_margin_s >= 0 and precondition_wait_s >= 0
+                and all(math.isfinite(v) and v >= 0 for v in extra.values())):
+            raise ValueError("timeout factor must be > 0, margins and precondition wait >= 0")
         if deadline_s is not None and not deadline_s > 0:
             raise ValueError("deadline_s must be > 0 (or None)")
         self.actions = {a.action_id: a for a in actions}
@@ -122,6 +152,7 @@ class _DispatcherBase:
         self.cancel_fn = cancel_fn
         self.per_action_timeout_factor = per_action_timeout_factor
         self.per_action_timeout_margin_s = per_action_timeout_margin_s
+        self.extra_margin_s = extra
         self.timeouts_enabled = timeouts_enabled
         self.precondition_wait_s = precondition_wait_s
         self.deadline_s = deadline_s
@@ -202,7 +233,8 @@ class _DispatcherBase:
         return f"{action_id} {self.actions[action_id].signature()}"
 
     def _timeout_s(self, action: PlannedAction) -> float:
-        return action.duration_s * self.per_action_timeout_factor + self.per_action_timeout_margin_s
+        return (action.duration_s * self.per_action_timeout_factor + self.per_action_timeout_margin_s
+                + self.extra_margin_s.get(action.name, 0.0))
 
     def _check_timeouts(self, now: float) -> None:
         if not self.timeouts_enabled:
@@ -280,9 +312,10 @@ class EsterelDispatcher(_DispatcherBase):
                  per_action_timeout_factor: float = 2.0, timeouts_enabled: bool = True,
                  per_action_timeout_margin_s: float = 5.0, wait_for_planned_start: bool = True,
                  precondition_wait_s: float = 0.0, cancel_fn: Optional[Callable[[PlannedAction], None]] = None,
-                 deadline_s: Optional[float] = None):
+                 deadline_s: Optional[float] = None, extra_margin_s: Optional[Mapping[str, float]] = None):
         super().__init__(graph.plan.actions, clock, dispatch_fn, check_conditions_fn, per_action_timeout_factor,
-                         timeouts_enabled, per_action_timeout_margin_s, precondition_wait_s, cancel_fn, deadline_s)
+                         timeouts_enabled, per_action_timeout_margin_s, precondition_wait_s, cancel_fn, deadline_s,
+                         extra_margin_s)
         self.graph = graph
         self.wait_for_planned_start = wait_for_planned_start
         self.edge_active_since: Dict[int, float] = {}
@@ -373,9 +406,10 @@ class SimpleDispatcher(_DispatcherBase):
                  check_conditions_fn: ConditionsFn, per_action_timeout_factor: float = 2.0,
                  timeouts_enabled: bool = True, per_action_timeout_margin_s: float = 5.0,
                  precondition_wait_s: float = 0.0, cancel_fn: Optional[Callable[[PlannedAction], None]] = None,
-                 deadline_s: Optional[float] = None):
+                 deadline_s: Optional[float] = None, extra_margin_s: Optional[Mapping[str, float]] = None):
         super().__init__(plan.actions, clock, dispatch_fn, check_conditions_fn, per_action_timeout_factor,
-                         timeouts_enabled, per_action_timeout_margin_s, precondition_wait_s, cancel_fn, deadline_s)
+                         timeouts_enabled, per_action_timeout_margin_s, precondition_wait_s, cancel_fn, deadline_s,
+                         extra_margin_s)
         self.sequence = [a.action_id for a in plan.actions]
         self.current_index = 0
 

@@ -36,6 +36,7 @@ from agile_cell.actions.interfaces.ur_place import UrPlace
 from agile_cell.actions.interfaces.ur_take_out import UrTakeOut
 from agile_cell.kinematics.grasp import MotionError
 from agile_cell.params import GetParam, ParamError, read_params, seconds, text
+from agile_cell.planning.dispatch import parse_extra_margins
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.outcomes import ActionStatus
 from agile_cell.planning.ros.action_interface import (ActionInterface, ActionInterfaceConfig, ActionOutcome,
@@ -64,11 +65,19 @@ class CellActionsConfig:
 
 def dispatcher_timeouts(dispatcher: str, get_param: GetParam = rospy.get_param) -> DispatchTimeouts:
     """The plan dispatcher's per-action timeout (its ``~timeout_actions``, ``~action_timeout_factor``,
-    ``~action_timeout_margin_s``; its defaults when it has not set them)."""
+    ``~action_timeout_margin_s``, ``~action_timeout_extra_s``; its defaults when it has not set them,
+    and no extra margin when that list is malformed: the dispatcher refuses to start then)."""
     default = DispatchTimeouts()
+    extra_raw = get_param(f"{dispatcher}/action_timeout_extra_s", [])
+    entries = extra_raw.replace(",", " ").split() if isinstance(extra_raw, str) else list(extra_raw or [])
+    try:
+        extra = tuple(sorted(parse_extra_margins(entries).items()))
+    except ValueError:
+        extra = ()
     return DispatchTimeouts(factor=float(get_param(f"{dispatcher}/action_timeout_factor", default.factor)),
                             margin_s=float(get_param(f"{dispatcher}/action_timeout_margin_s", default.margin_s)),
-                            enabled=bool(get_param(f"{dispatcher}/timeout_actions", default.enabled)))
+                            enabled=bool(get_param(f"{dispatcher}/timeout_actions", default.enabled)),
+                            extra_s=extra)
 
 
 class CellActionsNode(ActionInterface):

@@ -13,9 +13,10 @@ from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
 from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback, CompletePlan, EsterelPlan
-from agile_cell.params import GetParam, ParamError, Rule, flag, number, read_params, read_value, seconds, text
+from agile_cell.params import GetParam, ParamError, Rule, flag, items, number, read_params, read_value, seconds, text
 from agile_cell.planning.dispatch import (ACTION_FAILED, ACTION_PRECONDITION_FALSE, ACTION_SUCCEEDED_TO_GOAL_STATE,
-                                          DispatchResult, EsterelDispatcher, SimpleDispatcher, dispatch_deadline_s)
+                                          DispatchResult, EsterelDispatcher, SimpleDispatcher, dispatch_deadline_s,
+                                          parse_extra_margins)
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.esterel import EsterelGraph, graph_defect, to_dot
 from agile_cell.planning.outcomes import DispatchStatus
@@ -45,6 +46,7 @@ class PlanDispatcherConfig:
     timeout_actions: bool = flag(True)
     action_timeout_factor: float = number(2.0, gt=0.0, le=1000.0)
     action_timeout_margin_s: float = seconds(5.0, positive=False)
+    action_timeout_extra_s: Tuple[str, ...] = items((), split=True)
     precondition_wait_s: float = seconds(2.0, positive=False)
     wait_for_planned_start: bool = flag(True)
     check_over_all: bool = flag(True)
@@ -62,8 +64,17 @@ class PlanDispatcherConfig:
             ParamError: a parameter breaks its rule.
         """
         config = read_params(cls, get_param)
+        try:
+            parse_extra_margins(config.action_timeout_extra_s)
+        except ValueError as error:
+            raise ParamError("~action_timeout_extra_s", config.action_timeout_extra_s, str(error)) from None
         fraction = read_value(get_param, "~action_timeout_fraction", None, TIMEOUT_FRACTION)
         return config if fraction is None else replace(config, action_timeout_factor=1.0 + fraction)
+
+    @property
+    def extra_margins_s(self) -> Dict[str, float]:
+        """Operator -> extra timeout margin (unscaled s), from ``~action_timeout_extra_s``."""
+        return parse_extra_margins(self.action_timeout_extra_s)
 
 
 #: ``~action_timeout_fraction`` (ROSPlan's name): the timeout is (1 + f) x the planned duration.
@@ -111,6 +122,9 @@ class PlanDispatcherNode:
           "action_feedback"), **~plan_graph_topic** (str, "plan_graph"): private names.
         * **~timeout_actions** (bool, true); **~action_timeout_factor** (float, 2) or
           **~action_timeout_fraction** (float: factor = 1 + fraction); **~action_timeout_margin_s** (float, 5)
+        * **~action_timeout_extra_s** (list of "operator:seconds", empty): more margin for operators that may
+          wait on the world (the demo gives ``qc_check`` a sensor blackout's length: a check waits for the
+          quality-control sensors to come back).
         * **~precondition_wait_s** (float, 2); **~check_over_all** (bool, true)
         * **~wait_for_planned_start** (bool, true); **~time_scale** (float, 1); **~dispatch_rate** (Hz, 20)
         * **~wait_for_plan_s** (float, 2): when the latest plan was already dispatched, wait this long for
@@ -287,17 +301,19 @@ class PlanDispatcherNode:
     def _make_dispatcher(self, graph: Optional[EsterelGraph], actions: Tuple[PlannedAction, ...]) -> Dispatcher:
         config = self._config
         scale = config.time_scale
+        extra = {name: s * scale for name, s in config.extra_margins_s.items()}
         common = dict(clock=lambda: rospy.get_time() * scale, dispatch_fn=self._dispatch_action,
                       check_conditions_fn=self._check_conditions,
                       per_action_timeout_factor=config.action_timeout_factor,
                       timeouts_enabled=config.timeout_actions,
                       per_action_timeout_margin_s=config.action_timeout_margin_s * scale,
-                      precondition_wait_s=config.precondition_wait_s * scale, cancel_fn=self._cancel_action)
+                      precondition_wait_s=config.precondition_wait_s * scale, cancel_fn=self._cancel_action,
+                      extra_margin_s=extra)
         if config.timeout_actions:
             bounds = [e.lower_s for e in graph.edges] if graph is not None else []
             common["deadline_s"] = dispatch_deadline_s(actions, config.action_timeout_factor,
                                                        config.action_timeout_margin_s * scale,
-                                                       config.precondition_wait_s * scale, bounds)
+                                                       config.precondition_wait_s * scale, bounds, extra)
         if graph is not None:
             return EsterelDispatcher(graph, wait_for_planned_start=config.wait_for_planned_start, **common)
         plan = Plan(actions=actions, makespan=max((a.end_s for a in actions), default=0.0))
