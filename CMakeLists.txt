@@ -11,7 +11,7 @@ catkin_python_setup()
 # their original names (msgs/osrf_gear, msgs/rosplan_knowledge_msgs, msgs/rosplan_dispatch_msgs).
 # Listed, not globbed: a new message file then changes this file, and CMake runs again.
 add_message_files(DIRECTORY msg FILES
-  CellBox.msg CellModel.msg CellPart.msg CellSlot.msg CellStray.msg PlanningCycle.msg)
+  CellBox.msg CellModel.msg CellPart.msg CellSlot.msg CellStray.msg PlanningCycle.msg WorldChange.msg)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs sensor_msgs trajectory_msgs diagnostic_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime rospy std_msgs std_srvs geometry_msgs

@@ -245,6 +245,16 @@ def test_changed_goals_override_the_dispatch_failure_they_caused():
     assert failed_causes(reports) == [ReplanCause.GOALS_CHANGED]
 
 
+def test_a_change_of_the_sensed_world_the_plan_relies_on_starts_a_new_cycle_not_a_replan():
+    steps = ScriptedSteps(dispatches=(DispatchOutcome(False, False), DispatchOutcome(True, True)))
+
+    def world_changed():  # as the node: from the WorldChange message until the next cycle begins
+        return steps.calls.count("goal") == 1 and "dispatch" in steps.calls
+    outcome, reports = run(steps, max_replans=0, world_changed=world_changed)
+    assert outcome.goal_achieved and outcome.cycles == 2 and outcome.replans == 0
+    assert failed_causes(reports) == [ReplanCause.WORLD_CHANGED]
+
+
 def test_a_lost_peer_is_its_own_cause():
     _, reports = run(PeerDiesOnce("plan"), wait_for_peer=lambda s: True)
     assert failed_causes(reports) == [ReplanCause.PEER_LOST]

@@ -158,6 +158,10 @@ class CellNode:
                 if self.queue.run_pending():
                     self.publishers.publish_changed_states()
                 cell.step()
+                if cell.events:
+                    for line in cell.events:
+                        rospy.logwarn("%s: %s", rospy.get_name(), line)
+                    cell.events.clear()
                 now_s = cell.sim_time_s
                 images = self.publishers.publish_due(now_s, want_images=self.tf.has_listeners)
                 self.tf.publish_due(now_s, images)

@@ -45,5 +45,6 @@ class ReplanCause(Enum):
     GOAL_NOT_ACHIEVED = "goal_not_achieved"    # the plan ran to its end but the goal does not hold
     NO_PLAN = "no_plan"                        # the planner gave no (valid) plan
     GOALS_CHANGED = "goals_changed"            # the goals changed (a new order, an update)
+    WORLD_CHANGED = "world_changed"            # continuous sensing: the world differs where the plan relies on it
     PEER_LOST = "peer_lost"                    # a peer node's service is gone (it came back)
     STEP_FAILED = "step_failed"                # generating or parsing failed

@@ -4,7 +4,9 @@ A run repeats cycles until the goal holds: check the goal, generate the problem 
 plan, parse, dispatch. A cycle that ends without the goal (no plan, a parse or dispatch failure,
 a plan executed without reaching the goal) is followed by a replan, at most ``max_replans``
 times. A cycle interrupted because the goals changed (``goals_changed()``) is followed by a new
-cycle that does not count as a replan. A cycle that found no plan is followed by ``resense()``
+cycle that does not count as a replan; so is one interrupted because the sensed world changed in a
+way the plan relies on (``world_changed()``: continuous sensing, e.g. a part the plan picks is gone).
+A cycle that found no plan is followed by ``resense()``
 (if given) before the replan: an incomplete sensed state is the usual cause, and planning the same
 problem again would fail the same way; when the re-sensed problem is the same text as the last one
 without a plan, the run gives up at once (the same failure would repeat). A run that uses up its
@@ -124,13 +126,15 @@ class PlanningLoop:
     """Run cycles of ``steps`` until the goal holds or ``max_replans`` replans failed.
 
     ``goals_changed()`` is asked after a dispatch and after planning: True means the goals changed
-    since the cycle began (the node cancels the dispatch when that happens). ``should_stop()``
+    since the cycle began (the node cancels the dispatch when that happens); ``world_changed()`` the
+    same for a change of the sensed world the plan relies on. ``should_stop()``
     ends the run between steps.
     """
 
     def __init__(self, steps: LoopSteps, max_replans: int = 10,
                  report: Optional[Callable[[CycleReport], None]] = None,
                  goals_changed: Callable[[], bool] = lambda: False,
+                 world_changed: Callable[[], bool] = lambda: False,
                  should_stop: Callable[[], bool] = lambda: False,
                  clock: Callable[[], float] = time.monotonic,
                  resense: Optional[Callable[[], None]] = None,
@@ -141,6 +145,7 @@ class PlanningLoop:
         self.max_replans = max_replans
         self.report = report or (lambda _report: None)
         self.goals_changed = goals_changed
+        self.world_changed = world_changed
         self.should_stop = should_stop
         self.clock = clock
         self.resense = resense
@@ -176,6 +181,11 @@ class PlanningLoop:
             if self.goals_changed():
                 self.report(replace(outcome, phase=PHASE_FAILED, cause=ReplanCause.GOALS_CHANGED,
                                     message=outcome.message + "; goals changed: new cycle"))
+                cycle += 1
+                continue
+            if self.world_changed():
+                self.report(replace(outcome, phase=PHASE_FAILED, cause=ReplanCause.WORLD_CHANGED,
+                                    message=outcome.message + "; the sensed world changed: new cycle"))
                 cycle += 1
                 continue
             if outcome.lost_service:
@@ -228,6 +238,8 @@ class PlanningLoop:
                                message=f"no plan: {planned.message}" if planned.message else "no plan")
             if self.goals_changed():
                 return replace(report, cause=ReplanCause.GOALS_CHANGED, message="goals changed while planning")
+            if self.world_changed():
+                return replace(report, cause=ReplanCause.WORLD_CHANGED, message="the sensed world changed while planning")
             report = replace(report, phase=PHASE_PARSING)
             self.report(report)
             self.steps.parse()

@@ -32,6 +32,7 @@ from agile_cell.sim.conveyor import Conveyor
 from agile_cell.sim.drone import Drone
 from agile_cell.sim.errors import CommandError, SimError
 from agile_cell.sim.gripper import VacuumGripper
+from agile_cell.sim.part_mover import PartMover
 from agile_cell.sim.scorer import BoxProduct, GameScore, Scorer
 from agile_cell.sim.sensors import (BreakBeams, CameraImage, LogicalCamera, QC_MODEL_TYPE,
                                     SensorBlackoutTimer, default_camera_specs, quality_control_specs)
@@ -196,6 +197,8 @@ class Cell:
         self.orders = OrderAnnouncer(trial.orders, self.scorer)
         self.drone = Drone(self.world, self.conveyor, self._drone_submit, self._held_bodies)
         self.drop_challenge = DropChallenge(trial.drop_regions, self.world, self.gripper)
+        self.part_mover = PartMover(trial.part_moves, self.world, self._held_bodies)
+        self.events: List[str] = []     # lines for the cell's log (part moves); the node drains them
         rng = np.random.default_rng(seed)
         self.beams = BreakBeams(self.client)
         self.cameras: Dict[str, LogicalCamera] = {
@@ -282,6 +285,7 @@ class Cell:
         self._next_contents_s = now_s + CONTENTS_PERIOD_S
         if self._state == GO:
             self.blackout.update(now_s, sum(len(items) for items in self._contents.values()))
+            self.events += self.part_mover.update(now_s - (self._go_time_s or 0.0))
 
     # ---- competition state machine --------------------------------------------------------------
     @property

@@ -54,6 +54,7 @@ from agile_cell.cell.poses import Quat, Vec3, rpy_to_quat
 from agile_cell.sim.errors import TrialError
 from agile_cell.sim.footprints import footprint, outside_by_m, overlap_depth_m
 from agile_cell.sim.expression import evaluate_expression
+from agile_cell.sim.part_moves import PartMove, parse_part_moves
 
 PRODUCT_TYPES: Tuple[str, ...] = PART_TYPES
 ANNOUNCEMENT_CONDITIONS: Tuple[str, ...] = ("time", "wanted_products", "unwanted_products")
@@ -224,6 +225,7 @@ class Trial:
     random_seed: Optional[int]
     belt_models: Tuple[BeltModel, ...] = field(default=())
     warnings: Tuple[str, ...] = field(default=())
+    part_moves: Tuple[PartMove, ...] = field(default=())     # agile_cell extension (sim.part_moves)
 
     @property
     def has_time_limit(self) -> bool:
@@ -364,7 +366,7 @@ class _TrialParser:
 
     TOP_LEVEL_KEYS = ("time_limit", "options", "orders", "models_over_bins", "belt_models",
                       "faulty_products", "drops", "sensor_blackout", "random_seed",
-                      "shipping_boxes")
+                      "shipping_boxes", "part_moves")
 
     def __init__(self, path: str) -> None:
         self.path = path
@@ -490,6 +492,8 @@ class _TrialParser:
             random_seed=random_seed,
             belt_models=belt_models,
             warnings=tuple(self.warnings),
+            part_moves=parse_part_moves(self, root.get("part_moves"), [part.name for part in bin_parts],
+                                        BIN_NAMES, _grid_to_bin),
         )
 
     def parse_time_limit(self, value: Any) -> float:

@@ -3,5 +3,26 @@
 :mod:`knowledge` (pure: objects, static facts, durations, sensed facts and goals of
 ``pddl/domain.pddl``) and the node :mod:`knowledge_population_node`. May import the shared
 ``agile_cell.actions`` modules, ``agile_cell.cell``, ``agile_cell.planning``; not ``sim``,
-``gear``, the other action subpackages.
+``gear``, the other action subpackages. Also :mod:`box_reader` (the boxes' contents), :mod:`exclusions`
+(what the action interfaces found impossible), :mod:`divergence` (pure) and :mod:`world_watch`
+(continuous sensing).
+
+What the node makes of the boxes and the parts left:
+
+Box contents: the belt cameras' products in each box are read against its slots
+(:mod:`agile_cell.actions.box_contents`): a good product at a slot's pose fills it; every other
+product is a stray object (``stray_<i>``, with ``stray_kind``, ``stray_blocks`` or
+``stray_loose``, ``stray_in``, the box's ``strays`` count), reported once when first seen.
+The quality-control sensors (**/ariac/quality_control_sensor_1**, **_2**) are read whenever a
+box rests under one: the products they report are faulty (kind ``faulty``) until they leave the
+box. A box with nothing in it at the start is ``checked``. While a repair needs it (a stray in
+a box on the belt, or open slots in a box past every placeable position), the belt may also
+move back (``belt_can_move`` to lower offsets). Places an action interface found impossible
+with the part held now (**/cell_actions/excluded_places**) lose their ``can_place`` until the
+gripper holds another part.
+
+Insufficient products (ARIAC): when the good parts of a type left (in bins, not excluded, or
+held) are fewer than the open slots of that type, the surplus slots are given up (removed with
+their goals, the box's ``unfilled`` lowered), from the box the drone takes last, and reported
+once each: the boxes ship as complete as possible instead of the planner finding no plan.
 """

@@ -8,6 +8,7 @@ sensor (blackout) changes nothing.
 """
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
 from typing import Callable, Dict, FrozenSet, Mapping, Optional, Sequence, Tuple
 
@@ -55,15 +56,29 @@ class BoxReader:
             return BoxesRead()
         if belt_still:
             self._read_quality_control(since_s, box_poses)
-        products = world_products(views)
+        return self._read_boxes(self.watch, world_products(views), box_poses, slots_of_box, self.product_counts)
+
+    def peek(self, since_s: float, box_poses: Mapping[str, tuple], slots_of_box: Callable[[str], Sequence[Slot]],
+             timeout_s: float = 0.0) -> Optional[BoxesRead]:
+        """What ``read`` would say now, changing nothing (no quality-control reading, the watch's
+        memory untouched: continuous sensing compares before anything is committed); None when a
+        belt camera has no image newer than ``since_s`` within ``timeout_s``."""
+        views = [self.io.camera_view(c, newer_than_s=since_s, timeout_s=timeout_s) for c in self.belt_cameras]
+        if not all(view is not None for view in views):
+            return None
+        return self._read_boxes(copy.deepcopy(self.watch), world_products(views), box_poses, slots_of_box, {})
+
+    @staticmethod
+    def _read_boxes(watch: BoxWatch, products: Sequence, box_poses: Mapping[str, tuple],
+                    slots_of_box: Callable[[str], Sequence[Slot]], counts: Dict[str, int]) -> BoxesRead:
         filled: Dict[str, bool] = {}
         blocked = set()
         strays: Dict[str, Tuple[str, ...]] = {}
         for box, pose in box_poses.items():
             inside = [Product(p.type, p.pose[0], p.pose[1]) for p in box_products(products, pose)]
-            self.product_counts[box] = len(inside)
+            counts[box] = len(inside)
             slots = slots_of_box(box)
-            reading = self.watch.read(box, slots, inside)
+            reading = watch.read(box, slots, inside)
             filled.update({s.name: s.name in reading.filled for s in slots})
             blocked |= reading.blocked
             strays[box] = tuple(sorted(s.name for s in reading.strays))

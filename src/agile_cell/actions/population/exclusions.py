@@ -14,7 +14,7 @@ knowledge base withdraws exactly the ones excluded now (``can_place`` and ``can_
 """
 from __future__ import annotations
 
-from typing import Iterable, List, Set, Tuple
+from typing import Iterable, List, Sequence, Set, Tuple
 
 from agile_cell.planning.knowledge.items import Fact
 
@@ -59,3 +59,19 @@ class PlaceExclusions:
         give_back = sorted(self.withdrawn - wanted, key=str)
         self.withdrawn = wanted
         return withdraw, give_back
+
+
+def describe_place_exclusion(words: Sequence[str]) -> str:
+    """A line for people: an excluded discard (``station``) or place (``station box offset``)."""
+    if len(words) == 1:
+        return f"no discard at {words[0]} with the part held now: left out until the gripper holds another part"
+    return (f"no place into {words[1]} at {words[2]} from {words[0]} with the part held now: left out until the "
+            "gripper holds another part")
+
+
+def describe_take_out_exclusion(words: Sequence[str]) -> str:
+    """A line for people: an excluded take-out (``stray station box offset``)."""
+    stray, station, box, offset = words
+    return (f"no take-out of {stray} from {box} at {offset} from {station}: that place is left out while "
+            f"{stray} lies there")
+

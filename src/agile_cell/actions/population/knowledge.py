@@ -417,3 +417,17 @@ def short_slots(slots: Sequence[Slot], filled: Iterable[str], supply_by_type: Ma
         ordered = sorted(enumerate(open_slots), key=lambda item: (rank.get(item[1].box, len(rank)), item[0]))
         short += [slot for _, slot in ordered[-surplus:]]
     return short
+
+
+def in_bin_changes(facts: Iterable[Fact], in_bin: Mapping[str, str]) -> List[Update]:
+    """Updates that make the KB's ``in_bin`` facts among ``facts`` say ``part -> bin`` of ``in_bin`` for
+    the parts the KB has in a bin (continuous sensing: a part gone or moved; new parts are added apart)."""
+    updates: List[Update] = []
+    for fact in facts:
+        if fact.predicate != "in_bin" or in_bin.get(fact.args[0]) == fact.args[1]:
+            continue
+        updates.append(Update(UpdateType.REMOVE_KNOWLEDGE, fact))
+        if fact.args[0] in in_bin:
+            updates.append(Update(UpdateType.ADD_KNOWLEDGE, Fact("in_bin", (fact.args[0], in_bin[fact.args[0]]))))
+    return updates
+

@@ -5,7 +5,7 @@ import sys
 import threading
 import time
 from dataclasses import dataclass
-from typing import Any, Callable, Dict, List, Optional, Sequence, Set
+from typing import Any, Dict, List, Optional, Sequence, Set
 
 import rospy
 from std_msgs.msg import String
@@ -22,10 +22,12 @@ from agile_cell.actions.model_source import build_cell_model, pick_problem
 from agile_cell.actions.orders import OrderBook, OrderSpec, Slot
 from agile_cell.actions.parts import PartRegistry, PartSighting
 from agile_cell.actions.population.box_reader import BoxReader
-from agile_cell.actions.population.exclusions import PlaceExclusions, parse_lines
+from agile_cell.actions.population.world_watch import BIN_KINDS, WorldWatch
+from agile_cell.actions.population.exclusions import (PlaceExclusions, describe_place_exclusion,
+                                                      describe_take_out_exclusion, parse_lines)
 from agile_cell.actions.population.knowledge import (
     DYNAMIC_PREDICATES, KnowledgeSet, WorldState, add_updates, backward_moves, needs_backward_moves,
-    order_knowledge, part_knowledge, removal_updates, sensed_knowledge, sensed_updates, short_slots,
+    in_bin_changes, order_knowledge, part_knowledge, removal_updates, sensed_knowledge, sensed_updates, short_slots,
     static_knowledge, stray_knowledge, total_time_metric, unsensed_kinds)
 from agile_cell.actions.sensing import bin_sightings
 from agile_cell.actions.world_model import (CELL_MODEL_TOPIC, EXCLUDED_PARTS_TOPIC, EXCLUDED_PLACES_TOPIC,
@@ -51,6 +53,9 @@ class KnowledgePopulationConfig:
     duration_model_path: str = text("")
     order_batch_s: float = seconds(0.5, positive=False)
     setup_timeout_s: float = seconds(120.0)
+    watch_period_s: float = seconds(1.0, positive=False)
+    watch_confirm_s: float = seconds(2.0, positive=False)
+    plan_topic: str = text("/rosplan_planner_interface/planner_output", empty_is_default=True)
 
     @classmethod
     def from_params(cls, get_param: GetParam = rospy.get_param) -> "KnowledgePopulationConfig":
@@ -75,10 +80,13 @@ class KnowledgePopulationNode:
         * **~duration_model_path** (str, ""): calibrated factors (config/duration_model.yaml).
         * **~order_batch_s** (float, 0.5): sim s to collect orders announced together.
         * **~setup_timeout_s** (float, 120): wall s to wait for the KB and the cell's sensors.
+        * **~watch_period_s** (float, 1; 0 = off), **~watch_confirm_s** (float, 2), **~plan_topic**
+          (str, "/rosplan_planner_interface/planner_output"): continuous sensing (sim s), see below.
 
-    ROS Publishers: **~cell_model** (agile_cell/CellModel, latched, whole on every change): the
-    registered parts' sensed world poses, the slots' poses in their boxes, the boxes' shipments
-    and start positions, the belt offsets (see :mod:`agile_cell.actions.world_model`).
+    ROS Publishers: **~world_changed** (agile_cell/WorldChange): each confirmed difference of sensors and
+    KB (``replan``: the plan on ``~plan_topic`` relies on it). **~cell_model** (agile_cell/CellModel,
+    latched, whole on every change): the registered parts' sensed world poses, the slots' poses in their
+    boxes, the boxes' shipments and start positions, the belt offsets (:mod:`~agile_cell.actions.world_model`).
 
     ROS Subscribers: **/ariac/orders** (osrf_gear/Order), **/cell_actions/held_type**
     (std_msgs/String, latched: the type the gripper holds, '' for none),
@@ -97,26 +105,13 @@ class KnowledgePopulationNode:
     No predicate is marked sensed (``update_sensed_predicates``): the action interfaces' effects
     keep the KB in step while a plan runs, and the world is re-sensed whenever it may differ
     (at the start, and after a failure or cancel, once every action has stopped), so sensing
-    never fights the effects of a running action. ``drone_ready`` is always sensed true: a
-    ``ship_box`` waits for the drone itself, and false would make every shipping goal
-    unreachable for the planner. The arm is at the station nearest its rail position.
+    never fights the effects of a running action. In between, the sensors are watched (continuous
+    sensing, :mod:`~agile_cell.actions.population.divergence`; bin parts' ``in_bin`` follow at once).
+    ``drone_ready`` is always sensed true: a ``ship_box`` waits for the drone itself, and false would
+    make every shipping goal unreachable. The arm is at the station nearest its rail position.
 
-    Box contents: the belt cameras' products in each box are read against its slots
-    (:mod:`agile_cell.actions.box_contents`): a good product at a slot's pose fills it; every other
-    product is a stray object (``stray_<i>``, with ``stray_kind``, ``stray_blocks`` or
-    ``stray_loose``, ``stray_in``, the box's ``strays`` count), reported once when first seen.
-    The quality-control sensors (**/ariac/quality_control_sensor_1**, **_2**) are read whenever a
-    box rests under one: the products they report are faulty (kind ``faulty``) until they leave the
-    box. A box with nothing in it at the start is ``checked``. While a repair needs it (a stray in
-    a box on the belt, or open slots in a box past every placeable position), the belt may also
-    move back (``belt_can_move`` to lower offsets). Places an action interface found impossible
-    with the part held now (**/cell_actions/excluded_places**) lose their ``can_place`` until the
-    gripper holds another part.
-
-    Insufficient products (ARIAC): when the good parts of a type left (in bins, not excluded, or
-    held) are fewer than the open slots of that type, the surplus slots are given up (removed with
-    their goals, the box's ``unfilled`` lowered), from the box the drone takes last, and reported
-    once each: the boxes ship as complete as possible instead of the planner finding no plan.
+    Box contents (strays, quality control, moves of the belt back), places found impossible, and
+    insufficient products: see the package docstring (:mod:`agile_cell.actions.population`).
     """
 
     def __init__(self, config: KnowledgePopulationConfig, layout: CellLayout, durations: Durations) -> None:
@@ -152,6 +147,8 @@ class KnowledgePopulationNode:
                                                      queue_size=10)
         self._excluded_take_outs_sub = rospy.Subscriber(EXCLUDED_TAKE_OUTS_TOPIC, String,
                                                         self._on_excluded_take_outs, queue_size=10)
+        self.watch = WorldWatch(config.watch_confirm_s, config.plan_topic) if config.watch_period_s > 0 else None
+        self._watch_timer: Optional[rospy.Timer] = None
 
     # ---- lifecycle -----------------------------------------------------------------------
 
@@ -174,7 +171,37 @@ class KnowledgePopulationNode:
             return False
         self._orders_sub = rospy.Subscriber("/ariac/orders", Order, self._on_order, queue_size=100)
         self._resense_srv = rospy.Service("~resense", Trigger, self._on_resense)
+        if self.watch is not None:
+            self._watch_timer = rospy.Timer(rospy.Duration(self.config.watch_period_s), self._on_watch)
         return True
+
+    def _on_watch(self, _event: Any) -> None:
+        """Continuous sensing, one look (skipped while the KB is being changed)."""
+        if self.book is None or not self._lock.acquire(blocking=False):
+            return
+        try:
+            self._watch_once(now_s(), now_s() - self.config.watch_period_s)
+        except (ActionsError, PlanningError) as error:
+            rospy.logwarn_throttle(10.0, "%s: continuous sensing failed: %s", rospy.get_name(), error)
+        finally:
+            self._lock.release()
+
+    def _watch_once(self, now: float, since: float) -> None:
+        sightings = self._bin_sightings(since, timeout_s=0.0)
+        box_poses, facts = self.io.box_frames(self.boxes, BOX_FRAME_MAX_AGE_S), self._current_facts()
+        still = self.io.conveyor_power() == 0.0
+        boxes = self.boxes_reader.peek(since, box_poses, self._active_slots_of) if still else None
+        confirmed = self.watch.look(now, sightings, self.registry, self.layout.bins, facts, self._excluded,
+                                    [s.box for s in self._strays_in_kb.values()], boxes,
+                                    {box: [slot.name for slot in self._active_slots_of(box)] for box in box_poses})
+        if any(d.kind in BIN_KINDS for d in confirmed) and sightings is not None:
+            added = self.registry.update(sightings, bins_seen=self.layout.bins)
+            self._check_pickable(added)
+            in_bin = {part: b for part, b in self.registry.in_bin().items() if part not in self._excluded}
+            self.kb.update(add_updates(part_knowledge(self.registry.get(n) for n in added))
+                           + in_bin_changes(facts, in_bin))
+            self._publish_model()
+        self.watch.report(confirmed, set(box_poses))
 
     def _wait_for_boxes(self, timeout_s: float) -> Dict[str, tuple]:
         deadline = time.monotonic() + timeout_s
@@ -250,10 +277,10 @@ class KnowledgePopulationNode:
 
     # ---- sensing ---------------------------------------------------------------------------
 
-    def _bin_sightings(self, since_s: float) -> Optional[List[PartSighting]]:
+    def _bin_sightings(self, since_s: float, timeout_s: float = CAMERA_TIMEOUT_S) -> Optional[List[PartSighting]]:
         sightings: List[PartSighting] = []
         for bin_name, camera in self.bin_cameras.items():
-            view = self.io.camera_view(camera, newer_than_s=since_s, timeout_s=CAMERA_TIMEOUT_S)
+            view = self.io.camera_view(camera, newer_than_s=since_s, timeout_s=timeout_s)
             frame = self.io.frame_pose(f"{bin_name}_frame")
             if view is None or frame is None:
                 return None
@@ -439,8 +466,7 @@ class KnowledgePopulationNode:
     def _on_excluded(self, msg: String) -> None:
         names = set(msg.data.split())
         with self._lock:
-            new = sorted(names - self._excluded)
-            self._excluded |= names
+            new, self._excluded = sorted(names - self._excluded), self._excluded | names
         for name in new:
             rospy.logwarn("%s: %s cannot be picked by any grasp or rail position: left out of every next "
                           "problem (another part of its type is used)", rospy.get_name(), name)
@@ -450,20 +476,14 @@ class KnowledgePopulationNode:
             added = self._exclusions.set_places(parse_lines(msg.data, 3), [w[0] for w in parse_lines(msg.data, 1)])
             self._refresh_can_place()
         for words in added:
-            if len(words) == 1:
-                rospy.logwarn("%s: no discard at %s with the part held now: left out until the gripper holds "
-                              "another part", rospy.get_name(), words[0])
-            else:
-                rospy.logwarn("%s: no place into %s at %s from %s with the part held now: left out until the "
-                              "gripper holds another part", rospy.get_name(), words[1], words[2], words[0])
+            rospy.logwarn("%s: %s", rospy.get_name(), describe_place_exclusion(words))
 
     def _on_excluded_take_outs(self, msg: String) -> None:
         with self._lock:
             added = self._exclusions.add_take_outs(parse_lines(msg.data, 4))
             self._refresh_can_place()
-        for stray, station, box, offset in added:
-            rospy.logwarn("%s: no take-out of %s from %s at %s from %s: that place is left out while %s lies "
-                          "there", rospy.get_name(), stray, box, offset, station, stray)
+        for words in added:
+            rospy.logwarn("%s: %s", rospy.get_name(), describe_take_out_exclusion(words))
 
     def _refresh_can_place(self) -> None:
         """Withdraw the ``can_place`` facts of the exclusions now, give back the others (lock held)."""
@@ -479,6 +499,8 @@ class KnowledgePopulationNode:
         try:
             with self._lock:
                 ok = self._sync([])
+                if self.watch is not None:
+                    self.watch.confirmer.forget()      # the KB says what the sensors say now
         except (ActionsError, PlanningError) as error:
             rospy.logerr("%s: re-sensing failed: %s", rospy.get_name(), error)
             return TriggerResponse(success=False, message=str(error))

@@ -13,7 +13,7 @@ import rospy
 from std_msgs.msg import String
 from std_srvs.srv import Empty, Trigger, TriggerResponse
 
-from agile_cell.msg import PlanningCycle
+from agile_cell.msg import PlanningCycle, WorldChange
 from rosplan_dispatch_msgs.msg import ActionFeedback
 from rosplan_knowledge_msgs.msg import StatusUpdate
 from agile_cell.params import GetParam, ParamError, flag, integer, read_params, seconds, text
@@ -50,6 +50,7 @@ class PlanningLoopConfig:
     domain_path: str = text("")
     peer_wait_s: float = seconds(20.0)
     max_peer_losses: int = integer(5, ge=0, le=100000)
+    world_change_topic: str = text("")
 
     @classmethod
     def from_params(cls, get_param: GetParam = rospy.get_param) -> "PlanningLoopConfig":
@@ -231,6 +232,9 @@ class PlanningLoopNode:
         * **~peer_wait_s** (float, 20): when a peer's service is gone (its node died), wall s to wait
           for it to come back (respawned) before the run gives up naming the node; a lost peer
           costs no replan. **~max_peer_losses** (int, 5): losses per run before giving up.
+        * **~world_change_topic** (str, "": none): agile_cell/WorldChange messages of continuous sensing
+          (the demo: ``/knowledge_population/world_changed``); one with ``replan`` during a run stops the
+          dispatch and starts a new cycle (cause ``world_changed``; not counted as a replan).
 
     ROS Publishers:
         * **~cycle** (agile_cell/PlanningCycle, latched): at every phase of every cycle (generating,
@@ -258,6 +262,7 @@ class PlanningLoopNode:
         self._running = False
         self._dispatching = False
         self._goals_changed = False
+        self._world_changed = False
         self._cycle_goals: Optional[FrozenSet] = None
         self._last_run_goals: Optional[FrozenSet] = None
         self._plan_condition = threading.Condition()
@@ -271,6 +276,8 @@ class PlanningLoopNode:
         self._failure: Optional[str] = None
         self._feedback_sub = rospy.Subscriber(_service(config.plan_dispatcher, "action_feedback"), ActionFeedback,
                                               self._on_feedback, queue_size=1000)
+        self._world_sub = (rospy.Subscriber(config.world_change_topic, WorldChange, self._on_world_change,
+                                            queue_size=20) if config.world_change_topic else None)
         self._start_srv = rospy.Service("~start", Trigger, self._on_start)
         self._worker = threading.Thread(target=self._work, name="planning-loop", daemon=True)
         rospy.on_shutdown(self.shutdown)
@@ -352,6 +359,19 @@ class PlanningLoopNode:
                 rospy.loginfo("%s: new goals: starting a run", rospy.get_name())
                 self._trigger.set()
 
+    def _on_world_change(self, msg: WorldChange) -> None:
+        if not msg.replan:
+            return
+        with self._lock:
+            running, dispatching = self._running, self._dispatching
+            if not running or self._world_changed:
+                return
+            self._world_changed = True
+        rospy.loginfo("%s: the sensed world changed where the plan relies on it (%s %s): new cycle",
+                      rospy.get_name(), msg.kind, msg.subject)
+        if dispatching:
+            self._steps.cancel_dispatch()
+
     # ---- helpers for the steps -----------------------------------------------------------
 
     def _goal_set(self) -> Optional[FrozenSet]:
@@ -368,13 +388,14 @@ class PlanningLoopNode:
         with self._lock:
             self._cycle_goals = goals
             self._goals_changed = False
+            self._world_changed = False
 
     def set_dispatching(self, dispatching: bool) -> None:
         with self._lock:
             self._dispatching = dispatching
             if dispatching:
                 self._failure = None
-        if dispatching and self._goals_changed:
+        if dispatching and (self._goals_changed or self._world_changed):
             self._steps.cancel_dispatch()
 
     def plan_texts_received(self) -> int:
@@ -454,6 +475,7 @@ class PlanningLoopNode:
         """One run of the loop (blocking)."""
         loop = PlanningLoop(self._steps, self.config.max_replans, report=self._report,
                             goals_changed=lambda: self._goals_changed,
+                            world_changed=lambda: self._world_changed,
                             should_stop=lambda: self._stop.is_set() or rospy.is_shutdown(),
                             resense=self._steps.resense if self._steps.resense_srv is not None else None,
                             wait_for_peer=self._steps.wait_for_peer, max_peer_losses=self.config.max_peer_losses)

@@ -1,0 +1,75 @@
+# Agility II, continuous sensing (agile_cell extension `part_moves`, not ARIAC): the default cell
+# and orders, and while the cell works an operator takes parts out of the bins and moves one:
+# * t = 10 s: disk_part_11 (bin4, the middle one) is taken away;
+# * t = 16 s: disk_part_1 (bin1) is put into bin2, beside its row of disks;
+# * t = 22 s: disk_part_14 (bin5, the middle one) is taken away.
+# No action of the cell fails because of it: only the sensors tell. The population sees each change
+# within a few seconds and updates the knowledge base; when the running plan picks a part that is
+# gone or moved, the loop replans (cause world_changed in kpi.json), otherwise it goes on.
+# 13 disks stay for 12 slots. Achievable: 36 (both shipments complete, 6 x 3 each).
+time_limit: 500
+
+options:
+  insert_models_over_bins: true
+
+# Each bin: a 1 x 3 row of disks along the belt (y), 0.18 m apart, across the middle of the
+# bin floor (x = 0.25 m from the corner = the bin centre line). Names: disk_part_1..3 in bin1,
+# disk_part_4..6 in bin2, ... disk_part_13..15 in bin5.
+models_over_bins:
+  bin1:
+    models:
+      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+                  num_models_x: 1, num_models_y: 3}
+  bin2:
+    models:
+      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+                  num_models_x: 1, num_models_y: 3}
+  bin3:
+    models:
+      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+                  num_models_x: 1, num_models_y: 3}
+  bin4:
+    models:
+      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+                  num_models_x: 1, num_models_y: 3}
+  bin5:
+    models:
+      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+                  num_models_x: 1, num_models_y: 3}
+
+# Extension: boxes and their starting logical belt positions (this is also the default).
+shipping_boxes:
+  - {name: shipping_box_0, position: bin1}
+  - {name: shipping_box_1, position: bin2}
+
+# Each order: 6 disks in a 2 x 3 grid in the box frame (x across the belt, y along it),
+# 0.18 m apart across and 0.20 m along (disks are 0.126 m wide).
+orders:
+  order_0:
+    announcement_condition: time
+    announcement_condition_value: 0.0
+    shipment_count: 1
+    products:
+      disk_0: {type: disk_part, pose: {xyz: [-0.09, -0.2, 0], rpy: [0, 0, 0]}}
+      disk_1: {type: disk_part, pose: {xyz: [0.09, -0.2, 0], rpy: [0, 0, 0]}}
+      disk_2: {type: disk_part, pose: {xyz: [-0.09, 0.0, 0], rpy: [0, 0, 0]}}
+      disk_3: {type: disk_part, pose: {xyz: [0.09, 0.0, 0], rpy: [0, 0, 0]}}
+      disk_4: {type: disk_part, pose: {xyz: [-0.09, 0.2, 0], rpy: [0, 0, 0]}}
+      disk_5: {type: disk_part, pose: {xyz: [0.09, 0.2, 0], rpy: [0, 0, 0]}}
+  order_1:
+    announcement_condition: time
+    announcement_condition_value: 0.0
+    shipment_count: 1
+    products:
+      disk_0: {type: disk_part, pose: {xyz: [-0.09, -0.2, 0], rpy: [0, 0, 0]}}
+      disk_1: {type: disk_part, pose: {xyz: [0.09, -0.2, 0], rpy: [0, 0, 0]}}
+      disk_2: {type: disk_part, pose: {xyz: [-0.09, 0.0, 0], rpy: [0, 0, 0]}}
+      disk_3: {type: disk_part, pose: {xyz: [0.09, 0.0, 0], rpy: [0, 0, 0]}}
+      disk_4: {type: disk_part, pose: {xyz: [-0.09, 0.2, 0], rpy: [0, 0, 0]}}
+      disk_5: {type: disk_part, pose: {xyz: [0.09, 0.2, 0], rpy: [0, 0, 0]}}
+
+# agile_cell extension (sim.part_moves): parts moved by hand while the cell works.
+part_moves:
+  - {time: 10.0, part: disk_part_11, to: away}
+  - {time: 16.0, part: disk_part_1, to: {bin: bin2, xyz: [0.42, 0.22, 0], rpy: [0, 0, 0]}}
+  - {time: 22.0, part: disk_part_14, to: away}
