@@ -12,6 +12,7 @@
   <arg name="viz" default="true" doc="draw the live plan picture (plan.png in output_dir)"/>
   <arg name="real_time_factor" default="1.0" doc="sim s per wall s (0 = as fast as it can); planning time counts in sim time"/>
   <arg name="max_planning_time_s" default="3" doc="wall s of anytime planning per cycle (LPG finds its best default-trial plan in ~1.2 s)"/>
+  <arg name="replan_planning_time_s" default="1.5" doc="wall s of planning for a replan (time from a failure or change to the new plan)"/>
   <arg name="planner_workers" default="0" doc="parallel planner runs (0 = number of cores)"/>
   <arg name="planner_restart_s" default="0" doc="budget of each planner run, then the next seed (0 = no restarts; 1.5 s runs gave no better default-trial plan at real time on 2 cores: 101.7 vs 100.3)"/>
   <arg name="duration_model" default="$(find agile_cell)/config/duration_model.yaml" doc="calibrated duration factors"/>
@@ -52,6 +53,9 @@
   <!-- Continuous sensing: the population watches the sensors and says when the world differs from
        the knowledge base where the running plan relies on it; the loop then replans. -->
   <param name="/rosplan_planning_loop/world_change_topic" value="/knowledge_population/world_changed"/>
+  <!-- A replan (a cycle after the first) gets a shorter planning budget: the cell waits for it. -->
+  <param name="/rosplan_planner_interface/replan_planning_time_s" value="$(arg replan_planning_time_s)"/>
+  <param name="/rosplan_planner_interface/cycle_topic" value="/rosplan_planning_loop/cycle"/>
 
   <node name="knowledge_population" pkg="agile_cell" type="knowledge_population" output="log" required="true">
     <param name="duration_model_path" value="$(arg duration_model)"/>

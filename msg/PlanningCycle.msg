@@ -11,4 +11,4 @@ bool replanning       # failed: a replan follows
 bool gave_up          # failed: the run ended without the goal (~max_replans used up)
 string cause          # failed: why the cycle failed (planning.outcomes.ReplanCause value:
                       # action_failed, dispatch_failed, goal_not_achieved, no_plan, goals_changed,
-                      # peer_lost, step_failed); '' otherwise
+                      # peer_lost, step_failed, world_changed); '' otherwise

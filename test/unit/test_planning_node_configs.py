@@ -102,3 +102,15 @@ def test_allowed_planners_refuses_other_programs_by_basename():
 def test_a_planner_command_outside_allowed_planners_is_a_bad_parameter():
     with pytest.raises(ParamError, match="~planner_command.*not in ~allowed_planners"):
         PlannerInterfaceConfig.from_params(getter({"~allowed_planners": ["popf"]}))
+
+
+def test_a_replan_gets_the_replan_budget_once_the_loop_says_it_is_one():
+    from types import SimpleNamespace
+    from agile_cell.planning.ros.planner_interface_node import PlannerInterfaceConfig, planning_budget_s
+    config = PlannerInterfaceConfig.from_params(getter({"~max_planning_time_s": 3.0, "~replan_planning_time_s": 1.5}))
+    assert planning_budget_s(config, None) == 3.0                                    # no loop: every call
+    assert planning_budget_s(config, SimpleNamespace(cycle=0, phase="planning")) == 3.0
+    assert planning_budget_s(config, SimpleNamespace(cycle=0, phase="failed")) == 1.5  # a late report
+    assert planning_budget_s(config, SimpleNamespace(cycle=2, phase="planning")) == 1.5
+    off = PlannerInterfaceConfig.from_params(getter({"~max_planning_time_s": 3.0}))
+    assert planning_budget_s(off, SimpleNamespace(cycle=2, phase="planning")) == 3.0

@@ -57,6 +57,8 @@ class PlannerInterfaceConfig:
     epsilon_s: float = number(0.001, ge=0.0, le=1.0)
     repair_plans: bool = flag(True)
     allowed_planners: Tuple[str, ...] = items((), split=True)
+    replan_planning_time_s: float = seconds(0.0, positive=False)
+    cycle_topic: str = text("")
 
     @classmethod
     def from_params(cls, get_param: GetParam = rospy.get_param) -> "PlannerInterfaceConfig":
@@ -67,6 +69,16 @@ class PlannerInterfaceConfig:
         if refusal is not None:
             raise ParamError("~planner_command", config.planner_command, refusal)
         return config
+
+
+def planning_budget_s(config: PlannerInterfaceConfig, last_cycle: Optional[Any]) -> float:
+    """A call's wall budget: ``~replan_planning_time_s`` when the planning loop's latest cycle report
+    (a PlanningCycle, or None) says this is a replan (a cycle after the first, or the first one
+    failed), else ``~max_planning_time_s``."""
+    replan = last_cycle is not None and (last_cycle.cycle > 0 or last_cycle.phase == "failed")
+    if replan and config.replan_planning_time_s > 0:
+        return min(config.max_planning_time_s, config.replan_planning_time_s)
+    return config.max_planning_time_s
 
 
 @dataclass(frozen=True)
@@ -125,6 +137,10 @@ class PlannerInterfaceNode:
         * **~restart_s** (float, 0): with a SEED placeholder, each run gets at most this budget and the
           next seed starts after it (restarts); 0: every run gets the remaining budget.
         * **~epsilon_s** (float, 0.001): validator tolerance; **~repair_plans** (bool, true).
+        * **~replan_planning_time_s** (float, 0 = as ``~max_planning_time_s``), **~cycle_topic** (str, "":
+          none): the budget of a replan, told by the planning loop's cycle reports on ``~cycle_topic``
+          (agile_cell/PlanningCycle; the demo: ``/rosplan_planning_loop/cycle``, 1.2 s): a cycle after
+          the first. A replan's plan is for the work left, and the cell waits for it.
         * **~allowed_planners** (list of str, or a comma-separated string; [] = any): program basenames
           a planner command (the parameter's or a request's) may run, e.g. ``[lpg]``. Empty, the
           default, runs any program, as ROSPlan does (whoever can call ``planning_server_params`` or
@@ -157,6 +173,9 @@ class PlannerInterfaceNode:
         self._plan_pub = rospy.Publisher("~" + config.planner_topic, String, queue_size=1, latch=True)
         self._status_pub = rospy.Publisher("~planning_status", PlanningCycle, queue_size=20)
         self._problem_sub = rospy.Subscriber(config.problem_topic, String, self._on_problem, queue_size=1)
+        self._last_cycle: Optional[PlanningCycle] = None
+        self._cycle_sub = (rospy.Subscriber(config.cycle_topic, PlanningCycle, self._on_cycle, queue_size=20)
+                           if config.cycle_topic else None)
         self._services = [
             rospy.Service("~planning_server", Empty, self._plan_default),
             rospy.Service("~planning_server_params", PlanningService, self._plan_with_params),
@@ -191,6 +210,9 @@ class PlannerInterfaceNode:
     def _on_problem(self, msg: String) -> None:
         with self._problem_lock:
             self._problem_text = msg.data
+
+    def _on_cycle(self, msg: PlanningCycle) -> None:
+        self._last_cycle = msg
 
     def _plan_default(self, _req: Any) -> EmptyResponse:
         self.plan(self.request())
@@ -252,9 +274,10 @@ class PlannerInterfaceNode:
                           rospy.get_name(), elapsed_s, metric, plan.makespan, len(plan.actions), plan.planner_seed)
             self._status("planning", plan, elapsed_s, f"improved: metric {metric:g} at {elapsed_s:.2f} s")
 
-        remaining_s = self._config.max_planning_time_s - (time.monotonic() - started)
+        budget_s = planning_budget_s(self._config, self._last_cycle)
+        remaining_s = budget_s - (time.monotonic() - started)
         if remaining_s <= 0:  # the budget runs from the request, reading the problem included
-            return PlanningReport(PlanStatus.NO_PLAN, None, f"the {self._config.max_planning_time_s:g} s budget "
+            return PlanningReport(PlanStatus.NO_PLAN, None, f"the {budget_s:g} s budget "
                                                             f"was spent reading the domain and problem", 0.0)
         planner = make_checked_planner(domain, problem, request.planner_command, remaining_s,
                                        epsilon_s=self._config.epsilon_s, repair_plans=self._config.repair_plans,
