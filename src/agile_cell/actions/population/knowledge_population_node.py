@@ -37,9 +37,7 @@ from osrf_gear.msg import Order
 from agile_cell.params import GetParam, ParamError, read_params, seconds, text
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.knowledge.items import Fact, FunctionValue, Instance, Update, UpdateType
-from agile_cell.planning.ros import convert
-from agile_cell.planning.ros.kb_client import DEFAULT_KNOWLEDGE_BASE, KbClient, KnowledgeBaseCallError
-from rosplan_knowledge_msgs.srv import GetAttributeService
+from agile_cell.planning.ros.kb_client import DEFAULT_KNOWLEDGE_BASE, KbClient
 
 CAMERA_TIMEOUT_S = 1.0
 BOX_FRAME_MAX_AGE_S = 0.5
@@ -126,7 +124,6 @@ class KnowledgePopulationNode:
         self._backward_allowed = False
         self._exclusions = PlaceExclusions()
         self.kb = KbClient(config.knowledge_base)
-        self._propositions = rospy.ServiceProxy(self.kb.prefix + "state/propositions", GetAttributeService)
         self.registry = PartRegistry()
         self.belt: Optional[BeltModel] = None
         self.book: Optional[OrderBook] = None
@@ -154,14 +151,13 @@ class KnowledgePopulationNode:
 
     def setup(self, timeout_s: float) -> bool:
         """Wait for the KB and the sensors, fill the KB, then take orders and offer ~resense."""
-        ok, missing = self.kb.wait(timeout_s, ["update_array", "state/goals"])
+        ok, missing = self.kb.wait(timeout_s, ["update_array", "state/goals", "state/propositions"])
         if ok:
             ok, missing = self.io.wait_for_cell(timeout_s)
         if not ok:
             rospy.logerr("%s: %s not available after %.0f s", rospy.get_name(), missing, timeout_s)
             return False
         try:
-            self._propositions.wait_for_service(timeout_s)
             boxes = self._wait_for_boxes(timeout_s)
             self._wait_for_bin_sensors(timeout_s)
             with self._lock:
@@ -177,7 +173,7 @@ class KnowledgePopulationNode:
 
     def _on_watch(self, _event: Any) -> None:
         """Continuous sensing, one look (skipped while the KB is being changed)."""
-        if self.book is None or not self._lock.acquire(blocking=False):
+        if self.book is None or not self.watch.due(time.monotonic()) or not self._lock.acquire(blocking=False):
             return
         try:
             self._watch_once(now_s(), now_s() - self.config.watch_period_s)
@@ -188,7 +184,8 @@ class KnowledgePopulationNode:
 
     def _watch_once(self, now: float, since: float) -> None:
         sightings = self._bin_sightings(since, timeout_s=0.0)
-        box_poses, facts = self.io.box_frames(self.boxes, BOX_FRAME_MAX_AGE_S), self._current_facts()
+        box_poses = self.io.box_frames(self.boxes, BOX_FRAME_MAX_AGE_S)
+        facts = self.kb.facts("in_bin") + self.kb.facts("filled")
         still = self.io.conveyor_power() == 0.0
         boxes = self.boxes_reader.peek(since, box_poses, self._active_slots_of) if still else None
         confirmed = self.watch.look(now, sightings, self.registry, self.layout.bins, facts, self._excluded,
@@ -322,16 +319,7 @@ class KnowledgePopulationNode:
             box_strays=read.strays, drone_ready=True)
 
     def _current_facts(self) -> List[Fact]:
-        try:
-            response = self._propositions(predicate_name="")
-        except (rospy.ServiceException, rospy.ROSException) as error:
-            raise KnowledgeBaseCallError(f"state/propositions: {error}") from error
-        facts = []
-        for item in response.attributes:
-            knowledge = convert.knowledge_from_msg(item)
-            if isinstance(knowledge, Fact) and knowledge.predicate in DYNAMIC_PREDICATES:
-                facts.append(knowledge)
-        return facts
+        return [fact for fact in self.kb.facts("") if fact.predicate in DYNAMIC_PREDICATES]
 
     def _sync(self, shipped_before: Sequence[str], state: Optional[WorldState] = None) -> bool:
         """Make the KB's dynamic facts say what the sensors say (lock held)."""

@@ -27,18 +27,29 @@ from agile_cell.planning.knowledge.items import Fact
 __all__ = ["BIN_KINDS", "WORLD_CHANGED_TOPIC", "WorldWatch"]
 
 WORLD_CHANGED_TOPIC = "~world_changed"
+MIN_WALL_PERIOD_S = 0.2        # wall s between looks at most (the sim may run many times real time)
 
 
 class WorldWatch:
     """Compares, confirms and reports (see the module docstring); ``plan_topic``: the planner's
     output (std_msgs/String, ROSPlan's plan text)."""
 
-    def __init__(self, confirm_s: float, plan_topic: str) -> None:
+    def __init__(self, confirm_s: float, plan_topic: str, min_wall_period_s: float = MIN_WALL_PERIOD_S) -> None:
         self.confirmer = DivergenceConfirmer(confirm_s)
+        self.min_wall_period_s = min_wall_period_s
+        self._next_wall_s = 0.0
         self._plan_names: FrozenSet[str] = frozenset()
         self._pub = rospy.Publisher(WORLD_CHANGED_TOPIC, WorldChange, queue_size=20)
         self._plan_sub = rospy.Subscriber(plan_topic, String, self._on_plan, queue_size=2)
         self.reports: List[Tuple[Divergence, bool]] = []
+
+    def due(self, wall_now_s: float) -> bool:
+        """Whether to look now: at most once per ``min_wall_period_s`` of wall time, however fast the
+        simulation runs (a look costs two KB queries and a copy of the part registry)."""
+        if wall_now_s < self._next_wall_s:
+            return False
+        self._next_wall_s = wall_now_s + self.min_wall_period_s
+        return True
 
     def _on_plan(self, msg: String) -> None:
         self._plan_names = frozenset(plan_objects(msg.data))

@@ -8,6 +8,7 @@ import rospy
 from rosplan_knowledge_msgs.msg import DomainOperator, KnowledgeItem
 from agile_cell.planning.errors import KnowledgeError, PlanningError
 from agile_cell.planning.knowledge import Knowledge, Update
+from agile_cell.planning.knowledge.items import Fact
 from agile_cell.planning.pddl.model import FluentRef
 from agile_cell.planning.ros import convert
 from agile_cell.planning.ros.operator_grounding import describe_knowledge
@@ -36,6 +37,7 @@ class KbClient:
         "domain/predicate_details": GetDomainPredicateDetailsService,
         "state/functions": GetAttributeService,
         "state/goals": GetAttributeService,
+        "state/propositions": GetAttributeService,
         "state/timed_knowledge": GetAttributeService,
         "query_state": KnowledgeQueryService,
         "update_array": KnowledgeUpdateServiceArray,
@@ -101,6 +103,15 @@ class KbClient:
             return [convert.knowledge_from_msg(g, as_goal=True) for g in self.goals()]
         except KnowledgeError as error:
             raise KnowledgeBaseCallError(f"{self.prefix}state/goals: {error}") from error
+
+    def facts(self, predicate: str) -> List[Fact]:
+        """The KB's facts of one ``predicate`` (ROSPlan's ``state/propositions`` with its name)."""
+        items = self._call("state/propositions", predicate_name=predicate).attributes
+        try:
+            knowledge = [convert.knowledge_from_msg(item) for item in items]
+        except KnowledgeError as error:
+            raise KnowledgeBaseCallError(f"{self.prefix}state/propositions: {error}") from error
+        return [k for k in knowledge if isinstance(k, Fact)]
 
     def timed_knowledge(self) -> List[KnowledgeItem]:
         return list(self._call("state/timed_knowledge", predicate_name="").attributes)

@@ -139,8 +139,9 @@ class PlannerInterfaceNode:
         * **~epsilon_s** (float, 0.001): validator tolerance; **~repair_plans** (bool, true).
         * **~replan_planning_time_s** (float, 0 = as ``~max_planning_time_s``), **~cycle_topic** (str, "":
           none): the budget of a replan, told by the planning loop's cycle reports on ``~cycle_topic``
-          (agile_cell/PlanningCycle; the demo: ``/rosplan_planning_loop/cycle``, 1.2 s): a cycle after
-          the first. A replan's plan is for the work left, and the cell waits for it.
+          (agile_cell/PlanningCycle; the demo: ``/rosplan_planning_loop/cycle``, 1.5 s): a cycle after
+          the first. A replan's plan is for the work left, and the cell waits for it. When it finds no
+          plan in that time, the planners run again for the rest of ``~max_planning_time_s``.
         * **~allowed_planners** (list of str, or a comma-separated string; [] = any): program basenames
           a planner command (the parameter's or a request's) may run, e.g. ``[lpg]``. Empty, the
           default, runs any program, as ROSPlan does (whoever can call ``planning_server_params`` or
@@ -286,6 +287,15 @@ class PlannerInterfaceNode:
         try:
             result: AnytimeResult = planner.plan(request.domain_path, request.problem_path,
                                                  cancel_event=self._shutdown)
+            rest_s = self._config.max_planning_time_s - (time.monotonic() - started)
+            short = budget_s < self._config.max_planning_time_s
+            if result.plan is None and result.status is PlanStatus.NO_PLAN and short and rest_s > 0 \
+                    and not self._shutdown.is_set():
+                # a replan's short budget found nothing (a loaded machine): the rest of the full budget
+                rospy.logwarn("%s: no plan within the replan budget of %.1f s: planning %.1f s more",
+                              rospy.get_name(), budget_s, rest_s)
+                planner.max_planning_time_s = rest_s
+                result = planner.plan(request.domain_path, request.problem_path, cancel_event=self._shutdown)
         except PlannerError as error:
             return PlanningReport(PlanStatus.PLANNER_ERROR, None, f"the planner cannot run: {error}", 0.0)
         if result.plan is None:
