@@ -23,9 +23,10 @@ class TestDemoFinals(unittest.TestCase):
         self.assertIsNotNone(report, f"no fresh kpi.json in {watcher.output_dir}")
         self.assertIsNone(report.get("planning_gave_up"))
         self.assertEqual(report["game_score"], watcher.expected_score, report)
-        # the update (t = 30 s) and the high-priority order each started a new cycle
+        # the update (t = 30 s) and the high-priority order started a new cycle (one, when the order's
+        # condition holds within the same order batch as the update)
         causes = Counter(report["replan_causes"])
-        self.assertGreaterEqual(causes[ReplanCause.GOALS_CHANGED.value], 2, report["replan_causes"])
+        self.assertGreaterEqual(causes[ReplanCause.GOALS_CHANGED.value], 1, report["replan_causes"])
         self.assertEqual(len(report["replan_latency_s"]), len(report["replan_causes"]))
         actions = report["actions"]
         failed = Counter(a["action"] for a in actions if not a["succeeded"])
