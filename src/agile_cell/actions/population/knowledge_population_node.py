@@ -26,8 +26,8 @@ from agile_cell.actions.population.world_watch import BIN_KINDS, WorldWatch
 from agile_cell.actions.population.exclusions import (PlaceExclusions, describe_place_exclusion,
                                                       describe_take_out_exclusion, parse_lines)
 from agile_cell.actions.population.knowledge import (
-    DYNAMIC_PREDICATES, KnowledgeSet, WorldState, add_updates, backward_moves, needs_backward_moves,
-    in_bin_changes, order_knowledge, part_knowledge, removal_updates, sensed_knowledge, sensed_updates, short_slots,
+    DYNAMIC_PREDICATES, KnowledgeSet, WorldState, add_updates, backward_moves, in_bin_changes, needs_backward_moves,
+    order_knowledge, part_knowledge, removal_updates, sensed_knowledge, sensed_updates, short_slots,
     static_knowledge, stray_knowledge, total_time_metric, unsensed_kinds)
 from agile_cell.actions.sensing import bin_sightings
 from agile_cell.actions.world_model import (CELL_MODEL_TOPIC, EXCLUDED_PARTS_TOPIC, EXCLUDED_PLACES_TOPIC,
