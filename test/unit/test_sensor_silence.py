@@ -87,7 +87,8 @@ def test_a_check_given_extra_margin_waits_out_a_long_blackout():
     """The demo gives qc_check the blackout's length as extra dispatcher margin (action_timeout_extra_s)."""
     plain = DispatchTimeouts(2.0, 5.0)
     extended = DispatchTimeouts(2.0, 5.0, extra_s=(("qc_check", 60.0),))
-    assert qc_wait_until_s(50.0, 0.3, plain, 48.0, 60.0, 3.0) == pytest.approx(54.6)  # 0.3 x 2 + 5 s, less the 1 s guard
+    # 0.3 s x 2 + 5 s, less the 1 s guard
+    assert qc_wait_until_s(50.0, 0.3, plain, 48.0, 60.0, 3.0) == pytest.approx(54.6)
     assert qc_wait_until_s(50.0, 0.3, extended, 48.0, 60.0, 3.0) == pytest.approx(108.0)
     assert extended.timeout_s(0.3, "ur_pick") == pytest.approx(5.6)
 

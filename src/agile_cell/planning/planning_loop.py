@@ -239,7 +239,8 @@ class PlanningLoop:
             if self.goals_changed():
                 return replace(report, cause=ReplanCause.GOALS_CHANGED, message="goals changed while planning")
             if self.world_changed():
-                return replace(report, cause=ReplanCause.WORLD_CHANGED, message="the sensed world changed while planning")
+                return replace(report, cause=ReplanCause.WORLD_CHANGED,
+                               message="the sensed world changed while planning")
             report = replace(report, phase=PHASE_PARSING)
             self.report(report)
             self.steps.parse()
