@@ -40,6 +40,13 @@ def test_box_contents_against_the_kb():
     assert box_divergences("b", {"p0"}, 1, {"p0"}, set(), 1) == []
 
 
+def test_a_slot_a_known_stray_blocks_is_no_divergence():
+    # a faulty product quality control reported lies on p0: the KB has it as a stray blocking p0
+    assert box_divergences("b", set(), 1, set(), {"p0"}, 1, kb_blocked={"p0"}) == []
+    assert kinds(box_divergences("b", set(), 1, set(), {"p0", "p1"}, 1, kb_blocked={"p0"})) == [
+        (DivergenceKind.PRODUCT_APPEARED, "p1")]
+
+
 def test_a_difference_is_confirmed_once_it_lasted_and_reported_once():
     confirmer = DivergenceConfirmer(confirm_s=2.0)
     gone = Divergence(DivergenceKind.PART_GONE, "disk_part_bin3_1")

@@ -717,12 +717,13 @@ def plan_place(q_now7: Sequence[float], target_part_pose_world: PoseLike, grasp:
     None: one box centred at the logical belt position nearest the target; ``[]``: no box, e.g.
     to put a part back into a bin). The part is released ``RELEASE_HEIGHT_M`` above the target,
     or a little higher where the wrist would otherwise touch a box wall (``RELEASE_HEIGHTS_M``,
-    then ``PLACE_EXTRA_RELEASE_HEIGHTS_M``; ``PlaceMotion.release_height_m``). ``budget_s``: wall s
-    the search may take (None: no limit); the usual place is found in a fraction of a second, a
-    place that needs the long search is then given up like one with no motion. Raises MotionError
-    when no clear motion exists (or none was found within the budget).
+    then ``PLACE_EXTRA_RELEASE_HEIGHTS_M``; ``PlaceMotion.release_height_m``). ``budget_s``: CPU s of
+    the calling thread the search may take (None: no limit; CPU, not wall time, so a loaded machine
+    searches as far as an idle one); the usual place is found in a fraction of a second, a place that
+    needs the long search is then given up like one with no motion. Raises MotionError when no clear
+    motion exists (or none was found within the budget).
     """
-    deadline = None if budget_s is None else time.monotonic() + budget_s
+    deadline = None if budget_s is None else time.thread_time() + budget_s
     q_now = _checked_q7(q_now7)
     target = as_matrix(target_part_pose_world)
     if box_poses_world is None:
@@ -738,7 +739,7 @@ def plan_place(q_now7: Sequence[float], target_part_pose_world: PoseLike, grasp:
             continue
         release_pose = grasp.face_pose_for(translation((0.0, 0.0, release_height)) @ target)
         for q_release in ik_candidates(release_pose, rail, q_now):
-            if deadline is not None and time.monotonic() > deadline:
+            if deadline is not None and time.thread_time() > deadline:
                 raise MotionError(f"no clear place of the {grasp.part_type} at {np.round(target[:3, 3], 3).tolist()} "
                                   f"from rail {home_rail:.3f} m found within {budget_s:.1f} s")
             if not checker.is_clear(q_release, grasp):

@@ -183,12 +183,12 @@ class ActionHandler:
         """Carry out ``action``; the success message. Raises ActionFailure / ActionCancelled."""
         raise NotImplementedError
 
-    def held_part(self, kind: str) -> HeldPart:
-        """The part the gripper holds, which must be of ``kind`` (ActionFailure otherwise)."""
+    def held_part(self, kind: str, any_type: bool = False) -> HeldPart:
+        """The part the gripper holds, which must be of ``kind`` unless ``any_type`` (ActionFailure otherwise)."""
         held = self.cell.held
         if held is None or not self.cell.io.attached():
             raise ActionFailure("the gripper holds no part (no confirmed pick, or it was lost)")
-        if held.type != kind:
+        if held.type != kind and not any_type:
             raise ActionFailure(f"the gripper holds a {held.type}, not a {kind}")
         return held
 

@@ -15,7 +15,7 @@ from agile_cell.kinematics.motion import PICK_RAIL_SHIFTS_M, plan_pick, plan_pla
 from agile_cell.planning.ros.action_interface import DispatchedAction
 
 IDLE_POWER = 0.0
-PREFETCH_PLACE_BUDGET_S = 8.0     # wall s; beyond it the place handler plans (and gives up) itself
+PREFETCH_PLACE_BUDGET_S = 8.0     # CPU s; beyond it the place handler plans (and gives up) itself
 
 
 def next_arm_action_planner(cell: SharedCell) -> Lookahead:

@@ -27,7 +27,9 @@ class UrDiscard(ActionHandler):
     def run(self, action: DispatchedAction, should_stop: StopFn) -> str:
         _, station, kind = action.args
         io = self.cell.io
-        held = self.held_part(kind)
+        # `faulty` is the kind no slot takes: a faulty product taken out of a box, or a held part the
+        # population found no place for (it calls that part faulty so the plan discards it)
+        held = self.held_part(kind, any_type=kind == naming.FAULTY_KIND)
         try:
             motion = plan_discard(self.cell.arm.current_q(), held.grasp, naming.station_bin(station),
                                   box_poses_world=list(self.cell.box_poses().values()))

@@ -31,7 +31,7 @@ from agile_cell.cell.poses import rpy_to_quat
 RELEASE_TIMEOUT_S = 0.5
 BOX_FRAME_MAX_AGE_S = 0.3
 CHECK_TIMEOUT_S = 1.0
-#: wall s the place's motion search may take before it counts as impossible from here (the usual
+#: CPU s the place's motion search may take before it counts as impossible from here (the usual
 #: place takes a fraction of a second; the dispatcher's deadline is about 3.6 x the planned time)
 PLACE_PLANNING_BUDGET_S = 4.0
 SETTLE_S = 0.2                     # the released part has settled in the box after this

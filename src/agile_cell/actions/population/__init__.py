@@ -25,4 +25,8 @@ Insufficient products (ARIAC): when the good parts of a type left (in bins, not 
 held) are fewer than the open slots of that type, the surplus slots are given up (removed with
 their goals, the box's ``unfilled`` lowered), from the box the drone takes last, and reported
 once each: the boxes ship as complete as possible instead of the planner finding no plan.
+
+A held part whose place failed from two places (no motion: a bad grasp) is called ``faulty`` in the
+knowledge base at the next re-sensing, the kind no slot takes: the plan discards it and uses another
+part, instead of finding no plan once every place for it is withdrawn.
 """

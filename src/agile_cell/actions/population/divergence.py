@@ -67,13 +67,15 @@ def bin_divergences(kb_in_bin: Mapping[str, str], sensed_in_bin: Mapping[str, st
 
 
 def box_divergences(box: str, kb_filled: AbstractSet[str], kb_strays: int, sensed_filled: AbstractSet[str],
-                    sensed_blocked: AbstractSet[str], sensed_strays: int) -> List[Divergence]:
-    """One box read by the belt cameras against the KB: its filled slots and its stray count."""
+                    sensed_blocked: AbstractSet[str], sensed_strays: int,
+                    kb_blocked: AbstractSet[str] = frozenset()) -> List[Divergence]:
+    """One box read by the belt cameras against the KB: its filled slots, the slots its known strays
+    block (``kb_blocked``) and its stray count."""
     found: List[Divergence] = []
     for slot in sorted(kb_filled - sensed_filled):
         found.append(Divergence(DivergenceKind.PRODUCT_GONE, slot,
                                 f"the product in {slot} of {box} is gone", box))
-    for slot in sorted((sensed_filled | sensed_blocked) - kb_filled):
+    for slot in sorted((sensed_filled - kb_filled) | (sensed_blocked - kb_blocked - kb_filled)):
         found.append(Divergence(DivergenceKind.PRODUCT_APPEARED, slot,
                                 f"{box} holds a product at {slot} the knowledge base does not know of", box))
     if sensed_strays > kb_strays:

@@ -40,6 +40,7 @@ from agile_cell.planning.knowledge.items import Fact, FunctionValue, Instance, U
 from agile_cell.planning.ros.kb_client import DEFAULT_KNOWLEDGE_BASE, KbClient
 
 CAMERA_TIMEOUT_S = 1.0
+STUCK_AFTER_PLACES = 2        # a held part whose place failed from this many places is discarded instead
 BOX_FRAME_MAX_AGE_S = 0.5
 
 
@@ -91,7 +92,8 @@ class KnowledgePopulationNode:
     **/cell_actions/excluded_parts** (std_msgs/String, latched: parts unreachable by any means,
     space separated; they never get ``in_bin`` again, each is reported once), and the sensors of
     :class:`~agile_cell.actions.cell_io.CellIO` (bin and belt logical cameras, joint and gripper
-    states, conveyor and drone states, TF).
+    states, conveyor and drone states, TF); for continuous sensing ``~plan_topic`` and the dispatcher's
+    **action_dispatch** / **action_feedback** (a box a running action works on is not compared).
 
     ROS Services:
         * **~resense** (std_srvs/Trigger): advertised once the KB is filled; re-senses the dynamic
@@ -136,6 +138,7 @@ class KnowledgePopulationNode:
         self.orders_seen: List[OrderSpec] = []
         self._model_pub = rospy.Publisher(CELL_MODEL_TOPIC, CellModel, queue_size=1, latch=True)
         self._held_type = ""
+        self._held_stuck = False      # the held part has no place left: the KB calls it faulty (discard it)
         self._held_sub = rospy.Subscriber(HELD_TYPE_TOPIC, String, self._on_held_type, queue_size=1)
         self._excluded: Set[str] = set()
         self._given_up: Dict[str, Slot] = {}
@@ -189,7 +192,7 @@ class KnowledgePopulationNode:
         still = self.io.conveyor_power() == 0.0
         boxes = self.boxes_reader.peek(since, box_poses, self._active_slots_of) if still else None
         confirmed = self.watch.look(now, sightings, self.registry, self.layout.bins, facts, self._excluded,
-                                    [s.box for s in self._strays_in_kb.values()], boxes,
+                                    [(s.box, s.blocks or "") for s in self._strays_in_kb.values()], boxes,
                                     {box: [slot.name for slot in self._active_slots_of(box)] for box in box_poses})
         if any(d.kind in BIN_KINDS for d in confirmed) and sightings is not None:
             added = self.registry.update(sightings, bins_seen=self.layout.bins)
@@ -290,7 +293,7 @@ class KnowledgePopulationNode:
         station = self.layout.nearest_station(q[0]) if q is not None else None
         gripper = self.io.gripper_state()
         attached = gripper[1] if gripper is not None else None
-        held_type = self._held_type or None
+        held_type = (naming.FAULTY_KIND if self._held_stuck and self._held_type else self._held_type) or None
         if attached and not held_type:
             rospy.logwarn("%s: the gripper holds something of unknown type; holding left as it is",
                           rospy.get_name())
@@ -486,6 +489,11 @@ class KnowledgePopulationNode:
     def _on_resense(self, _request: Any) -> TriggerResponse:
         try:
             with self._lock:
+                if self._held_type and len(self._exclusions.places) >= STUCK_AFTER_PLACES and not self._held_stuck:
+                    self._held_stuck = True
+                    rospy.logwarn("%s: the held %s could not be placed from %d places: the knowledge base calls it "
+                                  "faulty, so the plan discards it", rospy.get_name(), self._held_type,
+                                  len(self._exclusions.places))
                 ok = self._sync([])
                 if self.watch is not None:
                     self.watch.confirmer.forget()      # the KB says what the sensors say now
@@ -496,6 +504,8 @@ class KnowledgePopulationNode:
                                "the knowledge base rejected the sensed facts (see its log)")
 
     def _on_held_type(self, msg: String) -> None:
+        if msg.data.strip() != self._held_type:
+            self._held_stuck = False
         self._held_type = msg.data.strip()
 
     def _publish_model(self) -> None:

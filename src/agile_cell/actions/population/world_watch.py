@@ -22,11 +22,13 @@ from agile_cell.actions.population.box_reader import BoxesRead
 from agile_cell.actions.population.divergence import (BIN_KINDS, Divergence, DivergenceConfirmer,
                                                       bin_divergences, box_divergences, matters, plan_objects)
 from agile_cell.msg import WorldChange
+from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 from agile_cell.planning.knowledge.items import Fact
 
 __all__ = ["BIN_KINDS", "WORLD_CHANGED_TOPIC", "WorldWatch"]
 
 WORLD_CHANGED_TOPIC = "~world_changed"
+DEFAULT_DISPATCHER = "/rosplan_plan_dispatcher"
 MIN_WALL_PERIOD_S = 0.2        # wall s between looks at most (the sim may run many times real time)
 
 
@@ -34,10 +36,16 @@ class WorldWatch:
     """Compares, confirms and reports (see the module docstring); ``plan_topic``: the planner's
     output (std_msgs/String, ROSPlan's plan text)."""
 
-    def __init__(self, confirm_s: float, plan_topic: str, min_wall_period_s: float = MIN_WALL_PERIOD_S) -> None:
+    def __init__(self, confirm_s: float, plan_topic: str, min_wall_period_s: float = MIN_WALL_PERIOD_S,
+                 dispatcher: str = DEFAULT_DISPATCHER) -> None:
         self.confirmer = DivergenceConfirmer(confirm_s)
         self.min_wall_period_s = min_wall_period_s
         self._next_wall_s = 0.0
+        self._running: Dict[Tuple[int, int], FrozenSet[str]] = {}     # (plan, action) -> its arguments
+        self._dispatch_sub = rospy.Subscriber(dispatcher + "/action_dispatch", ActionDispatch, self._on_dispatch,
+                                              queue_size=50)
+        self._feedback_sub = rospy.Subscriber(dispatcher + "/action_feedback", ActionFeedback, self._on_feedback,
+                                              queue_size=100)
         self._plan_names: FrozenSet[str] = frozenset()
         self._pub = rospy.Publisher(WORLD_CHANGED_TOPIC, WorldChange, queue_size=20)
         self._plan_sub = rospy.Subscriber(plan_topic, String, self._on_plan, queue_size=2)
@@ -51,15 +59,31 @@ class WorldWatch:
         self._next_wall_s = wall_now_s + self.min_wall_period_s
         return True
 
+    def _on_dispatch(self, msg: ActionDispatch) -> None:
+        if msg.name != "cancel_action":
+            self._running[(msg.plan_id, msg.action_id)] = frozenset(kv.value for kv in msg.parameters)
+
+    def _on_feedback(self, msg: ActionFeedback) -> None:
+        if msg.status in (ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE, ActionFeedback.ACTION_FAILED,
+                          ActionFeedback.ACTION_PRECONDITION_FALSE):
+            self._running.pop((msg.plan_id, msg.action_id), None)
+
+    def busy(self) -> FrozenSet[str]:
+        """The objects running actions work on (a box being placed into: its contents change before the
+        action's effects reach the KB, so it is not compared)."""
+        return frozenset().union(*self._running.values()) if self._running else frozenset()
+
     def _on_plan(self, msg: String) -> None:
         self._plan_names = frozenset(plan_objects(msg.data))
 
     def look(self, now_s: float, sightings: Optional[Sequence[PartSighting]], registry: PartRegistry,
-             bins: Sequence[str], facts: Sequence[Fact], excluded: AbstractSet[str], stray_boxes: Sequence[str],
-             boxes: Optional[BoxesRead], box_slots: Mapping[str, Sequence[str]]) -> List[Divergence]:
+             bins: Sequence[str], facts: Sequence[Fact], excluded: AbstractSet[str],
+             strays: Sequence[Tuple[str, str]], boxes: Optional[BoxesRead],
+             box_slots: Mapping[str, Sequence[str]]) -> List[Divergence]:
         """The differences confirmed now, from fresh ``sightings`` of every bin (None: the cameras had
         none, e.g. a blackout: no evidence) matched against a copy of ``registry``, the KB's dynamic
-        ``facts``, the boxes of its strays, and the boxes read (None: not read, the belt moves)."""
+        ``facts``, its strays (box, the slot each blocks or ''), and the boxes read (None: not read,
+        the belt moves)."""
         kb_in_bin = {f.args[0]: f.args[1] for f in facts if f.predicate == "in_bin"}
         sensed_in_bin: Optional[Dict[str, str]] = None
         new_parts: Dict[str, str] = {}
@@ -68,25 +92,29 @@ class WorldWatch:
             new_parts = {name: probe.get(name).bin for name in probe.update(sightings, bins_seen=bins)}
             sensed_in_bin = {part: b for part, b in probe.in_bin().items() if part not in excluded}
         kb_filled = {f.args[0] for f in facts if f.predicate == "filled"}
-        kb_strays = Counter(stray_boxes)
-        return self.compare(now_s, kb_in_bin, sensed_in_bin, new_parts, kb_filled, kb_strays, boxes, box_slots)
+        kb_strays = Counter(box for box, _ in strays)
+        kb_blocked = {slot for _, slot in strays if slot}
+        return self.compare(now_s, kb_in_bin, sensed_in_bin, new_parts, kb_filled, kb_strays, boxes, box_slots,
+                            kb_blocked)
 
     def compare(self, now_s: float, kb_in_bin: Mapping[str, str], sensed_in_bin: Optional[Mapping[str, str]],
                 new_parts: Mapping[str, str], kb_filled: AbstractSet[str], kb_strays: Mapping[str, int],
-                boxes: Optional[BoxesRead], box_slots: Mapping[str, Sequence[str]]) -> List[Divergence]:
+                boxes: Optional[BoxesRead], box_slots: Mapping[str, Sequence[str]],
+                kb_blocked: AbstractSet[str] = frozenset()) -> List[Divergence]:
         """The differences confirmed now. ``sensed_in_bin`` None: the bin cameras had no fresh image
         (blackout: no evidence); ``boxes`` None: the boxes were not read (belt moving, silent)."""
         found: List[Divergence] = []
         if sensed_in_bin is not None:
             found += bin_divergences(kb_in_bin, sensed_in_bin, new_parts)
         if boxes is not None:
+            busy = self.busy()
             for box, slots in box_slots.items():
-                if box not in boxes.strays:
+                if box not in boxes.strays or box in busy:
                     continue
                 sensed_filled = {slot for slot in slots if boxes.filled.get(slot)}
                 sensed_blocked = {slot for slot in slots if slot in boxes.blocked}
                 found += box_divergences(box, kb_filled & set(slots), kb_strays.get(box, 0), sensed_filled,
-                                         sensed_blocked, len(boxes.strays[box]))
+                                         sensed_blocked, len(boxes.strays[box]), kb_blocked & set(slots))
         return self.confirmer.observe(now_s, found)
 
     def report(self, confirmed: Sequence[Divergence], unshipped_boxes: AbstractSet[str]) -> bool:
