@@ -391,6 +391,8 @@ class KnowledgePopulationNode:
     def _resense_boxes(self, boxes: Sequence[str]) -> bool:
         """Read what lies in ``boxes`` against their slots now (an order update: the products put in
         before it fill the new slots they fit and are strays otherwise; lock held)."""
+        # the update re-made the boxes' slots, and the KB dropped the facts naming them (stray_blocks)
+        self.kb.update(add_updates(stray_knowledge(s for s in self._strays_in_kb.values() if s.box in boxes)))
         box_poses = self.io.box_frames(boxes, BOX_FRAME_MAX_AGE_S)
         read = self.boxes_reader.read(now_s(), box_poses, self.io.conveyor_power() == 0.0, self._active_slots_of)
         if not read.strays:
@@ -504,9 +506,7 @@ class KnowledgePopulationNode:
                                "the knowledge base rejected the sensed facts (see its log)")
 
     def _on_held_type(self, msg: String) -> None:
-        if msg.data.strip() != self._held_type:
-            self._held_stuck = False
-        self._held_type = msg.data.strip()
+        self._held_stuck, self._held_type = self._held_stuck and msg.data.strip() == self._held_type, msg.data.strip()
 
     def _publish_model(self) -> None:
         """Publish the parts, slots and boxes as they are now (lock held)."""
