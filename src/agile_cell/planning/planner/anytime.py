@@ -6,7 +6,10 @@ seed starts. With ``restart_s``, each run gets at most that budget and the next 
 (restarts: LPG-td's local search finds its best plan for a seed early; default trial, LPG alone on an
 idle core, 10 seeds: nearly every seed's 3 s plan is already there at 1.5 s, so best-of-4 short runs
 beat best-of-2 long ones there; in the demo at real time on 2 cores, where the runs share the cores
-with the cell, they did not: 101.7 vs 100.3). Every plan is validated as it appears; an invalid plan is repaired if a repairer is
+with the cell, they did not: 101.7 vs 100.3). With an improver (``improve``, e.g. the order search of
+``order_search.py``), the planners stop ``improve_time_s`` before the end and the improver gets the
+best plan for that time; its plan is kept if it validates and is better. Every plan is validated as
+it appears; an invalid plan is repaired if a repairer is
 given (LPG's stale durations, see ``repair.py``) and its candidates are validated in turn. The best
 valid plan (by the validator's metric value, else the makespan) is kept, and
 ``on_improvement(elapsed_s, plan, metric)`` is called for every improvement. All planners are
@@ -29,6 +32,7 @@ from agile_cell.planning.pddl.model import Domain, Problem
 from agile_cell.planning.plan import Plan, PlannedAction
 from agile_cell.planning.planner.lpg import ANYTIME_LPG_COMMAND, PlannerRun, run_planner
 from agile_cell.planning.planner.command import template_placeholders
+from agile_cell.planning.planner.order_search import improve_order, is_cell_domain
 from agile_cell.planning.planner.repair import make_duration_evaluator, make_repairer, make_validator
 
 _NO_MORE_SEEDS = object()
@@ -37,6 +41,7 @@ RESTART_GRACE_S = 0.2
 ImprovementCallback = Callable[[float, Plan, float], None]
 Validator = Callable[[Plan], object]  # returns an object with .valid, .reason and optional .metric_value
 Repairer = Callable[[Plan], List[Plan]]
+Improver = Callable[[Plan, float], Plan]  # (valid plan, wall budget s) -> a plan at least as good
 
 
 @dataclass(frozen=True)
@@ -66,6 +71,9 @@ class AnytimeResult:
     plans_repaired: int = 0
     plans_invalid: int = 0
     cancelled: bool = False
+    #: the best plan's metric before the order search (None: no search ran), and the search's time
+    searched_from: Optional[float] = None
+    search_s: float = 0.0
 
     @property
     def success(self) -> bool:
@@ -110,12 +118,17 @@ class AnytimePlanner:
                  on_improvement: Optional[ImprovementCallback] = None, work_dir: Optional[str] = None,
                  minimize: bool = True, stop_at_metric: Optional[float] = None, min_run_budget_s: float = 0.2,
                  clock: Callable[[], float] = time.monotonic,
-                 exact_durations: Optional[Callable[[Plan], Plan]] = None, restart_s: Optional[float] = None):
+                 exact_durations: Optional[Callable[[Plan], Plan]] = None, restart_s: Optional[float] = None,
+                 improve: Optional[Improver] = None, improve_time_s: float = 0.0):
         if not (math.isfinite(max_planning_time_s) and max_planning_time_s > 0):  # NaN too (issue 12)
             raise ValueError("max_planning_time_s must be finite and > 0")
         if restart_s is not None and not (math.isfinite(restart_s) and restart_s > 0):
             raise ValueError("restart_s must be finite and > 0 (or None: no restarts)")
         self.restart_s = restart_s
+        if not (math.isfinite(improve_time_s) and 0 <= improve_time_s < max_planning_time_s):
+            raise ValueError("improve_time_s must be finite, >= 0 and below max_planning_time_s")
+        self.improve = improve if improve_time_s > 0 else None
+        self.improve_time_s = improve_time_s if self.improve is not None else 0.0
         self.command_template = command_template
         self.validate = validate
         self.max_planning_time_s = max_planning_time_s
@@ -149,7 +162,7 @@ class AnytimePlanner:
         """
         callback = on_improvement or self.on_improvement
         started = self.clock()
-        deadline = started + self.max_planning_time_s
+        deadline = started + self.max_planning_time_s - self.improve_time_s
         seeds: Iterator[int] = iter(self.seeds) if self.seeds is not None else itertools.count(1)
         if not self.has_seed:
             seeds = iter([None])  # type: ignore[list-item]
@@ -205,7 +218,7 @@ class AnytimePlanner:
                 continue
             if event[0] == "plan":
                 _, seed, found_at_s, plan = event
-                if found_at_s > self.max_planning_time_s + 0.05:
+                if found_at_s > self.max_planning_time_s - self.improve_time_s + 0.05:
                     continue
                 improved = self._consider(plan, seed, found_at_s, cache, state, callback)
                 if improved and self._good_enough(state.best_metric):
@@ -221,12 +234,17 @@ class AnytimePlanner:
         # plans queued by runs that ended in the same instant
         while not events.empty():
             event = events.get_nowait()
-            if event[0] == "plan" and event[2] <= self.max_planning_time_s + 0.05:
+            if event[0] == "plan" and event[2] <= self.max_planning_time_s - self.improve_time_s + 0.05:
                 self._consider(event[3], event[1], event[2], cache, state, callback)
             elif event[0] == "done":
                 runs.append(event[2])
         if errors:
             raise errors[0]
+        searched_from, search_s = None, 0.0
+        if self.improve is not None and state.best_plan is not None and not cancelled:
+            searched_from, search_s = state.best_metric, self.clock()
+            self._search(state, started, cache, callback)
+            search_s = self.clock() - search_s
         elapsed = self.clock() - started
         reason = self._reason(state, runs, elapsed)
         return AnytimeResult(
@@ -234,7 +252,31 @@ class AnytimePlanner:
             found_at_s=state.best_found_at_s, elapsed_s=elapsed, improvements=list(state.improvements),
             runs=runs, first_plan_at_s=state.first_plan_at_s, first_valid_at_s=state.first_valid_at_s,
             plans_total=state.total, plans_valid=state.valid, plans_repaired=state.repaired,
-            plans_invalid=state.invalid, cancelled=cancelled)
+            plans_invalid=state.invalid, cancelled=cancelled, searched_from=searched_from, search_s=search_s)
+
+    def _search(self, state: "_Progress", started: float,
+                cache: Dict[Tuple[PlannedAction, ...], Tuple[bool, str, Optional[float]]],
+                callback: Optional[ImprovementCallback]) -> None:
+        """The improver on the best plan for the rest of the budget; its plan replaces the best if
+        it validates and is better."""
+        budget_s = min(self.improve_time_s, started + self.max_planning_time_s - self.clock())
+        if budget_s <= 0 or self._good_enough(state.best_metric):
+            return
+        best = state.best_plan
+        candidate = self.improve(best, budget_s)
+        if candidate is None or candidate.actions == best.actions:
+            return
+        ok, _, metric = self._check(candidate, cache)
+        metric = metric if metric is not None else candidate.makespan
+        if not ok or not self._better(metric, state.best_metric):
+            return
+        found_at_s = self.clock() - started
+        candidate = replace(candidate, metric=metric, planner_seed=best.planner_seed,
+                            planner_makespan=best.planner_makespan, planner_cpu_time_s=best.planner_cpu_time_s)
+        state.best_plan, state.best_metric, state.best_found_at_s = candidate, metric, found_at_s
+        state.improvements.append(Improvement(found_at_s, metric, candidate.makespan, best.planner_seed, False))
+        if callback is not None:
+            callback(found_at_s, candidate, metric)
 
     def _check(self, plan: Plan, cache: Dict[Tuple[PlannedAction, ...], Tuple[bool, str, Optional[float]]]
                ) -> Tuple[bool, str, Optional[float]]:
@@ -309,16 +351,25 @@ class AnytimePlanner:
 
 def make_checked_planner(domain: Domain, problem: Problem, command_template: str = ANYTIME_LPG_COMMAND,
                          max_planning_time_s: float = 10.0, epsilon_s: float = 0.001, repair_plans: bool = True,
-                         **options) -> AnytimePlanner:
+                         order_search_s: float = 0.0, **options) -> AnytimePlanner:
     """An AnytimePlanner that validates with the project's PDDL validator and repairs LPG's plans.
 
     ``domain``/``problem`` must be the models of the files later passed to ``plan()``; ``options``
-    go to AnytimePlanner (workers, seeds, on_improvement, stop_at_metric...).
+    go to AnytimePlanner (workers, seeds, on_improvement, stop_at_metric...). ``order_search_s`` > 0
+    (cell domain only): the last that many seconds of the budget go to ``order_search.improve_order``
+    on the best plan instead of the planners.
     """
-    return AnytimePlanner(command_template, validate=make_validator(domain, problem, epsilon_s),
+    validate = make_validator(domain, problem, epsilon_s)
+    improve = None
+    order_search_s = min(order_search_s, max_planning_time_s / 2)
+    if order_search_s > 0 and is_cell_domain(domain):
+        def improve(plan: Plan, budget_s: float) -> Plan:
+            return improve_order(plan, domain, problem, validate, budget_s).plan
+    return AnytimePlanner(command_template, validate=validate,
                           max_planning_time_s=max_planning_time_s,
                           repair=make_repairer(domain, problem) if repair_plans else None,
-                          exact_durations=make_duration_evaluator(domain, problem), **options)
+                          exact_durations=make_duration_evaluator(domain, problem), improve=improve,
+                          improve_time_s=order_search_s if improve is not None else 0.0, **options)
 
 
 @dataclass

@@ -1,0 +1,472 @@
+"""Local search over the order of a cell plan's arm work and belt moves (``pddl/domain.pddl`` only).
+
+A valid plan is abstracted to a sequence of *tokens*: its picks, places, take-outs, clears,
+discards and belt moves in start order (moves of the arm, quality checks and shipments are left
+out). :class:`CellDecoder` turns a token sequence back into a plan: the arm moves to the nearest
+station that can do the next token (the place's station is the one that reaches its box at the
+belt's offset then), a box is checked as soon as it is complete and resting under a
+quality-control sensor and shipped as soon as it is checked at the drone, and the boxes still to
+ship are moved there at the end. Each ground action then starts as early as the earlier actions it
+interferes with allow (list scheduling, ``repair`` "interference" semantics) with the model's
+durations (static in the cell domain).
+
+:func:`improve_order` does first-improvement hill climbing with plateau moves on the token
+sequence: relocate or swap an arm unit (a pick with its place, a take-out with its discard...) or a
+belt move, swap the parts of two picks or pick an unused part instead, retarget, drop or add a belt
+move. Every new best is checked with the project's validator; the search keeps the best valid
+plan. A plan with an action the decoder does not know is returned as it is.
+"""
+from __future__ import annotations
+
+import random
+import time
+from dataclasses import dataclass
+from typing import Callable, Dict, List, Optional, Sequence, Set, Tuple
+
+from agile_cell.planning.action_literals import PlanActionError, action_literals, evaluate_duration
+from agile_cell.planning.pddl.model import Domain, FluentRef, Problem
+from agile_cell.planning.pddl.state import initial_state
+from agile_cell.planning.plan import Plan, make_plan
+from agile_cell.planning.planner.repair import DEFAULT_SEPARATION_S
+
+Token = Tuple[str, Tuple[str, ...]]  # (action name, the arguments that are not derived)
+Ground = Tuple[str, Tuple[str, ...]]
+Validator = Callable[[Plan], object]
+
+#: token kinds and how many leading arguments are derived (arm, station) / trailing (offset)
+_ARM_TOKENS = {"ur_pick", "ur_place", "ur_take_out", "ur_clear_slot", "ur_discard"}
+_DERIVED = {"ur_move", "qc_check", "ship_box"}
+_ACQUIRE = {"ur_pick", "ur_take_out", "ur_clear_slot"}
+_RELEASE = {"ur_place", "ur_discard"}
+_AT_BOX = {"ur_place", "ur_take_out", "ur_clear_slot"}
+
+
+def _facts(problem: Problem, predicate: str) -> List[Tuple[str, ...]]:
+    return sorted(atom.args for atom in problem.init_facts if atom.predicate == predicate)
+
+
+def is_cell_domain(domain: Domain) -> bool:
+    """True for ``pddl/domain.pddl`` (the actions the decoder knows, no others)."""
+    names = {a.name for a in domain.actions}
+    return {"ur_pick", "ur_place", "ur_move", "shippingbox_move", "ship_box"} <= names and \
+        names <= _ARM_TOKENS | _DERIVED | {"shippingbox_move"}
+
+
+class CellDecoder:
+    """Token sequences to ground cell plans and their list-scheduled times (see the module doc)."""
+
+    def __init__(self, domain: Domain, problem: Problem, separation_s: float = DEFAULT_SEPARATION_S):
+        self.domain, self.problem, self.separation_s = domain, problem, separation_s
+        self.state0 = initial_state(problem, domain)
+        fl = problem.init_fluents
+        self.value = lambda name, *args: fl.get(FluentRef(name, tuple(args)))
+        self.move_s = {ref.args: v for ref, v in fl.items() if ref.name == "move_duration"}
+        self.offset_value = {ref.args[0]: v for ref, v in fl.items() if ref.name == "offset_value"}
+        self.arm_station = {a: s for a, s in _facts(problem, "arm_at")}
+        self.arm = next(iter(self.arm_station), None) or (_facts(problem, "gripper_free") or [("",)])[0][0]
+        self.pick_stations: Dict[str, List[str]] = {}
+        for s, b in _facts(problem, "can_pick"):
+            self.pick_stations.setdefault(b, []).append(s)
+        self.box_stations: Dict[Tuple[str, str], List[str]] = {}
+        for s, x, o in _facts(problem, "can_place"):
+            self.box_stations.setdefault((x, o), []).append(s)
+        self.can_check = set(_facts(problem, "can_check"))
+        self.can_ship = set(_facts(problem, "can_ship"))
+        self.discard_stations = [s for (s,) in _facts(problem, "can_discard")]
+        self.belt_moves = set(_facts(problem, "belt_can_move"))
+        self.offsets = sorted({o for pair in self.belt_moves for o in pair} | {o for (o,) in _facts(problem, "belt_at")},
+                              key=lambda o: self.offset_value.get(o) or 0.0)
+        self.goal_boxes = {a.args[0] for a in _goal_atoms(problem) if a.predicate == "shipped"}
+        self.boxes = sorted({x for x, _ in self.box_stations} | {x for (x,) in _facts(problem, "box_on_belt")})
+        self.part_bin = {p: b for p, b in _facts(problem, "in_bin")}
+        self.part_type = {p: k for p, k in _facts(problem, "is_type")}
+        self._ids: Dict[Ground, int] = {}
+        self._keys: List[Tuple[Tuple[int, ...], Tuple[int, ...]]] = []  # per action: keys written, touched
+        self._key_ids: Dict[object, int] = {}
+        self._durations: List[float] = []
+
+    # ---- tokens -------------------------------------------------------------------------------
+    def tokens(self, plan: Plan) -> Optional[List[Token]]:
+        """The plan's token sequence, or None if it has an action the decoder does not know."""
+        result: List[Token] = []
+        for action in sorted(plan.actions, key=lambda a: (a.start_s, a.action_id)):
+            name, args = action.name, tuple(action.args)
+            if name in _DERIVED:
+                continue
+            if name == "shippingbox_move":
+                result.append((name, (args[1],)))
+            elif name == "ur_pick":  # ?a ?s ?p ?k ?b
+                result.append((name, args[2:]))
+            elif name in _AT_BOX:  # ?a ?s ... ?x ?o
+                result.append((name, args[2:-1]))
+            elif name == "ur_discard":  # ?a ?s ?k
+                result.append((name, args[2:]))
+            else:
+                return None
+        return result
+
+    # ---- decoding -----------------------------------------------------------------------------
+    def _nearest(self, here: Optional[str], options: Sequence[str]) -> Optional[str]:
+        if not options:
+            return None
+        if here in options:
+            return here
+        return min(options, key=lambda s: (self.move_s.get((here, s), float("inf")), s))
+
+    def decode(self, tokens: Sequence[Token]) -> Optional[List[Ground]]:
+        """The ground actions for ``tokens`` (arm moves, checks, shipments added), or None when the
+        sequence cannot be made into a plan reaching the goal."""
+        out: List[Ground] = []
+        station = self.arm_station.get(self.arm)
+        offset = next(iter(_facts(self.problem, "belt_at")), (None,))[0]
+        max_offset = self.value("belt_max_offset")
+        unfilled = {x: self.value("unfilled", x) or 0.0 for x in self.boxes}
+        strays = {x: self.value("strays", x) or 0.0 for x in self.boxes}
+        checked = {x for (x,) in _facts(self.problem, "checked")}
+        on_belt = {x for (x,) in _facts(self.problem, "box_on_belt")}
+
+        def go(to: Optional[str]) -> bool:
+            nonlocal station
+            if to is None:
+                return False
+            if to != station:
+                out.append(("ur_move", (self.arm, station, to)))
+                station = to
+            return True
+
+        def belt(to: str) -> bool:
+            nonlocal offset
+            if to == offset:
+                return True
+            value = self.offset_value.get(to)
+            if (offset, to) not in self.belt_moves or max_offset is None or value is None or value > max_offset + 1e-9:
+                return False
+            out.append(("shippingbox_move", (offset, to)))
+            offset = to
+            return True
+
+        def settle() -> None:
+            nonlocal max_offset
+            for x in self.boxes:
+                if x not in on_belt or unfilled[x] > 0 or strays[x] > 0:
+                    continue
+                if x not in checked and (x, offset) in self.can_check:
+                    out.append(("qc_check", (x, offset)))
+                    checked.add(x)
+                if x in checked and x in self.goal_boxes and (x, offset) in self.can_ship:
+                    out.append(("ship_box", (x, offset)))
+                    on_belt.discard(x)
+                    max_offset = (max_offset or 0.0) + (self.value("ship_gain", x) or 0.0)
+
+        settle()
+        for name, args in tokens:
+            if name == "shippingbox_move":
+                if not self._belt_with_checks(args[0], offset, belt, settle, unfilled, strays, checked, on_belt):
+                    return None
+            elif name == "ur_pick":
+                part, kind, bin_name = args
+                if not go(self._nearest(station, self.pick_stations.get(bin_name, []))):
+                    return None
+                out.append((name, (self.arm, station, part, kind, bin_name)))
+            elif name == "ur_discard":
+                if not go(self._nearest(station, self.discard_stations)):
+                    return None
+                out.append((name, (self.arm, station) + args))
+            else:  # at a box
+                box = args[-1]
+                if not go(self._nearest(station, self.box_stations.get((box, offset), []))):
+                    return None
+                out.append((name, (self.arm, station) + args + (offset,)))
+                if name == "ur_place":
+                    unfilled[box] -= 1
+                    checked.discard(box)
+                else:
+                    strays[box] -= 1
+            settle()
+        for x in sorted(self.goal_boxes, key=lambda b: self._ship_value(b)):
+            if x not in on_belt:
+                continue
+            for target in self.offsets:  # toward the drone, checking where the sensors are
+                if x not in on_belt:
+                    break
+                if (self.offset_value.get(target) or 0.0) <= (self.offset_value.get(offset) or 0.0):
+                    continue
+                if (x, target) in self.can_check or (x, target) in self.can_ship:
+                    if not belt(target):
+                        return None
+                    settle()
+        if on_belt & self.goal_boxes:
+            return None
+        return out
+
+    def _ship_value(self, box: str) -> float:
+        values = [self.offset_value.get(o) or 0.0 for x, o in self.can_ship if x == box]
+        return min(values, default=0.0)
+
+    def _belt_with_checks(self, target: str, offset: str, belt, settle, unfilled, strays, checked, on_belt) -> bool:
+        """Move the belt to ``target``, stopping first where a complete unchecked box can be checked."""
+        start = self.offset_value.get(offset) or 0.0
+        end = self.offset_value.get(target)
+        if end is None:
+            return False
+        for stop in self.offsets:
+            value = self.offset_value.get(stop) or 0.0
+            if not start < value < end:
+                continue
+            if any(x in on_belt and unfilled[x] <= 0 and strays[x] <= 0 and x not in checked
+                   and (x, stop) in self.can_check for x in self.boxes):
+                if not belt(stop):
+                    return False
+                settle()
+        return belt(target)
+
+    # ---- scheduling ---------------------------------------------------------------------------
+    def _id(self, ground: Ground) -> int:
+        gid = self._ids.get(ground)
+        if gid is None:
+            lits = action_literals(self.domain, ground[0], ground[1])
+            gid = self._ids[ground] = len(self._keys)
+            self._durations.append(evaluate_duration(lits, self.state0, 0.0))
+            effects = frozenset().union(*lits.adds.values(), *lits.dels.values())
+            fluent_writes = lits.fluents_written()
+            # what it writes, what it touches (atoms: conditions and effects; fluents: read or written)
+            self._keys.append((self._intern(list(effects) + [("f", f) for f in fluent_writes]),
+                               self._intern(list(lits.atoms_touched())
+                                            + [("f", f) for f in lits.fluents_read() | fluent_writes])))
+        return gid
+
+    def _intern(self, keys) -> Tuple[int, ...]:
+        return tuple(self._key_ids.setdefault(key, len(self._key_ids)) for key in keys)
+
+    def schedule(self, grounds: Sequence[Ground]) -> Tuple[List[Tuple[float, float]], float]:
+        """(start, duration) per action and the makespan: each action as early as the earlier actions
+        it interferes with allow (``repair`` "interference": one writes what the other touches, a
+        fluent one writes and the other reads or writes). Raises PlanActionError if an action does
+        not fit the domain."""
+        ids = [self._id(g) for g in grounds]
+        never = -1.0 - self.separation_s
+        written = [never] * len(self._key_ids)  # latest end of an earlier action writing the key
+        touched = [never] * len(self._key_ids)  # latest end of an earlier action touching the key
+        timing: List[Tuple[float, float]] = []
+        makespan, separation = 0.0, self.separation_s
+        for gid in ids:
+            writes, touches = self._keys[gid]
+            latest = never
+            for key in touches:
+                if written[key] > latest:
+                    latest = written[key]
+            for key in writes:
+                if touched[key] > latest:
+                    latest = touched[key]
+            start = max(0.0, latest + separation)
+            duration = self._durations[gid]
+            end = start + duration
+            for key in writes:
+                if written[key] < end:
+                    written[key] = end
+            for key in touches:
+                if touched[key] < end:
+                    touched[key] = end
+            timing.append((start, duration))
+            makespan = max(makespan, end)
+        return timing, makespan
+
+    def evaluate(self, tokens: Sequence[Token]) -> Optional[Tuple[float, List[Ground], List[Tuple[float, float]]]]:
+        grounds = self.decode(tokens)
+        if grounds is None:
+            return None
+        try:
+            timing, makespan = self.schedule(grounds)
+        except PlanActionError:
+            return None
+        return makespan, grounds, timing
+
+    def to_plan(self, grounds: Sequence[Ground], timing: Sequence[Tuple[float, float]], source: str) -> Plan:
+        return make_plan([(n, a, s, d) for (n, a), (s, d) in zip(grounds, timing)], source=source)
+
+
+def constructive_tokens(decoder: CellDecoder) -> Optional[List[Token]]:
+    """Decomposition by order: the boxes in the order they reach the drone, each filled at the first
+    belt offset where the arm reaches it, every slot with the unused part nearest that station.
+    None if the problem has strays or held parts (this construction does not handle them)."""
+    problem = decoder.problem
+    if _facts(problem, "stray_in") or _facts(problem, "holding"):
+        return None
+    slots_of: Dict[str, List[Tuple[str, str]]] = {}
+    slot_type = dict(_facts(problem, "slot_type"))
+    goal_slots = {a.args[0] for a in _goal_atoms(problem) if a.predicate == "filled"}
+    empty = {s for (s,) in _facts(problem, "slot_empty")}
+    for slot, box in _facts(problem, "slot_of"):
+        if slot in goal_slots and slot in empty and slot in slot_type:
+            slots_of.setdefault(box, []).append((slot, slot_type[slot]))
+    unused = dict(decoder.part_bin)
+    tokens: List[Token] = []
+    offset = next(iter(_facts(problem, "belt_at")), (None,))[0]
+    for box in sorted(slots_of, key=decoder._ship_value):
+        here = [o for o in decoder.offsets if (box, o) in decoder.box_stations
+                and (decoder.offset_value.get(o) or 0.0) >= (decoder.offset_value.get(offset) or 0.0)]
+        if not here:
+            return None
+        if here[0] != offset:
+            offset = here[0]
+            tokens.append(("shippingbox_move", (offset,)))
+        station = decoder.box_stations[(box, offset)][0]
+        for slot, kind in slots_of[box]:
+            parts = [p for p in unused if decoder.part_type.get(p) == kind]
+            if not parts:
+                return None
+
+            def distance(part: str) -> float:
+                stations = decoder.pick_stations.get(unused[part], [])
+                return min((0.0 if s == station else decoder.move_s.get((station, s), float("inf")) for s in stations),
+                           default=float("inf"))
+            part = min(parts, key=lambda p: (distance(p), p))
+            tokens.append(("ur_pick", (part, kind, unused.pop(part))))
+            tokens.append(("ur_place", (kind, slot, box)))
+    return tokens
+
+
+def constructive_plan(domain: Domain, problem: Problem) -> Optional[Plan]:
+    """The plan of :func:`constructive_tokens` (list-scheduled), or None (not the cell domain, or the
+    construction does not apply)."""
+    if not is_cell_domain(domain):
+        return None
+    decoder = CellDecoder(domain, problem)
+    tokens = constructive_tokens(decoder)
+    result = decoder.evaluate(tokens) if tokens is not None else None
+    return decoder.to_plan(result[1], result[2], "constructive (by order)") if result is not None else None
+
+
+def _goal_atoms(problem: Problem):
+    found = []
+
+    def walk(formula) -> None:
+        if hasattr(formula, "predicate"):
+            found.append(formula)
+        for child in getattr(formula, "operands", ()):
+            walk(child)
+    walk(problem.goal)
+    return found
+
+
+def _units(tokens: Sequence[Token]) -> List[Tuple[Token, ...]]:
+    """Arm units (an acquire up to its release) and single belt moves / leftovers."""
+    units: List[Tuple[Token, ...]] = []
+    current: List[Token] = []
+    for token in tokens:
+        if token[0] == "shippingbox_move" and not current:
+            units.append((token,))
+            continue
+        if token[0] == "shippingbox_move":  # a belt move inside an arm unit stays a unit of its own
+            units.append((token,))
+            continue
+        current.append(token)
+        if token[0] in _RELEASE:
+            units.append(tuple(current))
+            current = []
+    if current:
+        units.append(tuple(current))
+    return units
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """The best valid plan found (``plan`` is the input when nothing better was found)."""
+    plan: Plan
+    start_makespan: float
+    decoded_makespan: Optional[float]
+    evaluations: int
+    improvements: int
+    elapsed_s: float
+
+
+def _neighbour(units: List[Tuple[Token, ...]], decoder: CellDecoder, rng: random.Random) -> List[Tuple[Token, ...]]:
+    new = list(units)
+    move = rng.random()
+    n = len(new)
+    if move < 0.45 and n > 1:  # relocate a unit
+        i, j = rng.randrange(n), rng.randrange(n)
+        unit = new.pop(i)
+        new.insert(j, unit)
+    elif move < 0.6 and n > 1:  # swap two units
+        i, j = rng.randrange(n), rng.randrange(n)
+        new[i], new[j] = new[j], new[i]
+    elif move < 0.85:  # another part for a pick: swap with another pick's, or an unused one
+        picks = [(u, t) for u, unit in enumerate(new) for t, tok in enumerate(unit) if tok[0] == "ur_pick"]
+        if not picks:
+            return new
+        u, t = rng.choice(picks)
+        part, kind, _ = new[u][t][1]
+        used = {new[a][b][1][0] for a, b in picks}
+        unused = [p for p, k in decoder.part_type.items() if k == kind and p not in used and p in decoder.part_bin]
+        same = [(a, b) for a, b in picks if new[a][b][1][1] == kind and (a, b) != (u, t)]
+        if unused and (not same or rng.random() < 0.5):
+            other = rng.choice(unused)
+            new[u] = _replace(new[u], t, ("ur_pick", (other, kind, decoder.part_bin[other])))
+        elif same:
+            a, b = rng.choice(same)
+            mine, theirs = new[u][t], new[a][b]
+            new[u] = _replace(new[u], t, theirs)
+            new[a] = _replace(new[a], b, mine)
+    else:  # belt moves: retarget, drop or add one
+        belts = [u for u, unit in enumerate(new) if unit[0][0] == "shippingbox_move"]
+        choice = rng.random()
+        if belts and choice < 0.5:
+            new[rng.choice(belts)] = (("shippingbox_move", (rng.choice(decoder.offsets),)),)
+        elif belts and choice < 0.75:
+            new.pop(rng.choice(belts))
+        else:
+            new.insert(rng.randrange(n + 1), (("shippingbox_move", (rng.choice(decoder.offsets),)),))
+    return new
+
+
+def _replace(unit: Tuple[Token, ...], index: int, token: Token) -> Tuple[Token, ...]:
+    return unit[:index] + (token,) + unit[index + 1:]
+
+
+def improve_order(plan: Plan, domain: Domain, problem: Problem, validate: Validator, time_budget_s: float,
+                  seed: int = 0, clock: Callable[[], float] = time.monotonic,
+                  max_evaluations: Optional[int] = None, patience: int = 300, kick_moves: int = 3) -> SearchResult:
+    """Hill climbing on ``plan``'s token sequence for ``time_budget_s`` (or ``max_evaluations``),
+    restarting from ``kick_moves`` random moves of the best sequence after ``patience`` evaluations
+    without a new best; returns the best plan the validator accepts (``plan`` itself if none is
+    better)."""
+    started = clock()
+    decoder = CellDecoder(domain, problem) if is_cell_domain(domain) else None
+    tokens = decoder.tokens(plan) if decoder is not None else None
+    if tokens is None:
+        return SearchResult(plan, plan.makespan, None, 0, 0, clock() - started)
+    rng = random.Random(seed)
+    units = _units(tokens)
+    best_plan, best_makespan = plan, plan.makespan
+    first = decoder.evaluate(tokens)
+    current_cost = first[0] if first is not None else float("inf")
+    evaluations, improvements = 1, 0
+    if first is not None and first[0] < best_makespan - 1e-6:
+        candidate = decoder.to_plan(first[1], first[2], f"{plan.source} order search".strip())
+        if getattr(validate(candidate), "valid", False):
+            best_plan, best_makespan, improvements = candidate, first[0], 1
+    best_units, stale = units, 0
+    while clock() - started < time_budget_s and (max_evaluations is None or evaluations < max_evaluations):
+        if stale >= patience:  # iterated local search: restart from a random kick of the best sequence
+            units, stale = best_units, 0
+            for _ in range(kick_moves):
+                units = _neighbour(units, decoder, rng)
+            kicked = decoder.evaluate([t for unit in units for t in unit])
+            evaluations += 1
+            current_cost = kicked[0] if kicked is not None else float("inf")
+            continue
+        candidate_units = _neighbour(units, decoder, rng)
+        result = decoder.evaluate([t for unit in candidate_units for t in unit])
+        evaluations += 1
+        stale += 1
+        if result is None or result[0] > current_cost + 1e-9:
+            continue
+        units, current_cost = candidate_units, result[0]
+        if result[0] < best_makespan - 1e-6:
+            candidate = decoder.to_plan(result[1], result[2], f"{plan.source} order search".strip())
+            if getattr(validate(candidate), "valid", False):
+                best_plan, best_makespan, best_units, stale = candidate, result[0], candidate_units, 0
+                improvements += 1
+    return SearchResult(best_plan, plan.makespan, first[0] if first is not None else None, evaluations,
+                        improvements, clock() - started)

@@ -1,0 +1,111 @@
+"""Local search over a cell plan's action order (planner.order_search) and its place in the portfolio."""
+import os
+import sys
+import shlex
+from dataclasses import replace
+from types import SimpleNamespace
+
+import pytest
+
+from agile_cell.planning.pddl.parser import load_domain, load_problem, parse_problem
+from agile_cell.planning.plan import parse_plan_text, retimed_plan
+from agile_cell.planning.planner.anytime import AnytimePlanner
+from agile_cell.planning.planner.bound import lower_bound
+from agile_cell.planning.planner.generate import cell_problem_text
+from agile_cell.planning.planner.order_search import (CellDecoder, constructive_plan, improve_order,
+                                                      is_cell_domain)
+from agile_cell.planning.planner.repair import make_validator
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+DATA = os.path.join(ROOT, "test", "data")
+CELL_DOMAIN = os.path.join(ROOT, "pddl", "domain.pddl")
+CELL_PROBLEM = os.path.join(DATA, "planner", "cell_default_problem.pddl")
+CELL_PLAN = os.path.join(DATA, "planner", "cell_default_plan.pddl")
+
+
+@pytest.fixture(scope="module")
+def cell():
+    domain = load_domain(CELL_DOMAIN)
+    problem = load_problem(CELL_PROBLEM, domain)
+    return domain, problem, make_validator(domain, problem), parse_plan_text(open(CELL_PLAN).read())
+
+
+def test_a_plans_tokens_decode_to_a_valid_plan_as_long(cell):
+    domain, problem, validate, plan = cell
+    decoder = CellDecoder(domain, problem)
+    tokens = decoder.tokens(plan)
+    assert [name for name, _ in tokens].count("ur_pick") == 12 and all(n != "ur_move" for n, _ in tokens)
+    makespan, grounds, timing = decoder.evaluate(tokens)
+    decoded = decoder.to_plan(grounds, timing, "decoded")
+    assert validate(decoded).valid
+    def work(actions):
+        return sorted(a.signature() for a in actions if a.name != "ur_move")
+    assert work(decoded.actions) == work(plan.actions)  # the arm's moves are derived (LPG's detours merged)
+    assert makespan <= plan.makespan + 0.05
+
+
+def test_search_returns_a_valid_plan_no_longer_and_above_the_bound(cell):
+    domain, problem, validate, plan = cell
+    result = improve_order(plan, domain, problem, validate, time_budget_s=600.0, seed=0, max_evaluations=400)
+    assert result.evaluations == 400
+    assert validate(result.plan).valid
+    assert lower_bound(domain, problem).value_s <= result.plan.makespan <= plan.makespan
+    assert result.plan.makespan < plan.makespan - 1.0  # LPG's plan has idle time and detours
+
+
+def test_an_infeasible_order_is_never_returned(cell):
+    domain, problem, validate, plan = cell
+    decoder = CellDecoder(domain, problem)
+    tokens = decoder.tokens(plan)
+    last_place = max(i for i, t in enumerate(tokens) if t[0] == "ur_place")
+    assert decoder.evaluate(tokens[:last_place] + tokens[last_place + 1:]) is None  # a box never complete
+    assert decoder.evaluate([t for t in tokens if t[0] != "shippingbox_move"]) is not None  # boxes moved at the end
+    assert decoder.decode([("ur_place", tokens[1][1])] + tokens) is not None  # the validator checks the gripper
+    never = lambda candidate: SimpleNamespace(valid=False)
+    result = improve_order(plan, domain, problem, never, time_budget_s=600.0, max_evaluations=100)
+    assert result.plan is plan
+
+
+def test_other_domains_are_left_alone():
+    domain = load_domain(os.path.join(ROOT, "pddl", "paper", "domain.pddl"))
+    problem = load_problem(os.path.join(ROOT, "pddl", "paper", "problem.pddl"), domain)
+    plan = parse_plan_text(open(os.path.join(DATA, "paper", "optimal_plan.txt")).read())
+    assert not is_cell_domain(domain)
+    result = improve_order(plan, domain, problem, make_validator(domain, problem), time_budget_s=600.0)
+    assert result.plan is plan and result.evaluations == 0
+    assert constructive_plan(domain, problem) is None
+
+
+def test_constructive_plan_by_order_is_valid_for_a_generated_problem():
+    domain = load_domain(CELL_DOMAIN)
+    problem = parse_problem(cell_problem_text(24, 4), domain)
+    plan = constructive_plan(domain, problem)
+    validate = make_validator(domain, problem)
+    assert plan is not None and validate(plan).valid
+    better = improve_order(plan, domain, problem, validate, time_budget_s=600.0, max_evaluations=200)
+    assert validate(better.plan).valid and better.plan.makespan <= plan.makespan
+
+
+def test_the_portfolio_keeps_the_improvers_plan_when_it_validates_and_is_shorter():
+    fake = os.path.join(DATA, "planner", "fake_planner.py")
+    replay = os.path.join(DATA, "lpg_outputs", "minicell_n5_seed1")
+    template = " ".join(shlex.quote(w) for w in [sys.executable, fake, "--replay", f"1={replay}"]) + \
+        " -o DOMAIN -f PROBLEM -n 5 -cputime TIMEOUT -seed SEED -out OUTPUT"
+
+    def validate(plan):
+        return SimpleNamespace(valid=True, reason="valid", metric_value=plan.makespan)
+    budgets = []
+
+    def halve(plan, budget_s):
+        budgets.append(budget_s)
+        return retimed_plan(plan, [(a.start_s / 2, a.duration_s / 2) for a in plan.actions])
+    planner = AnytimePlanner(template, validate=validate, max_planning_time_s=20.0, workers=1, seeds=[1],
+                             improve=halve, improve_time_s=5.0)
+    domain_path = os.path.join(DATA, "planner", "minicell_domain.pddl")
+    problem_path = os.path.join(DATA, "planner", "minicell_problem.pddl")
+    result = planner.plan(domain_path, problem_path)
+    assert len(budgets) == 1 and 0 < budgets[0] <= 5.0
+    assert result.searched_from is not None and result.metric == pytest.approx(result.searched_from / 2)
+    assert result.improvements[-1].metric == result.metric and result.plan.planner_seed == 1
+    with pytest.raises(ValueError):
+        AnytimePlanner(template, max_planning_time_s=2.0, improve=halve, improve_time_s=2.0)
