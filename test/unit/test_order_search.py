@@ -109,3 +109,47 @@ def test_the_portfolio_keeps_the_improvers_plan_when_it_validates_and_is_shorter
     assert result.improvements[-1].metric == result.metric and result.plan.planner_seed == 1
     with pytest.raises(ValueError):
         AnytimePlanner(template, max_planning_time_s=2.0, improve=halve, improve_time_s=2.0)
+
+
+def _dispatch_with_planned_durations(plan, domain):
+    """Run ``plan``'s esterel graph with a fake clock, every action taking its planned duration."""
+    from agile_cell.planning.dispatch import ACTION_ENABLED, ACTION_SUCCEEDED_TO_GOAL_STATE, EsterelDispatcher
+    from agile_cell.planning.esterel import build_esterel_graph, graph_defect
+    graph = build_esterel_graph(plan, domain)
+    assert graph_defect(graph) is None
+    clock = SimpleNamespace(now_s=0.0)
+    dispatched = []
+    dispatcher = EsterelDispatcher(graph, lambda: clock.now_s, dispatched.append, lambda action: True,
+                                   wait_for_planned_start=False)  # the graph alone orders the actions
+    running, seen, result = {}, 0, dispatcher.tick()
+    for _ in range(10 * len(plan.actions) + 10):
+        if result is not None:
+            break
+        for action in dispatched[seen:]:
+            running[action.action_id] = clock.now_s + action.duration_s
+        seen = len(dispatched)
+        assert running, "the dispatch waits for nothing"
+        action_id = min(running, key=running.get)
+        clock.now_s = running.pop(action_id)
+        assert dispatcher.on_feedback(action_id, ACTION_ENABLED)
+        assert dispatcher.on_feedback(action_id, ACTION_SUCCEEDED_TO_GOAL_STATE)
+        result = dispatcher.tick()
+    return result
+
+
+def test_the_searched_plan_dispatches_in_an_order_the_validator_accepts(cell):
+    """The esterel graph of a searched plan (belt moves beside picks, checks right after the last
+    place) orders what it must: executed with the planned durations, the dispatch's own start times
+    make a valid plan of about the planned makespan."""
+    domain, problem, validate, plan = cell
+    searched = improve_order(plan, domain, problem, validate, time_budget_s=600.0, seed=1, max_evaluations=400).plan
+    result = _dispatch_with_planned_durations(searched, domain)
+    assert result is not None and result.success
+    # the dispatcher starts an action the instant its predecessors end: 2 ms more per later dispatch
+    # separate them as the validator wants, keeping the dispatch order
+    rank = {e.action_id: i for i, e in enumerate(sorted(result.executed, key=lambda e: e.start_s))}
+    start = {e.action_id: e.start_s + 0.002 * rank[e.action_id] for e in result.executed}
+    executed = retimed_plan(searched, [(start[a.action_id], a.duration_s) for a in searched.actions])
+    assert validate(executed).valid, validate(executed).reason
+    assert len(result.executed) == len(searched.actions)
+    assert executed.makespan <= searched.makespan + 0.002 * len(searched.actions)

@@ -74,6 +74,9 @@ class AnytimeResult:
     #: the best plan's metric before the order search (None: no search ran), and the search's time
     searched_from: Optional[float] = None
     search_s: float = 0.0
+    #: the makespan of the planner's plan behind the best plan before the search (as printed, before
+    #: rescheduling or repair)
+    raw_makespan: Optional[float] = None
 
     @property
     def success(self) -> bool:
@@ -189,6 +192,15 @@ class AnytimePlanner:
                 events.put(("error", run_id, error))
 
         cancelled = False
+        searched_from: Optional[float] = None
+        search_s, searched = 0.0, False
+
+        def search() -> None:
+            nonlocal searched_from, search_s, searched
+            searched, searched_from, began = True, state.best_metric, self.clock()
+            self._search(state, started, cache, callback)
+            search_s = self.clock() - began
+
         while True:
             now = self.clock()
             if cancel_event is not None and cancel_event.is_set():
@@ -196,6 +208,10 @@ class AnytimePlanner:
             stopping = stop.is_set() or now >= deadline or cancelled
             if stopping:
                 stop.set()
+                # the search starts at once: stopped planners may take a while to end on a busy machine
+                if not searched and not cancelled and not errors and self.improve is not None \
+                        and state.best_plan is not None:
+                    search()
             while not stopping and seeds_left and len(active) < self.workers:
                 remaining = deadline - now
                 if remaining < self.min_run_budget_s:
@@ -240,11 +256,8 @@ class AnytimePlanner:
                 runs.append(event[2])
         if errors:
             raise errors[0]
-        searched_from, search_s = None, 0.0
-        if self.improve is not None and state.best_plan is not None and not cancelled:
-            searched_from, search_s = state.best_metric, self.clock()
-            self._search(state, started, cache, callback)
-            search_s = self.clock() - search_s
+        if not searched and self.improve is not None and state.best_plan is not None and not cancelled:
+            search()  # every run ended before the deadline
         elapsed = self.clock() - started
         reason = self._reason(state, runs, elapsed)
         return AnytimeResult(
@@ -252,7 +265,8 @@ class AnytimePlanner:
             found_at_s=state.best_found_at_s, elapsed_s=elapsed, improvements=list(state.improvements),
             runs=runs, first_plan_at_s=state.first_plan_at_s, first_valid_at_s=state.first_valid_at_s,
             plans_total=state.total, plans_valid=state.valid, plans_repaired=state.repaired,
-            plans_invalid=state.invalid, cancelled=cancelled, searched_from=searched_from, search_s=search_s)
+            plans_invalid=state.invalid, cancelled=cancelled, searched_from=searched_from, search_s=search_s,
+            raw_makespan=state.best_raw_makespan)
 
     def _search(self, state: "_Progress", started: float,
                 cache: Dict[Tuple[PlannedAction, ...], Tuple[bool, str, Optional[float]]],
@@ -289,6 +303,7 @@ class AnytimePlanner:
                   callback: Optional[ImprovementCallback]) -> bool:
         """Validate (and if needed repair) one plan; True if it became the best."""
         state.total += 1
+        raw_makespan = plan.makespan
         if state.first_plan_at_s is None:
             state.first_plan_at_s = found_at_s
         ok, reason, metric = self._check(plan, cache)
@@ -331,6 +346,7 @@ class AnytimePlanner:
         best_plan = replace(best_plan, metric=best_metric,
                             planner_seed=best_plan.planner_seed if best_plan.planner_seed is not None else seed)
         state.best_plan, state.best_metric, state.best_found_at_s = best_plan, best_metric, found_at_s
+        state.best_raw_makespan = raw_makespan
         state.improvements.append(Improvement(found_at_s, best_metric, best_plan.makespan, seed, repaired))
         if callback is not None:
             callback(found_at_s, best_plan, best_metric)
@@ -377,6 +393,7 @@ class _Progress:
     best_plan: Optional[Plan] = None
     best_metric: Optional[float] = None
     best_found_at_s: Optional[float] = None
+    best_raw_makespan: Optional[float] = None
     first_plan_at_s: Optional[float] = None
     first_valid_at_s: Optional[float] = None
     first_invalid_reason: str = ""

@@ -8,16 +8,18 @@ valid makespan and the ratio plain / portfolio (> 1: the portfolio's plan is sho
 
     scripts/bench_planner --budgets 10 60
     scripts/bench_planner --quick
+    scripts/bench_planner --suite     # bounds, gaps and each technique's share (bench_suite.py)
 """
 import argparse
 import os
 import resource
 import sys
 
-from agile_cell.package_paths import PackageNotFound, paper_problem_paths
+from agile_cell.package_paths import PackageNotFound, package_file, paper_problem_paths
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.pddl.parser import load_domain, load_problem
 from agile_cell.planning.planner.anytime import make_checked_planner
+from agile_cell.planning.planner.bench_suite import main_suite
 from agile_cell.planning.planner.lpg import ANYTIME_LPG_COMMAND, run_lpg_once
 from agile_cell.planning.planner.repair import make_validator
 
@@ -70,7 +72,19 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=1, help="seed of the plain run and first portfolio seed")
     parser.add_argument("--same-wall", action="store_true", help="give the portfolio the budget as wall time")
     parser.add_argument("--quick", action="store_true", help="one short budget (2 s)")
+    parser.add_argument("--suite", action="store_true",
+                        help="the issue-14 problems: bound, best makespan, gap, share of each technique")
+    parser.add_argument("--search-share", type=float, default=1 / 3,
+                        help="--suite: share of the wall budget given to the order search (default 1/3)")
     args = parser.parse_args()
+    if args.suite:
+        if not 0 <= args.search_share <= 0.5:
+            parser.error("--search-share must be in [0, 0.5]")
+        try:
+            return main_suite(package_file, args.workers, args.search_share, args.seed)
+        except (PackageNotFound, PlanningError) as error:
+            print(f"bench_planner: {error}", file=sys.stderr)
+            return 1
     try:
         args.domain, args.problem = paper_problem_paths(args.domain, args.problem)
     except PackageNotFound as error:
