@@ -2,4 +2,7 @@
 
 Pure python, no rospy. ``run_planner`` runs one planner process and collects its plans;
 ``AnytimePlanner`` runs several seeds in parallel, validates (and repairs) every plan and keeps the best.
+``order_search`` shortens a cell plan by local search over its order, ``bound`` computes lower bounds
+on the makespan, ``generate`` writes cell problems of any size (benchmarks). Imports only
+``agile_cell.planning`` (and, in the benchmarks' command-line defaults, ``agile_cell.package_paths``).
 """

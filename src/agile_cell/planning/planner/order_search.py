@@ -127,7 +127,7 @@ class CellDecoder:
 
         def go(to: Optional[str]) -> bool:
             nonlocal station
-            if to is None:
+            if to is None or station is None:  # no station to go to, or the arm's is unknown
                 return False
             if to != station:
                 out.append(("ur_move", (self.arm, station, to)))
