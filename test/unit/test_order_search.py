@@ -153,3 +153,23 @@ def test_the_searched_plan_dispatches_in_an_order_the_validator_accepts(cell):
     assert validate(executed).valid, validate(executed).reason
     assert len(result.executed) == len(searched.actions)
     assert executed.makespan <= searched.makespan + 0.002 * len(searched.actions)
+
+
+def test_without_a_plan_at_the_search_time_the_planners_go_on():
+    """The planners stop early for the improver only once there is a plan to improve."""
+    fake = os.path.join(DATA, "planner", "fake_planner.py")
+    replay = os.path.join(DATA, "lpg_outputs", "minicell_n5_seed1")
+    template = " ".join(shlex.quote(w) for w in [sys.executable, fake, "--delay-s", "4", "--replay",
+                                                 f"1={replay}"]) + \
+        " -o DOMAIN -f PROBLEM -n 5 -cputime TIMEOUT -seed SEED -out OUTPUT"
+    budgets = []
+
+    def keep(plan, budget_s):
+        budgets.append(budget_s)
+        return plan
+    planner = AnytimePlanner(template, validate=lambda plan: SimpleNamespace(valid=True, reason="", metric_value=1.0),
+                             max_planning_time_s=10.0, workers=1, seeds=[1], improve=keep, improve_time_s=8.0)
+    result = planner.plan(os.path.join(DATA, "planner", "minicell_domain.pddl"),
+                          os.path.join(DATA, "planner", "minicell_problem.pddl"))
+    assert result.success  # the first plan comes after the planners' early stop (2 s), and is kept
+    assert len(budgets) == 1 and budgets[0] < 8.0 and result.searched_from == 1.0

@@ -7,8 +7,9 @@ seed starts. With ``restart_s``, each run gets at most that budget and the next 
 idle core, 10 seeds: nearly every seed's 3 s plan is already there at 1.5 s, so best-of-4 short runs
 beat best-of-2 long ones there; in the demo at real time on 2 cores, where the runs share the cores
 with the cell, they did not: 101.7 vs 100.3). With an improver (``improve``, e.g. the order search of
-``order_search.py``), the planners stop ``improve_time_s`` before the end and the improver gets the
-best plan for that time; its plan is kept if it validates and is better. Every plan is validated as
+``order_search.py``), the planners stop ``improve_time_s`` before the end if there is a valid plan
+by then (else they go on, and the improver gets what is left after the first one) and the improver
+gets the best plan for that time; its plan is kept if it validates and is better. Every plan is validated as
 it appears; an invalid plan is repaired if a repairer is
 given (LPG's stale durations, see ``repair.py``) and its candidates are validated in turn. The best
 valid plan (by the validator's metric value, else the makespan) is kept, and
@@ -165,7 +166,9 @@ class AnytimePlanner:
         """
         callback = on_improvement or self.on_improvement
         started = self.clock()
-        deadline = started + self.max_planning_time_s - self.improve_time_s
+        deadline = started + self.max_planning_time_s
+        # with an improver, the planners stop this early once there is a valid plan to improve
+        search_at = deadline - self.improve_time_s
         seeds: Iterator[int] = iter(self.seeds) if self.seeds is not None else itertools.count(1)
         if not self.has_seed:
             seeds = iter([None])  # type: ignore[list-item]
@@ -205,7 +208,8 @@ class AnytimePlanner:
             now = self.clock()
             if cancel_event is not None and cancel_event.is_set():
                 cancelled = True
-            stopping = stop.is_set() or now >= deadline or cancelled
+            stopping = stop.is_set() or now >= deadline or cancelled or \
+                (self.improve is not None and now >= search_at and state.best_plan is not None)
             if stopping:
                 stop.set()
                 # the search starts at once: stopped planners may take a while to end on a busy machine
@@ -234,7 +238,7 @@ class AnytimePlanner:
                 continue
             if event[0] == "plan":
                 _, seed, found_at_s, plan = event
-                if found_at_s > self.max_planning_time_s - self.improve_time_s + 0.05:
+                if found_at_s > self.max_planning_time_s + 0.05 or searched:
                     continue
                 improved = self._consider(plan, seed, found_at_s, cache, state, callback)
                 if improved and self._good_enough(state.best_metric):
@@ -250,7 +254,7 @@ class AnytimePlanner:
         # plans queued by runs that ended in the same instant
         while not events.empty():
             event = events.get_nowait()
-            if event[0] == "plan" and event[2] <= self.max_planning_time_s - self.improve_time_s + 0.05:
+            if event[0] == "plan" and event[2] <= self.max_planning_time_s + 0.05 and not searched:
                 self._consider(event[3], event[1], event[2], cache, state, callback)
             elif event[0] == "done":
                 runs.append(event[2])
