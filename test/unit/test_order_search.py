@@ -2,7 +2,6 @@
 import os
 import sys
 import shlex
-from dataclasses import replace
 from types import SimpleNamespace
 
 import pytest

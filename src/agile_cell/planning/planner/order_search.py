@@ -21,7 +21,7 @@ from __future__ import annotations
 import random
 import time
 from dataclasses import dataclass
-from typing import Callable, Dict, List, Optional, Sequence, Set, Tuple
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 from agile_cell.planning.action_literals import PlanActionError, action_literals, evaluate_duration
 from agile_cell.planning.pddl.model import Domain, FluentRef, Problem
@@ -354,10 +354,7 @@ def _units(tokens: Sequence[Token]) -> List[Tuple[Token, ...]]:
     units: List[Tuple[Token, ...]] = []
     current: List[Token] = []
     for token in tokens:
-        if token[0] == "shippingbox_move" and not current:
-            units.append((token,))
-            continue
-        if token[0] == "shippingbox_move":  # a belt move inside an arm unit stays a unit of its own
+        if token[0] == "shippingbox_move":  # also one inside an arm unit: a unit of its own
             units.append((token,))
             continue
         current.append(token)
