@@ -12,7 +12,7 @@
   <arg name="max_planning_time_s" default="10" doc="wall-clock budget of one planning call"/>
   <arg name="workers" default="0" doc="parallel planner runs (0 = number of cores)"/>
   <arg name="restart_s" default="0" doc="budget of each planner run, then the next seed (0 = no restarts)"/>
-  <arg name="order_search_s" default="1" doc="cell domain: last s of the budget spent reordering the best plan (0 = off)"/>
+  <arg name="order_search_s" default="0" doc="cell domain: last s of the budget spent reordering the best plan (0 = off)"/>
   <arg name="allowed_planners" default="" doc="program basenames planner commands may run, e.g. 'lpg' ('' = any, as ROSPlan)"/>
 
   <node name="$(arg node_name)" pkg="agile_cell" type="planner_interface" output="screen"

@@ -54,7 +54,7 @@ class PlannerInterfaceConfig:
     max_planning_time_s: float = seconds(10.0)
     workers: int = integer(0, ge=0, le=MAX_WORKERS, then=_cores)
     restart_s: float = seconds(0.0, positive=False)
-    order_search_s: float = seconds(1.0, positive=False)
+    order_search_s: float = seconds(0.0, positive=False)
     epsilon_s: float = number(0.001, ge=0.0, le=1.0)
     repair_plans: bool = flag(True)
     allowed_planners: Tuple[str, ...] = items((), split=True)
@@ -125,10 +125,11 @@ class PlannerInterfaceNode:
         * **~workers** (int, number of cores): parallel planner runs.
         * **~restart_s** (float, 0): with a SEED placeholder, each run gets at most this budget and the
           next seed starts after it (restarts); 0: every run gets the remaining budget.
-        * **~order_search_s** (float, 1): cell domain only: the planners stop this long before the end
-          of the budget (at most half of it) and the best plan's arm work and belt moves are reordered
-          by local search for that time (``planner.order_search``); the result is published only if the
-          validator accepts it and it is shorter. 0: off.
+        * **~order_search_s** (float, 0 = off): cell domain only: once there is a valid plan, the
+          planners stop this long before the end of the budget (at most half of it) and the best plan's
+          arm work and belt moves are reordered by local search for that time (``planner.order_search``);
+          the result is published only if the validator accepts it and it is shorter. Off by default:
+          in the demo its plans led to place failures (see README, "Plans near a bound").
         * **~epsilon_s** (float, 0.001): validator tolerance; **~repair_plans** (bool, true).
         * **~allowed_planners** (list of str, or a comma-separated string; [] = any): program basenames
           a planner command (the parameter's or a request's) may run, e.g. ``[lpg]``. Empty, the
