@@ -15,6 +15,7 @@
   <arg name="replan_planning_time_s" default="1.5" doc="wall s of planning for a replan (time from a failure or change to the new plan)"/>
   <arg name="planner_workers" default="0" doc="parallel planner runs (0 = number of cores)"/>
   <arg name="planner_restart_s" default="0" doc="budget of each planner run, then the next seed (0 = no restarts; 1.5 s runs gave no better default-trial plan at real time on 2 cores: 101.7 vs 100.3)"/>
+  <arg name="planner_order_search_s" default="0" doc="last s of the planning budget spent reordering the best plan's arm work and belt moves (0 = off; 1 s: default-trial plans of 92-99 s instead of 100-102, but in 3 of 3 runs a place failed and 2 of them scored 18/36; README, Plans near a bound)"/>
   <arg name="duration_model" default="$(find agile_cell)/config/duration_model.yaml" doc="calibrated duration factors"/>
   <arg name="seed" default="0" doc="seed of the sensor noise"/>
   <arg name="max_replans" default="10"/>
@@ -35,6 +36,7 @@
     <arg name="max_planning_time_s" value="$(arg max_planning_time_s)"/>
     <arg name="workers" value="$(arg planner_workers)"/>
     <arg name="restart_s" value="$(arg planner_restart_s)"/>
+    <arg name="order_search_s" value="$(arg planner_order_search_s)"/>
     <arg name="use_simulated_actions" value="false"/>
     <arg name="max_replans" value="$(arg max_replans)"/>
     <arg name="output_dir" value="$(arg output_dir)"/>
