@@ -11,7 +11,7 @@ import rospy
 import rostest
 
 from agile_cell.cell.naming import FAULTY_KIND
-from test_demo_default import TRIAL_TIMEOUT_S, DemoWatcher, wait_for
+from test_demo_default import DemoWatcher, finished_report
 
 PKG = "agile_cell"
 
@@ -28,30 +28,36 @@ def population_warnings() -> List[str]:
     return lines
 
 
+def check_no_failed_action_repeated(test: unittest.TestCase, actions: List[dict]) -> None:
+    """No action that failed was dispatched again identically (the loop learns from failure)."""
+    failed = Counter(a["action"] for a in actions if not a["succeeded"])
+    test.assertTrue(all(n == 1 for n in failed.values()), f"a failed action was dispatched again: {failed}")
+
+
+def check_faulty_discards(test: unittest.TestCase, actions: List[dict], warnings: List[str]) -> None:
+    """Every faulty product quality control reports in a box (at most ``~faulty_products``) is
+    discarded once, and so is every held part the population called faulty because no place reached
+    it; no other part is discarded as faulty. (Whether the plan picks the trial's faulty disk at all
+    depends on the plan: a good spare may do.)"""
+    reported = [w for w in warnings if "reports a faulty product" in w]
+    test.assertLessEqual(len(reported), rospy.get_param("~faulty_products"), reported)
+    stuck = [w for w in warnings if "calls it faulty" in w]
+    discards = [a["action"] for a in actions if a["kind"] == "ur_discard" and a["succeeded"]
+                and a["action"].rstrip(")").split()[-1] == FAULTY_KIND]
+    test.assertEqual(len(discards), len(reported) + len(stuck), (discards, reported, stuck))
+
+
 class TestDemoAgility(unittest.TestCase):
     def test_combined_agility_trial_reaches_its_achievable_maximum(self):
-        watcher = DemoWatcher()
-        self.assertTrue(wait_for(watcher.ended, TRIAL_TIMEOUT_S),
-                        f"the trial did not end; competition states {watcher.states}")
-        report = watcher.wait_for_kpi()
-        self.assertIsNotNone(report, f"no fresh kpi.json in {watcher.output_dir}")
-        self.assertIsNone(report.get("planning_gave_up"))
-        self.assertEqual(report["game_score"], watcher.expected_score, report)
+        report = finished_report(self, DemoWatcher())
         warnings = population_warnings()
         unreachable = [w for w in warnings if "cannot be picked by any grasp" in w]
         self.assertEqual(len(unreachable), 1, unreachable)
         given_up = [w for w in warnings if "insufficient products" in w]
         self.assertEqual(len(given_up), 1, given_up)
         actions = report["actions"]
-        failed = Counter(a["action"] for a in actions if not a["succeeded"])
-        self.assertTrue(all(n == 1 for n in failed.values()), f"a failed action was dispatched again: {failed}")
-        # every faulty product quality control reports in a box is discarded once, no more (whether
-        # the plan picks the trial's faulty disk at all depends on the plan: a good spare may do)
-        reported = [w for w in warnings if "reports a faulty product" in w]
-        self.assertLessEqual(len(reported), rospy.get_param("~faulty_products"), reported)
-        discards = [a["action"] for a in actions if a["kind"] == "ur_discard" and a["succeeded"]
-                    and a["action"].rstrip(")").split()[-1] == FAULTY_KIND]
-        self.assertEqual(len(discards), len(reported), (discards, reported))
+        check_no_failed_action_repeated(self, actions)
+        check_faulty_discards(self, actions, warnings)
         # the disk dropped half on its slot is taken off it
         cleared = [a["action"] for a in actions if a["kind"] == "ur_clear_slot" and a["succeeded"]]
         self.assertGreaterEqual(len(cleared), 1, [a["action"] for a in actions])

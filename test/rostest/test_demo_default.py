@@ -59,6 +59,18 @@ class DemoWatcher:
         return kpi[-1]
 
 
+def finished_report(test: unittest.TestCase, watcher: DemoWatcher) -> dict:
+    """Wait for the trial's end and its fresh kpi.json; assert the loop did not give up and the score
+    is the expected one. Returns the report."""
+    test.assertTrue(wait_for(watcher.ended, TRIAL_TIMEOUT_S),
+                    f"the trial did not end; competition states {watcher.states}")
+    report = watcher.wait_for_kpi()
+    test.assertIsNotNone(report, f"no fresh kpi.json in {watcher.output_dir}")
+    test.assertIsNone(report.get("planning_gave_up"))
+    test.assertEqual(report["game_score"], watcher.expected_score, report)
+    return report
+
+
 class TestDemoDefault(unittest.TestCase):
     def test_default_trial_scores_full_marks(self):
         watcher = DemoWatcher()
