@@ -1,11 +1,12 @@
 # agile_cell: the two commands of the README.
-#   make demo [TRIAL=config/trials/default.yaml] [OUT=output] [GUI=1]
+#   make demo [TRIAL=config/trials/default.yaml] [OUT=output] [GUI=1] [ARGS='name:=value ...']
 #   make test
 SHELL := /bin/bash
 ROOT  := $(abspath $(dir $(lastword $(MAKEFILE_LIST))))
 TRIAL ?= config/trials/default.yaml
 OUT   ?= output
 GUI   ?= 0
+ARGS  ?=
 ENV   := source $(ROOT)/setup.bash &&
 
 .PHONY: demo test bootstrap unit rostest clean
@@ -14,7 +15,7 @@ bootstrap:
 	@$(ROOT)/scripts/bootstrap.sh
 
 demo: bootstrap
-	@$(ENV) $(ROOT)/scripts/run_demo.sh "$(TRIAL)" "$(OUT)" "$(GUI)"
+	@$(ENV) $(ROOT)/scripts/run_demo.sh "$(TRIAL)" "$(OUT)" "$(GUI)" true 1.0 $(ARGS)
 
 test: bootstrap
 	@$(ENV) $(ROOT)/scripts/run_tests.sh

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # make demo: runs demo.launch headless on a trial and exits 0 when the trial ended (the demo
 # supervisor wrote kpi.json after the cell reached end_game/done), non-zero otherwise (a crash,
-# a setup failure, no end). Usage: run_demo.sh [TRIAL] [OUT] [GUI 0|1] [VIZ true|false] [RTF]
+# a setup failure, no end). Usage: run_demo.sh [TRIAL] [OUT] [GUI 0|1] [VIZ true|false] [RTF] [name:=value ...]
+# (the name:=value words after RTF are passed to demo.launch as they are, e.g. planner_order_search_s:=1)
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 TRIAL="$(cd "$ROOT" && realpath "${1:-config/trials/default.yaml}")" || { echo "run_demo: no trial '${1:-}'" >&2; exit 2; }
@@ -37,7 +38,7 @@ export ROS_MASTER_URI="http://localhost:$port"
 echo "run_demo: ROS master $ROS_MASTER_URI (export ROS_MASTER_URI=$ROS_MASTER_URI to inspect the run)"
 start=$(date +%s)
 roslaunch -p "$port" agile_cell demo.launch trial:="$TRIAL" output_dir:="$OUT" gui:="$gui" viz:="$VIZ" \
-    real_time_factor:="$RTF"
+    real_time_factor:="$RTF" "${@:6}"
 status=$?
 wall=$(( $(date +%s) - start ))
 verdict=1

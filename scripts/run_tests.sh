@@ -33,7 +33,10 @@ for t in test/rostest/*.test; do
       && grep -q "RESULT: SUCCESS" "$RESULTS/${name%.test}.log"; then
     passed+=("$name ($(( $(date +%s) - start )) s)")
   else
-    failed+=("$name ($(( $(date +%s) - start )) s)")
+    # the first line of each failure rostest reports (the assertion), for the summary below
+    why="$(grep -A1 -h '\]\[FAILURE\]\|\]\[ERROR\]' "$RESULTS/${name%.test}.log" | grep -v '^\[\|^--' \
+           | head -n 2 | cut -c1-400 | tr '\n' ' ')"
+    failed+=("$name ($(( $(date +%s) - start )) s): ${why:-see its log}")
     echo "---- $name FAILED; last lines of its log ----"
     tail -n 40 "$RESULTS/${name%.test}.log"
   fi
