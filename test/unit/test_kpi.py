@@ -147,6 +147,20 @@ def test_a_goal_change_is_timed_from_the_order_that_caused_it():
     assert replan.cause == "goals_changed" and replan.event_s == 15.0 and replan.latency_s == pytest.approx(2.0)
 
 
+
+def test_a_later_goal_change_without_an_order_is_not_timed_from_an_old_order():
+    timeline = ReplanTimeline()
+    timeline.on_order(0.0)
+    timeline.on_cycle_start(0.1)
+    timeline.on_order(20.0)
+    timeline.on_cycle_failed(21.0, cycle=0, cause="goals_changed", gave_up=False)
+    timeline.on_cycle_start(21.0)
+    timeline.on_dispatch(23.0, plan_id=1)
+    timeline.on_cycle_failed(128.9, cycle=1, cause="goals_changed", gave_up=False)   # a slot given up
+    timeline.on_dispatch(130.0, plan_id=2)
+    assert [(r.event_s, r.latency_s) for r in timeline.finish()] == [(20.0, pytest.approx(3.0)),
+                                                                     (128.9, pytest.approx(1.1))]
+
 def test_a_chain_of_failed_cycles_gives_one_replan_each_timed_to_the_plan_that_ran():
     timeline = ReplanTimeline()
     timeline.on_dispatch(1.0, plan_id=1)

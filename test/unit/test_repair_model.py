@@ -82,6 +82,19 @@ def test_strays_keep_their_names_and_a_quality_report_lasts_until_its_product_le
     assert good.filled == {"s0"} and not good.strays
 
 
+
+def test_a_good_product_placed_where_a_faulty_one_was_taken_out_fills_the_slot_with_no_reading_between():
+    watch = BoxWatch()
+    disk = Product("disk_part", (-0.1, -0.2, 0.0), IDENTITY_QUAT)
+    watch.quality_control(BOX, [(-0.1, -0.2, 0.0)])
+    (faulty,) = watch.read(BOX, SLOTS, [disk]).strays
+    assert faulty.faulty and faulty.blocks == "s0"
+    watch.taken_out(faulty.name)              # a take-out of it succeeded; no camera saw the box since
+    good = watch.read(BOX, SLOTS, [disk])     # the replacement lies where the faulty one lay
+    assert good.filled == {"s0"} and not good.strays
+    watch.taken_out("stray_9")                # unknown: nothing happens
+    assert watch.read(BOX, SLOTS, [disk]).filled == {"s0"}
+
 # ---- knowledge ----------------------------------------------------------------------------------------------
 
 def test_static_knowledge_has_the_repair_facts_and_durations():

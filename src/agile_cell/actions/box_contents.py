@@ -166,6 +166,14 @@ class BoxWatch:
         self.faulty_xy[box] = [tuple(xy) for xy in faulty_xy]
         return new
 
+    def taken_out(self, name: str) -> None:
+        """The stray ``name`` left its box (an action took it out): forget it and the quality-control
+        reports about it, so that a product placed where it lay is judged by its own reports."""
+        stray = self.strays.pop(name, None)
+        if stray is not None:
+            self.faulty_xy[stray.box] = [xy for xy in self.faulty_xy.get(stray.box, [])
+                                         if planar_distance(xy, stray.xyz) > FAULTY_MATCH_M]
+
     def read(self, box: str, slots: Sequence[Slot], products: Sequence[Product]) -> BoxReading:
         """Read ``box``'s ``products`` (box frame); forgets reports and strays no longer there."""
         faulty = [xy for xy in self.faulty_xy.get(box, [])

@@ -10,7 +10,9 @@ of the first action of the next plan (the first ActionDispatch with a new ``plan
   action interfaces report a failure after halting the others and re-sensing, so this is a
   little after the failure itself);
 * ``goals_changed``: the first order received after the failed cycle began (else the latest order
-  before it, else the failed report);
+  since the running plan's first dispatch), if no earlier replan was timed from that order; else
+  the failed report (the goals also change without an order: the population gives up slots it
+  has no parts for);
 * every other cause: the failed cycle's report (the planner's "no plan", a timeout, a lost peer).
 
 A chain (an action failed, then no plan, then a plan) gives one replan per failed cycle, each
@@ -46,9 +48,11 @@ class ReplanTimeline:
         self.replans: List[Replan] = []
         self._pending: List[Replan] = []          # waiting for the next plan's first dispatch
         self._orders_s: List[float] = []
+        self._orders_timed: List[float] = []      # orders a replan's latency was already measured from
         self._first_failure_s: Optional[float] = None
         self._cycle_start_s: Optional[float] = None
         self._plan_id: Optional[int] = None
+        self._plan_start_s: Optional[float] = None
         self._run_done = False
 
     def on_order(self, now_s: float) -> None:
@@ -85,6 +89,7 @@ class ReplanTimeline:
         if plan_id == self._plan_id:
             return
         self._plan_id = plan_id
+        self._plan_start_s = now_s
         self._first_failure_s = None
         for replan in self._pending:
             self.replans.append(Replan(replan.cycle, replan.cause, replan.event_s, max(0.0, now_s - replan.event_s)))
@@ -101,12 +106,13 @@ class ReplanTimeline:
             return self._first_failure_s
         if cause == ReplanCause.GOALS_CHANGED.value and self._orders_s:
             start = self._cycle_start_s if self._cycle_start_s is not None else -float("inf")
-            after = [t for t in self._orders_s if start <= t <= now_s]
-            before = [t for t in self._orders_s if t <= now_s]
-            if after:
-                return after[0]
-            if before:
-                return before[-1]
+            since = self._plan_start_s if self._plan_start_s is not None else -float("inf")
+            untimed = [t for t in self._orders_s if since <= t <= now_s and t not in self._orders_timed]
+            after = [t for t in untimed if t >= start]
+            order = after[0] if after else (untimed[-1] if untimed else None)
+            if order is not None:
+                self._orders_timed.append(order)
+                return order
         return now_s
 
 

@@ -4,8 +4,8 @@
 ``pddl/domain.pddl``) and the node :mod:`knowledge_population_node`. May import the shared
 ``agile_cell.actions`` modules, ``agile_cell.cell``, ``agile_cell.planning``; not ``sim``,
 ``gear``, the other action subpackages. Also :mod:`box_reader` (the boxes' contents), :mod:`exclusions`
-(what the action interfaces found impossible), :mod:`divergence` (pure) and :mod:`world_watch`
-(continuous sensing).
+(what the action interfaces found impossible), :mod:`divergence` (pure), :mod:`world_watch`
+(continuous sensing) and :mod:`running_actions` (the dispatched actions, the strays taken out).
 
 What the node makes of the boxes and the parts left:
 
@@ -15,7 +15,8 @@ product is a stray object (``stray_<i>``, with ``stray_kind``, ``stray_blocks`` 
 ``stray_loose``, ``stray_in``, the box's ``strays`` count), reported once when first seen.
 The quality-control sensors (**/ariac/quality_control_sensor_1**, **_2**) are read whenever a
 box rests under one: the products they report are faulty (kind ``faulty``) until they leave the
-box. A box with nothing in it at the start is ``checked``. While a repair needs it (a stray in
+box (a reading without them, or a take-out of them that succeeded: a good product placed where a
+faulty one lay is good). A box with nothing in it at the start is ``checked``. While a repair needs it (a stray in
 a box on the belt, or open slots in a box past every placeable position), the belt may also
 move back (``belt_can_move`` to lower offsets). Places an action interface found impossible
 with the part held now (**/cell_actions/excluded_places**) lose their ``can_place`` until the

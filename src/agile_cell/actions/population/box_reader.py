@@ -3,7 +3,9 @@ what is faulty (ROS glue over :mod:`agile_cell.actions.box_contents`).
 
 Quality control is read only while the belt is still and for a box resting under a sensor
 (:func:`agile_cell.actions.box_checks.sensor_over`); what it reports is remembered by the
-:class:`~agile_cell.actions.box_contents.BoxWatch` until the product leaves the box. A silent
+:class:`~agile_cell.actions.box_contents.BoxWatch` until the product leaves the box: a reading
+without it, or a take-out of it that succeeded (:class:`.running_actions.RunningActions`; then a
+good product placed where it lay is read as good, even before any reading without it). A silent
 sensor (blackout) changes nothing.
 """
 from __future__ import annotations
@@ -18,6 +20,7 @@ from agile_cell.actions.box_checks import faulty_poses_in_box, quality_control_s
 from agile_cell.actions.box_contents import BoxWatch, Product
 from agile_cell.actions.cell_io import CellIO
 from agile_cell.actions.orders import Slot
+from agile_cell.actions.population.running_actions import RunningActions
 from agile_cell.actions.sensing import box_products, world_products
 
 CAMERA_TIMEOUT_S = 1.0
@@ -34,13 +37,19 @@ class BoxesRead:
 
 
 class BoxReader:
-    """Reads the boxes' contents through ``io`` (its cameras must include the belt and QC ones)."""
+    """Reads the boxes' contents through ``io`` (its cameras must include the belt and QC ones);
+    ``running``: the dispatched actions (a new follower of the dispatcher if not given)."""
 
-    def __init__(self, io: CellIO, belt_cameras: Sequence[str]) -> None:
+    def __init__(self, io: CellIO, belt_cameras: Sequence[str], running: Optional[RunningActions] = None) -> None:
         self.io = io
         self.belt_cameras = list(belt_cameras)
         self.watch = BoxWatch()
         self.product_counts: Dict[str, int] = {}
+        self.running = running if running is not None else RunningActions()
+
+    def _forget_taken_out(self) -> None:
+        for name in self.running.pop_taken_out():
+            self.watch.taken_out(name)
 
     @staticmethod
     def cameras(belt_positions: Sequence[str]) -> Tuple[Tuple[str, ...], Tuple[str, ...]]:
@@ -51,6 +60,7 @@ class BoxReader:
              slots_of_box: Callable[[str], Sequence[Slot]]) -> BoxesRead:
         """Read every box in ``box_poses`` (images taken after ``since_s``); nothing when a belt
         camera is silent."""
+        self._forget_taken_out()
         views = [self.io.camera_view(c, newer_than_s=since_s, timeout_s=CAMERA_TIMEOUT_S) for c in self.belt_cameras]
         if not all(view is not None for view in views):
             return BoxesRead()
@@ -61,8 +71,9 @@ class BoxReader:
     def peek(self, since_s: float, box_poses: Mapping[str, tuple], slots_of_box: Callable[[str], Sequence[Slot]],
              timeout_s: float = 0.0) -> Optional[BoxesRead]:
         """What ``read`` would say now, changing nothing (no quality-control reading, the watch's
-        memory untouched: continuous sensing compares before anything is committed); None when a
-        belt camera has no image newer than ``since_s`` within ``timeout_s``."""
+        memory untouched but for the strays taken out: continuous sensing compares before anything
+        is committed); None when a belt camera has no image newer than ``since_s`` within ``timeout_s``."""
+        self._forget_taken_out()
         views = [self.io.camera_view(c, newer_than_s=since_s, timeout_s=timeout_s) for c in self.belt_cameras]
         if not all(view is not None for view in views):
             return None

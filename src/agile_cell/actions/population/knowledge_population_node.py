@@ -147,7 +147,8 @@ class KnowledgePopulationNode:
                                                      queue_size=10)
         self._excluded_take_outs_sub = rospy.Subscriber(EXCLUDED_TAKE_OUTS_TOPIC, String,
                                                         self._on_excluded_take_outs, queue_size=10)
-        self.watch = WorldWatch(config.watch_confirm_s, config.plan_topic) if config.watch_period_s > 0 else None
+        self.watch = (WorldWatch(config.watch_confirm_s, config.plan_topic, running=self.boxes_reader.running)
+                      if config.watch_period_s > 0 else None)
         self._watch_timer: Optional[rospy.Timer] = None
 
     # ---- lifecycle -----------------------------------------------------------------------

@@ -19,33 +19,29 @@ from std_msgs.msg import String
 
 from agile_cell.actions.parts import PartRegistry, PartSighting
 from agile_cell.actions.population.box_reader import BoxesRead
+from agile_cell.actions.population.running_actions import RunningActions
 from agile_cell.actions.population.divergence import (BIN_KINDS, Divergence, DivergenceConfirmer,
                                                       bin_divergences, box_divergences, matters, plan_objects)
 from agile_cell.msg import WorldChange
-from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 from agile_cell.planning.knowledge.items import Fact
 
 __all__ = ["BIN_KINDS", "WORLD_CHANGED_TOPIC", "WorldWatch"]
 
 WORLD_CHANGED_TOPIC = "~world_changed"
-DEFAULT_DISPATCHER = "/rosplan_plan_dispatcher"
 MIN_WALL_PERIOD_S = 0.2        # wall s between looks at most (the sim may run many times real time)
 
 
 class WorldWatch:
     """Compares, confirms and reports (see the module docstring); ``plan_topic``: the planner's
-    output (std_msgs/String, ROSPlan's plan text)."""
+    output (std_msgs/String, ROSPlan's plan text); ``running``: the dispatched actions (a box one
+    works in is not compared)."""
 
     def __init__(self, confirm_s: float, plan_topic: str, min_wall_period_s: float = MIN_WALL_PERIOD_S,
-                 dispatcher: str = DEFAULT_DISPATCHER) -> None:
+                 running: Optional[RunningActions] = None) -> None:
         self.confirmer = DivergenceConfirmer(confirm_s)
         self.min_wall_period_s = min_wall_period_s
         self._next_wall_s = 0.0
-        self._running: Dict[Tuple[int, int], FrozenSet[str]] = {}     # (plan, action) -> its arguments
-        self._dispatch_sub = rospy.Subscriber(dispatcher + "/action_dispatch", ActionDispatch, self._on_dispatch,
-                                              queue_size=50)
-        self._feedback_sub = rospy.Subscriber(dispatcher + "/action_feedback", ActionFeedback, self._on_feedback,
-                                              queue_size=100)
+        self.running = running if running is not None else RunningActions()
         self._plan_names: FrozenSet[str] = frozenset()
         self._pub = rospy.Publisher(WORLD_CHANGED_TOPIC, WorldChange, queue_size=20)
         self._plan_sub = rospy.Subscriber(plan_topic, String, self._on_plan, queue_size=2)
@@ -59,19 +55,10 @@ class WorldWatch:
         self._next_wall_s = wall_now_s + self.min_wall_period_s
         return True
 
-    def _on_dispatch(self, msg: ActionDispatch) -> None:
-        if msg.name != "cancel_action":
-            self._running[(msg.plan_id, msg.action_id)] = frozenset(kv.value for kv in msg.parameters)
-
-    def _on_feedback(self, msg: ActionFeedback) -> None:
-        if msg.status in (ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE, ActionFeedback.ACTION_FAILED,
-                          ActionFeedback.ACTION_PRECONDITION_FALSE):
-            self._running.pop((msg.plan_id, msg.action_id), None)
-
     def busy(self) -> FrozenSet[str]:
         """The objects running actions work on (a box being placed into: its contents change before the
         action's effects reach the KB, so it is not compared)."""
-        return frozenset().union(*self._running.values()) if self._running else frozenset()
+        return self.running.busy()
 
     def _on_plan(self, msg: String) -> None:
         self._plan_names = frozenset(plan_objects(msg.data))
