@@ -11,8 +11,8 @@ from agile_cell.planning.plan import parse_plan_text, retimed_plan
 from agile_cell.planning.planner.anytime import AnytimePlanner
 from agile_cell.planning.planner.bound import lower_bound
 from agile_cell.planning.planner.generate import cell_problem_text
-from agile_cell.planning.planner.order_search import (CellDecoder, constructive_plan, improve_order,
-                                                      is_cell_domain)
+from agile_cell.planning.planner.order_search import (CellDecoder, constructive_plan, improve_from_both,
+                                                      improve_order, is_cell_domain)
 from agile_cell.planning.planner.repair import make_validator
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
@@ -84,6 +84,21 @@ def test_constructive_plan_by_order_is_valid_for_a_generated_problem():
     better = improve_order(plan, domain, problem, validate, time_budget_s=600.0, max_evaluations=200)
     assert validate(better.plan).valid and better.plan.makespan <= plan.makespan
 
+
+
+def _ticking_clock(step_s: float = 0.001):
+    """A clock that advances ``step_s`` per reading: searches of a fixed number of steps, whatever the CPU."""
+    ticks = iter(range(10 ** 9))
+    return lambda: next(ticks) * step_s
+
+
+def test_the_search_from_both_starts_returns_a_valid_plan_no_longer_than_either(cell):
+    domain, problem, validate, plan = cell
+    both = improve_from_both(plan, domain, problem, validate, time_budget_s=0.6, clock=_ticking_clock())
+    assert validate(both).valid
+    assert lower_bound(domain, problem).value_s <= both.makespan <= plan.makespan
+    start = constructive_plan(domain, problem)
+    assert start is not None and both.makespan <= start.makespan
 
 def test_the_portfolio_keeps_the_improvers_plan_when_it_validates_and_is_shorter():
     fake = os.path.join(DATA, "planner", "fake_planner.py")

@@ -467,3 +467,27 @@ def improve_order(plan: Plan, domain: Domain, problem: Problem, validate: Valida
                 improvements += 1
     return SearchResult(best_plan, plan.makespan, first[0] if first is not None else None, evaluations,
                         improvements, clock() - started)
+
+
+#: Share of :func:`improve_from_both`'s budget spent on the search from the constructive plan.
+CONSTRUCTIVE_SHARE = 0.6
+
+
+def improve_from_both(plan: Plan, domain: Domain, problem: Problem, validate: Validator, time_budget_s: float,
+                      seed: int = 0, clock: Callable[[], float] = time.monotonic) -> Plan:
+    """The order search from two starts: ``CONSTRUCTIVE_SHARE`` of the budget from
+    :func:`constructive_plan` (a different basin from a planner's plan: on the default trial's problem
+    1 s of it reaches 92-96 s where LPG-td's 100 s plan searched as long reaches 96), the rest from the
+    shorter of that result and ``plan``. Returns the shortest valid plan (``plan`` if nothing is shorter)."""
+    started = clock()
+    start = constructive_plan(domain, problem)
+    best = plan
+    if start is not None and getattr(validate(start), "valid", False):
+        searched = improve_order(start, domain, problem, validate, CONSTRUCTIVE_SHARE * time_budget_s,
+                                 seed=seed, clock=clock).plan
+        if searched.makespan < best.makespan - 1e-6:
+            best = searched
+    rest_s = time_budget_s - (clock() - started)
+    if rest_s > 0:
+        best = improve_order(best, domain, problem, validate, rest_s, seed=seed + 1, clock=clock).plan
+    return best
