@@ -140,8 +140,10 @@ class PlannerInterfaceNode:
         * **~order_search_s** (float, 0 = off): cell domain only: once there is a valid plan, the
           planners stop this long before the end of the budget (at most half of it) and the best plan's
           arm work and belt moves are reordered by local search for that time (``planner.order_search``);
-          the result is published only if the validator accepts it and it is shorter. Off by default:
-          in the demo its plans led to place failures (see README, "Plans near a bound").
+          the result is published only if the validator accepts it and it is shorter. Only on a
+          full-budget plan: a replan's shorter budget (``~replan_planning_time_s``) is the planners'
+          alone (LPG-td's plans in half of it were poor enough to waste good parts). Off by default
+          here; the demo sets 1.5 (see README, "Plans near a bound").
         * **~epsilon_s** (float, 0.001): validator tolerance; **~repair_plans** (bool, true).
         * **~replan_planning_time_s** (float, 0 = as ``~max_planning_time_s``), **~cycle_topic** (str, "":
           none): the budget of a replan, told by the planning loop's cycle reports on ``~cycle_topic``
@@ -290,7 +292,8 @@ class PlannerInterfaceNode:
                                        epsilon_s=self._config.epsilon_s, repair_plans=self._config.repair_plans,
                                        workers=self._config.workers, work_dir=request.data_path,
                                        on_improvement=on_improvement, restart_s=self._config.restart_s or None,
-                                       order_search_s=self._config.order_search_s)
+                                       order_search_s=self._config.order_search_s
+                                       if budget_s >= self._config.max_planning_time_s else 0.0)
         try:
             result: AnytimeResult = planner.plan(request.domain_path, request.problem_path,
                                                  cancel_event=self._shutdown)
