@@ -35,16 +35,18 @@ def check_no_failed_action_repeated(test: unittest.TestCase, actions: List[dict]
 
 
 def check_faulty_discards(test: unittest.TestCase, actions: List[dict], warnings: List[str]) -> None:
-    """Every faulty product quality control reports in a box (at most ``~faulty_products``) is
-    discarded once, and so is every held part the population called faulty because no place reached
-    it; no other part is discarded as faulty. (Whether the plan picks the trial's faulty disk at all
-    depends on the plan: a good spare may do.)"""
+    """No part is discarded as faulty but the faulty products quality control reports in a box (at
+    most ``~faulty_products``) and the held parts the population called faulty because no place
+    reached them, each at most once. (That each of them left its box is the full score's part: a
+    faulty product shipped scores nothing. A discard that completed just as a goal change cancelled
+    it is reported failed, "cancelled after it completed", so the successful ones may be fewer.
+    Whether the plan picks the trial's faulty disk at all depends on the plan: a good spare may do.)"""
     reported = [w for w in warnings if "reports a faulty product" in w]
     test.assertLessEqual(len(reported), rospy.get_param("~faulty_products"), reported)
     stuck = [w for w in warnings if "calls it faulty" in w]
     discards = [a["action"] for a in actions if a["kind"] == "ur_discard" and a["succeeded"]
                 and a["action"].rstrip(")").split()[-1] == FAULTY_KIND]
-    test.assertEqual(len(discards), len(reported) + len(stuck), (discards, reported, stuck))
+    test.assertLessEqual(len(discards), len(reported) + len(stuck), (discards, reported, stuck))
 
 
 class TestDemoAgility(unittest.TestCase):
