@@ -143,12 +143,15 @@ def test_executed_plan_without_the_goal_is_replanned():
     assert "goal does not hold" in [r for r in reports if r.phase == PHASE_FAILED][0].message
 
 
+def _changed_during_the_first_dispatch(steps: ScriptedSteps):
+    """As the nodes' flags (goals changed, world changed): true from the change during the first
+    dispatch until the next cycle begins."""
+    return lambda: steps.calls.count("goal") == 1 and "dispatch" in steps.calls
+
+
 def test_changed_goals_start_a_new_cycle_that_is_not_a_replan():
     steps = ScriptedSteps(dispatches=(DispatchOutcome(False, False), DispatchOutcome(True, True)))
-
-    def goals_changed():  # as the node: true from the change until the next cycle begins
-        return steps.calls.count("goal") == 1 and "dispatch" in steps.calls
-    outcome, _ = run(steps, max_replans=0, goals_changed=goals_changed)
+    outcome, _ = run(steps, max_replans=0, goals_changed=_changed_during_the_first_dispatch(steps))
     assert outcome.goal_achieved and outcome.cycles == 2 and outcome.replans == 0
 
 
@@ -238,19 +241,13 @@ def test_a_failed_parse_is_a_step_failure():
 
 def test_changed_goals_override_the_dispatch_failure_they_caused():
     steps = ScriptedSteps(dispatches=(DispatchOutcome(False, False, action_failed=True), DispatchOutcome(True, True)))
-
-    def goals_changed():
-        return steps.calls.count("goal") == 1 and "dispatch" in steps.calls
-    _, reports = run(steps, goals_changed=goals_changed)
+    _, reports = run(steps, goals_changed=_changed_during_the_first_dispatch(steps))
     assert failed_causes(reports) == [ReplanCause.GOALS_CHANGED]
 
 
 def test_a_change_of_the_sensed_world_the_plan_relies_on_starts_a_new_cycle_not_a_replan():
     steps = ScriptedSteps(dispatches=(DispatchOutcome(False, False), DispatchOutcome(True, True)))
-
-    def world_changed():  # as the node: from the WorldChange message until the next cycle begins
-        return steps.calls.count("goal") == 1 and "dispatch" in steps.calls
-    outcome, reports = run(steps, max_replans=0, world_changed=world_changed)
+    outcome, reports = run(steps, max_replans=0, world_changed=_changed_during_the_first_dispatch(steps))
     assert outcome.goal_achieved and outcome.cycles == 2 and outcome.replans == 0
     assert failed_causes(reports) == [ReplanCause.WORLD_CHANGED]
 
