@@ -12,7 +12,7 @@ from agile_cell.gear.config import CellNodeConfig
 from agile_cell.params import ParamError
 from agile_cell.gear.errors import SimLoopUnavailable
 from agile_cell.gear.sim_queue import SimCommandQueue
-from agile_cell.gear.timing import PeriodicSchedule, RealTimePacer
+from agile_cell.gear.timing import PeriodicSchedule, PlanningPacing, RealTimePacer, factor_while_planning
 from agile_cell.sim.sensors import CameraImage, CameraModel
 from agile_cell.sim.trial import load_trial_text
 from agile_cell.sim.world import ContentItem
@@ -245,3 +245,36 @@ def test_closed_queue_refuses_new_jobs():
     queue.close()
     with pytest.raises(SimLoopUnavailable):
         queue.post(lambda: None)
+
+
+def test_pacer_takes_a_new_factor_from_now_on():
+    wall = FakeWallClock()
+    pacer = RealTimePacer(0.0, wall)
+    pacer.start(0.0)
+    wall.now += 1.0
+    assert pacer.delay_s(10.0) == 0.0                  # unpaced: 10 sim s in 1 wall s
+    pacer.set_factor(1.0, 10.0)
+    assert pacer.delay_s(10.5) == pytest.approx(0.5)   # real time from sim 10 on
+    wall.now += 0.5
+    assert pacer.achieved_factor(10.5) == pytest.approx(10.5 / 1.5)
+
+
+@pytest.mark.parametrize("normal, planning, expected", [
+    (0.0, 1.0, 1.0),      # unpaced (rostests): the planner's wall time passes at real time
+    (1.0, 1.0, 1.0),      # make demo: unchanged
+    (0.5, 1.0, 0.5),      # already slower: unchanged
+    (4.0, 1.0, 1.0),
+    (0.0, 0.0, 0.0),      # ~planning_real_time_factor 0: no limit
+])
+def test_the_planner_running_caps_the_factor(normal, planning, expected):
+    assert factor_while_planning(normal, planning) == expected
+
+
+def test_planning_pacing_switches_when_the_planner_starts_and_stops():
+    pacing = PlanningPacing(0.0, 1.0)
+    assert pacing.update(False) is None
+    assert pacing.update(True) == 1.0
+    assert pacing.update(True) is None                 # an improvement: still planning
+    assert pacing.update(False) == 0.0
+    same = PlanningPacing(1.0, 1.0)
+    assert same.update(True) is None and same.update(False) is None

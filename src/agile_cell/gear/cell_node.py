@@ -12,18 +12,16 @@ import rospy
 from agile_cell.gear.config import CellNodeConfig
 from agile_cell.params import ParamError
 from agile_cell.gear.errors import GearError
-from agile_cell.gear.publishers import CellPublishers
-from agile_cell.gear.services import CellServices
-from agile_cell.gear.sim_clock import OwnSimClock
-from agile_cell.gear.sim_queue import SimCommandQueue
-from agile_cell.gear.tf_frames import CellTf
-from agile_cell.gear.timing import RealTimePacer
+from agile_cell.gear.cell_loop import CellLoop
+from agile_cell.gear.timing import PlanningPacing, RealTimePacer
+from agile_cell.msg import PlanningCycle
 from agile_cell.sim.cell import DONE, Cell
 from agile_cell.sim.errors import SimError
 from agile_cell.sim.trial import Trial, load_trial
 
 NODE_NAME = "cell"                   # cell.launch runs it in namespace /ariac: /ariac/cell
 MIN_SLEEP_S = 0.002                  # pacing sleeps shorter than this are saved up
+PLANNING_PHASE = "planning"          # PlanningCycle.phase while the planner interface plans
 
 
 class StopSignal:
@@ -45,6 +43,23 @@ class StopSignal:
 
     def _on_signal(self, signum: int, _frame) -> None:
         self.reason = signal.Signals(signum).name      # no locks, no logging in a handler
+
+
+class PlanningWatch:
+    """Whether the planner runs, from its status topic (phase ``planning`` until another)."""
+
+    def __init__(self, topic: str) -> None:
+        self.active = False          # a bool written by the subscriber thread, read by the loop
+        self._subscriber = (rospy.Subscriber(topic, PlanningCycle, self._on_status, queue_size=10)
+                            if topic else None)
+
+    def _on_status(self, status: PlanningCycle) -> None:
+        self.active = status.phase == PLANNING_PHASE
+
+    def close(self) -> None:
+        """Stop listening."""
+        if self._subscriber is not None:
+            self._subscriber.unregister()
 
 
 class CellNode:
@@ -71,12 +86,19 @@ class CellNode:
         * **~gripper_state_period_s** (float, 0.002): /ariac/gripper/state period in sim s
           (it is also published at once on every change, so ``attached`` is never late).
         * **~service_timeout_s** (float, 5.0): wall s a service waits for the sim loop.
+        * **~planning_status_topic** (str, ``/rosplan_planner_interface/planning_status``; "" =
+          none): the planner interface's status (agile_cell/PlanningCycle); the planner runs
+          from a ``planning`` phase to the next other phase.
+        * **~planning_real_time_factor** (float, 1.0; 0 = no limit): while the planner runs the
+          loop goes no faster than this, so an unpaced run (``~real_time_factor`` 0: rostests,
+          ``run_trials --rtf 0``) spends the planner's wall time in sim time as ``make demo``
+          does at real time (the planner's budget is wall time), instead of many times it.
 
     ROS Publishers (rates in sim time, see :mod:`agile_cell.gear.publishers`):
         * **/clock** (rosgraph_msgs/Clock): sim time; the launch sets ``/use_sim_time``.
         * **/ariac/competition_state** (std_msgs/String, 10 Hz + on change): init, ready, go,
           end_game, done.
-        * **/ariac/orders** (osrf_gear/Order, latched, queue 1000): each announced order or update.
+        * **/ariac/orders** (osrf_gear/Order, latched): each announced order or update.
         * **/ariac/joint_states** (sensor_msgs/JointState, 50 Hz): rail + UR10 joints and
           ARIAC's dummy ``vacuum_gripper_joint``.
         * **/ariac/gripper/state** (osrf_gear/VacuumGripperState, 500 Hz + on change).
@@ -96,6 +118,8 @@ class CellNode:
         * **/ariac/arm/command** (trajectory_msgs/JointTrajectory): joint_names in any order
           (others hold), time_from_start, velocities optional; ``header.stamp`` 0 or past =
           start now, future = start then. Refusals are logged (rospy.logwarn) with the reason.
+        * **<~planning_status_topic>** (agile_cell/PlanningCycle): paces the loop while the
+          planner runs (see ``~planning_real_time_factor``).
 
     ROS Services:
         * **/ariac/start_competition**, **/ariac/end_competition** (std_srvs/Trigger; ARIAC's
@@ -123,12 +147,10 @@ class CellNode:
         """
         self.config = config
         self.cell = Cell(trial, gui=config.gui, physics_dt_s=config.physics_dt_s, seed=config.seed)
-        self.queue = SimCommandQueue(on_error=self._on_job_error)
+        self.loop = CellLoop(self.cell, config, on_job_error=self._on_job_error)
         self.pacer = RealTimePacer(config.real_time_factor)
-        self.sim_clock = OwnSimClock()
-        self.publishers = CellPublishers(self.cell, config, on_clock=self.sim_clock.set)
-        self.tf = CellTf(self.cell)
-        self.services = CellServices(self.cell, self.queue, config)
+        self.planning = PlanningWatch(config.planning_status_topic)
+        self.planning_pacing = PlanningPacing(config.real_time_factor, config.planning_real_time_factor)
         self._score_reported = False
         for region in self.cell.drop_challenge.inactive_regions:
             rospy.logwarn("%s: drop region '%s' names a frame this cell never has: it will not fire",
@@ -148,37 +170,40 @@ class CellNode:
         cell = self.cell
         stop = stop or StopSignal()
         reason = "cell node stopped"
-        self.publishers.publish_due(cell.sim_time_s)
+        self.loop.publishers.publish_due(cell.sim_time_s)
         self.pacer.start(cell.sim_time_s)
         try:
             while not rospy.is_shutdown():
                 if stop.reason is not None:
                     reason = stop.reason
                     break
-                if self.queue.run_pending():
-                    self.publishers.publish_changed_states()
-                cell.step()
-                now_s = cell.sim_time_s
-                images = self.publishers.publish_due(now_s, want_images=self.tf.has_listeners)
-                self.tf.publish_due(now_s, images)
+                now_s = self.loop.spin_once()
                 if cell.competition_state == DONE and not self._score_reported:
                     self._report_score()
                     if self.config.exit_on_done:
                         reason = "competition done"
                         break
+                self._pace_for_planning(now_s)
                 delay_s = self.pacer.delay_s(now_s)
                 if delay_s >= MIN_SLEEP_S:
-                    self.queue.wait_for_work(delay_s)
+                    self.loop.queue.wait_for_work(delay_s)
         finally:
             rospy.loginfo("%s: stopping at sim time %.3f s, achieved real-time factor %.2f",
                           rospy.get_name(), cell.sim_time_s, self.pacer.achieved_factor(cell.sim_time_s))
             self.close()
             rospy.signal_shutdown(reason)
 
+    def _pace_for_planning(self, now_s: float) -> None:
+        factor = self.planning_pacing.update(self.planning.active)
+        if factor is not None:
+            self.pacer.set_factor(factor, now_s)
+            rospy.logdebug("%s: planner %s: real-time factor %s", rospy.get_name(),
+                           "running" if self.planning_pacing.planning else "done", factor or "unlimited")
+
     def close(self) -> None:
         """Stop the interfaces and the simulation."""
-        self.queue.close()
-        self.services.shutdown()
+        self.planning.close()
+        self.loop.close()
         self.cell.close()
 
     def _report_score(self) -> None:

@@ -24,6 +24,8 @@ class CellNodeConfig:
     clock_period_s: float = number(0.002, gt=0.0, le=MAX_SECONDS)
     gripper_state_period_s: float = number(0.002, gt=0.0, le=MAX_SECONDS)
     service_timeout_s: float = seconds(5.0)
+    planning_status_topic: str = text("/rosplan_planner_interface/planning_status")
+    planning_real_time_factor: float = number(1.0, ge=0.0, le=1.0e6)   # 0: no limit
 
     @classmethod
     def from_params(cls, get_param: GetParam, default_trial_path: str) -> "CellNodeConfig":

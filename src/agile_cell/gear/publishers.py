@@ -22,10 +22,20 @@ sim time (rates below), plus some topics at once when their value changes:
 During a sensor blackout the break beams, logical cameras and QC sensors publish nothing
 (ARIAC); gripper, joint, belt and drone states go on. Images nobody listens to (neither the
 topic nor /tf) are not computed.
+
+Publishing is synchronous (:func:`sync_publisher`, all topics but the RViz markers): the
+simulation thread writes each message to every subscriber's socket itself. rospy's queued
+publishers hand each message to one thread per subscriber connection and yield the GIL to it
+(``time.sleep(0)`` per publish): with /clock at 500 Hz to a dozen nodes those thread switches
+cost more than the physics (measured with ``scripts/bench_sim``). Same messages, same order,
+same sim-time rates; a message is never dropped, and a subscriber that stops reading for long
+enough to fill its socket buffers (megabytes) would hold the loop up instead.
 """
 from __future__ import annotations
 
 from typing import Callable, Dict, Optional, Tuple
+
+import warnings
 
 import rospy
 from rosgraph_msgs.msg import Clock
@@ -45,9 +55,16 @@ JOINT_STATES_PERIOD_S = 0.02          # 50 Hz (ARIAC's joint_state_controller)
 STATE_PERIOD_S = 0.1                  # 10 Hz: competition, drone and belt states, score, boxes
 CAMERA_PERIOD_S = 0.1                 # 10 Hz (ARIAC's logical camera update rate)
 MARKERS_PERIOD_S = 0.2                # 5 Hz sim time (RViz markers)
-ORDERS_QUEUE_SIZE = 1000              # ARIAC's
 
 Images = Dict[str, Tuple[CameraImage, bool]]     # sensor name -> (image, anonymous models)
+
+
+def sync_publisher(name: str, data_class: type, latch: bool = False) -> rospy.Publisher:
+    """A rospy publisher without a queue: :meth:`publish` writes to the subscribers' sockets in
+    the calling thread (rospy's ``queue_size=None``; its warning about it is not printed)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SyntaxWarning)
+        return rospy.Publisher(name, data_class, queue_size=None, latch=latch)
 
 
 class CellPublishers:
@@ -59,30 +76,28 @@ class CellPublishers:
         self.cell = cell
         self.on_clock = on_clock
         self.development_mode = config.development_mode
-        self.clock = rospy.Publisher("/clock", Clock, queue_size=10)
-        self.competition_state = rospy.Publisher("/ariac/competition_state", String, queue_size=10)
-        self.orders = rospy.Publisher("/ariac/orders", Order, queue_size=ORDERS_QUEUE_SIZE, latch=True)
-        self.joint_states = rospy.Publisher("/ariac/joint_states", JointState, queue_size=10)
-        self.gripper_state = rospy.Publisher("/ariac/gripper/state", VacuumGripperState, queue_size=100)
-        self.conveyor_state = rospy.Publisher("/ariac/conveyor/state", ConveyorBeltState, queue_size=10)
-        self.drone_state = rospy.Publisher("/ariac/drone/state", String, queue_size=10)
+        self.clock = sync_publisher("/clock", Clock)
+        self.competition_state = sync_publisher("/ariac/competition_state", String)
+        self.orders = sync_publisher("/ariac/orders", Order, latch=True)
+        self.joint_states = sync_publisher("/ariac/joint_states", JointState)
+        self.gripper_state = sync_publisher("/ariac/gripper/state", VacuumGripperState)
+        self.conveyor_state = sync_publisher("/ariac/conveyor/state", ConveyorBeltState)
+        self.drone_state = sync_publisher("/ariac/drone/state", String)
         topic = conversions.topic_of
-        self.beams = {name: rospy.Publisher(topic(name), Proximity, queue_size=10)
+        self.beams = {name: sync_publisher(topic(name), Proximity)
                       for name in cell.break_beam_names}
-        self.beam_changes = {name: rospy.Publisher(topic(name) + "_change", Proximity, queue_size=10,
-                                                   latch=True)
+        self.beam_changes = {name: sync_publisher(topic(name) + "_change", Proximity, latch=True)
                              for name in cell.break_beam_names}
-        self.cameras = {name: rospy.Publisher(topic(name), LogicalCameraImage, queue_size=10)
+        self.cameras = {name: sync_publisher(topic(name), LogicalCameraImage)
                         for name in cell.camera_names}
         self.quality_control = {
-            index: rospy.Publisher(topic(name), LogicalCameraImage, queue_size=10)
+            index: sync_publisher(topic(name), LogicalCameraImage)
             for index, name in enumerate(cell.quality_control_names, start=1)}
         self.shipping_boxes: Optional[rospy.Publisher] = None
         self.current_score: Optional[rospy.Publisher] = None
         if config.development_mode:
-            self.shipping_boxes = rospy.Publisher("/ariac/shipping_boxes", ShippingBoxContents,
-                                                  queue_size=10)
-            self.current_score = rospy.Publisher("/ariac/current_score", Float32, queue_size=10)
+            self.shipping_boxes = sync_publisher("/ariac/shipping_boxes", ShippingBoxContents)
+            self.current_score = sync_publisher("/ariac/current_score", Float32)
         # RViz: the scene as markers (~markers), built only while someone subscribes
         self.markers = rospy.Publisher("~markers", MarkerArray, queue_size=2, latch=True)
         self._markers_due = PeriodicSchedule(MARKERS_PERIOD_S)

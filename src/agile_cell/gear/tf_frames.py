@@ -9,6 +9,8 @@ Dynamic (``/tf``, stamp = sim time): ``world`` -> ``shipping_box_<k>_frame`` (th
 centre of the base's top surface) for each box still in the cell at ``BOX_FRAMES_PERIOD_S``
 (50 Hz sim time), and with every camera image (10 Hz) ``<camera>_frame`` ->
 ``<camera>_<model>_frame`` for what it sees (see :mod:`agile_cell.gear.conversions`).
+/tf is published as tf2_ros's TransformBroadcaster does (one TFMessage per call), but without a
+queue, like the node's other topics (see :func:`agile_cell.gear.publishers.sync_publisher`).
 """
 from __future__ import annotations
 
@@ -16,10 +18,11 @@ from typing import List
 
 import tf2_ros
 from geometry_msgs.msg import TransformStamped
+from tf2_msgs.msg import TFMessage
 
 from agile_cell.gear.conversions import (WORLD_FRAME, camera_model_transforms, frame_name,
                                          transform_msg)
-from agile_cell.gear.publishers import Images
+from agile_cell.gear.publishers import Images, sync_publisher
 from agile_cell.cell import ur10
 from agile_cell.gear.timing import PeriodicSchedule
 from agile_cell.sim.cell import Cell
@@ -33,7 +36,7 @@ class CellTf:
     def __init__(self, cell: Cell, box_frames_period_s: float = BOX_FRAMES_PERIOD_S) -> None:
         self.cell = cell
         self.static_broadcaster = tf2_ros.StaticTransformBroadcaster()
-        self.broadcaster = tf2_ros.TransformBroadcaster()
+        self.tf_publisher = sync_publisher("/tf", TFMessage)
         self._boxes_due = PeriodicSchedule(box_frames_period_s)
         self.static_broadcaster.sendTransform(self.static_transforms(cell.sim_time_s))
 
@@ -51,7 +54,7 @@ class CellTf:
     @property
     def has_listeners(self) -> bool:
         """True when someone subscribes to /tf."""
-        return self.broadcaster.pub_tf.get_num_connections() > 0
+        return self.tf_publisher.get_num_connections() > 0
 
     def publish_due(self, now_s: float, images: Images) -> None:
         """Box frames when due, and the model frames of the images just taken."""
@@ -62,4 +65,4 @@ class CellTf:
         for camera, (image, anonymous) in images.items():
             transforms += camera_model_transforms(camera, image, now_s, anonymous)
         if transforms:
-            self.broadcaster.sendTransform(transforms)
+            self.tf_publisher.publish(TFMessage(transforms))

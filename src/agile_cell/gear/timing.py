@@ -55,6 +55,14 @@ class RealTimePacer:
         self._ref_wall_s, self._ref_sim_s = now, float(sim_s)
         self._start_wall_s, self._start_sim_s = now, float(sim_s)
 
+    def set_factor(self, real_time_factor: float, sim_s: float) -> None:
+        """Hold ``real_time_factor`` from now on (``sim_s`` is the sim time now); 0 = unpaced.
+        :meth:`achieved_factor` still counts from :meth:`start`."""
+        if real_time_factor < 0.0:
+            raise ValueError(f"real_time_factor must be >= 0, got {real_time_factor}")
+        self.real_time_factor = float(real_time_factor)
+        self._ref_wall_s, self._ref_sim_s = self.wall_clock(), float(sim_s)
+
     def delay_s(self, sim_s: float) -> float:
         """Wall seconds to wait before simulating past ``sim_s`` (0 when behind or unpaced)."""
         if self._ref_wall_s is None:
@@ -75,3 +83,32 @@ class RealTimePacer:
             return 0.0
         wall_s = self.wall_clock() - self._start_wall_s
         return (sim_s - self._start_sim_s) / wall_s if wall_s > 0.0 else 0.0
+
+
+
+def factor_while_planning(real_time_factor: float, planning_real_time_factor: float) -> float:
+    """The loop's factor while the planner runs: no faster than ``planning_real_time_factor``
+    (0 there: no limit), so planning costs at least as much sim time as at that factor."""
+    if planning_real_time_factor <= 0.0:
+        return real_time_factor
+    if real_time_factor == 0.0:
+        return planning_real_time_factor
+    return min(real_time_factor, planning_real_time_factor)
+
+
+class PlanningPacing:
+    """Which factor the loop holds as the planner starts and stops running."""
+
+    def __init__(self, real_time_factor: float, planning_real_time_factor: float) -> None:
+        self.normal = float(real_time_factor)
+        self.while_planning = factor_while_planning(real_time_factor, planning_real_time_factor)
+        self.planning = False
+
+    def update(self, planning: bool) -> Optional[float]:
+        """The factor to hold from now on when it changes, else None."""
+        if planning == self.planning:
+            return None
+        self.planning = planning
+        before, after = ((self.normal, self.while_planning) if planning
+                         else (self.while_planning, self.normal))
+        return after if after != before else None

@@ -74,16 +74,23 @@ class _Segment:
     def end_s(self) -> float:
         return self.start_s + self.duration_s
 
+    def __post_init__(self) -> None:
+        # Hermite basis weights of (q_a, span v_a, q_b, span v_b) as one matrix, so a sample is
+        # two small matrix products (it runs before every physics step).
+        if self.v_a is not None and self.v_b is not None:
+            span = self.duration_s
+            object.__setattr__(self, "_knots", np.vstack((self.q_a, span * self.v_a, self.q_b,
+                                                          span * self.v_b)))
+
     def sample(self, time_s: float) -> Tuple[Vector, Vector]:
         u = min(max((time_s - self.start_s) / self.duration_s, 0.0), 1.0)
         if self.v_a is None or self.v_b is None:
             return self.q_a + u * (self.q_b - self.q_a), (self.q_b - self.q_a) / self.duration_s
-        span = self.duration_s
         u2, u3 = u * u, u * u * u
-        position = ((2 * u3 - 3 * u2 + 1) * self.q_a + (u3 - 2 * u2 + u) * span * self.v_a
-                    + (-2 * u3 + 3 * u2) * self.q_b + (u3 - u2) * span * self.v_b)
-        velocity = ((6 * u2 - 6 * u) * self.q_a + (3 * u2 - 4 * u + 1) * span * self.v_a
-                    + (-6 * u2 + 6 * u) * self.q_b + (3 * u2 - 2 * u) * span * self.v_b) / span
+        knots = self._knots
+        position = np.array((2 * u3 - 3 * u2 + 1, u3 - 2 * u2 + u, -2 * u3 + 3 * u2, u3 - u2)) @ knots
+        velocity = (np.array((6 * u2 - 6 * u, 3 * u2 - 4 * u + 1, -6 * u2 + 6 * u, 3 * u2 - 2 * u))
+                    @ knots) / self.duration_s
         return position, velocity
 
     def peak_speeds(self) -> Vector:
@@ -188,6 +195,7 @@ class Ur10OnRail:
         self._hold_q = np.zeros(len(JOINT_NAMES))
         self._last_update_s: Optional[float] = None
         self._finished_time_s: Optional[float] = None
+        self._motor_targets: Optional[Tuple[List[float], List[float]]] = None
         self.reset_joints(home_positions)
 
     # --- state ----------------------------------------------------------------------------
@@ -203,6 +211,7 @@ class Ur10OnRail:
             p.resetJointState(self.body_id, index, float(q[slot]), 0.0, physicsClientId=self.client)
         self._plans = []
         self._hold_q = q.copy()
+        self._motor_targets = None
         self._apply_motors(q, np.zeros_like(q))
 
     def joint_state(self) -> Tuple[List[str], List[float], List[float], List[float]]:
@@ -225,7 +234,7 @@ class Ur10OnRail:
         if plan is None:
             return self._hold_q.copy(), np.zeros_like(self._hold_q)
         position, velocity = plan.sample(time_s)
-        return np.clip(position, self._lower, self._upper), velocity
+        return np.minimum(np.maximum(position, self._lower), self._upper), velocity
 
     @property
     def trajectory_finished_time_s(self) -> Optional[float]:
@@ -307,6 +316,10 @@ class Ur10OnRail:
         self._apply_motors(position, velocity)
 
     def _apply_motors(self, position: Vector, velocity: Vector) -> None:
+        targets = (position.tolist(), velocity.tolist())
+        if targets == self._motor_targets:
+            return                  # holding still: the motors keep the targets they have
+        self._motor_targets = targets
         for slot, index in enumerate(self.joint_indices):
             p.setJointMotorControl2(
                 self.body_id, index, p.POSITION_CONTROL, targetPosition=float(position[slot]),

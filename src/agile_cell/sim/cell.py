@@ -257,7 +257,7 @@ class Cell:
                 self._enter_go(now_s)
             self.arm.update(now_s)
             self.conveyor.apply()
-            p.stepSimulation(physicsClientId=self.client)
+            self.step_physics()
             self._steps += 1
             now_s = self.sim_time_s
             self.gripper.update(now_s)
@@ -267,6 +267,10 @@ class Cell:
             if now_s + 1e-9 >= self._next_contents_s:
                 self._refresh_contents(now_s)
             self._update_competition(now_s)
+
+    def step_physics(self) -> None:
+        """One bare PyBullet step (no arm, belt or sensors; :meth:`step` calls it)."""
+        p.stepSimulation(physicsClientId=self.client)
 
     def step_until(self, condition: Callable[[], bool], timeout_s: float) -> bool:
         """Step until ``condition()`` holds (checked after each step) or ``timeout_s`` sim-s pass."""

@@ -111,7 +111,12 @@ class Conveyor:
         for body in loads:
             linear, _ = p.getBaseVelocity(body, physicsClientId=self.client)
             vy = 0.0 if body in held else self.speed_mps
-            vx, yaw_rate = self._guide(body) if self.is_guided(body) else (0.0, 0.0)
+            if self.is_guided(body):
+                vx, yaw_rate = self._guide(body)
+            else:                   # a product on the belt: it may sleep (World), and a
+                vx, yaw_rate = 0.0, 0.0     # sleeping body ignores a new velocity
+                p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_WAKE_UP,
+                                 physicsClientId=self.client)
             p.resetBaseVelocity(body, (vx, vy, linear[2]), (0.0, 0.0, yaw_rate),
                                 physicsClientId=self.client)
 

@@ -150,10 +150,13 @@ def _static_compound(client: int, boxes: Iterable[Tuple[Vec3, Vec3]], xyz: Seque
 
 def _tray_boxes(size_x_m: float, size_y_m: float, wall_height_m: float, floor_m: float,
                 wall_m: float) -> List[Tuple[Vec3, Vec3]]:
-    """Floor (top at z = 0) and four walls rising ``wall_height_m`` above it."""
+    """Floor (top at z = 0) and four walls rising ``wall_height_m`` above it.
+
+    The walls stand on the floor (z from 0 up) rather than reaching down beside it: the same
+    solid, but only the floor touches what the tray rests on (4 contact points instead of 20:
+    cheaper to solve and to read, see Conveyor)."""
     hx, hy = size_x_m / 2.0, size_y_m / 2.0
-    wall_half_z = (wall_height_m + floor_m) / 2.0
-    wall_z = (wall_height_m - floor_m) / 2.0
+    wall_half_z = wall_z = wall_height_m / 2.0
     return [
         ((hx, hy, floor_m / 2.0), (0.0, 0.0, -floor_m / 2.0)),
         ((wall_m / 2.0, hy, wall_half_z), (hx - wall_m / 2.0, 0.0, wall_z)),
@@ -251,6 +254,12 @@ class World:
         if name in self.parts or name in self.removed_parts:
             raise SimError(f"duplicate part name '{name}'")
         body = parts.create_part_body(self.client, part_type, frame_xyz, quat)
+        # A part at rest sleeps (Bullet: under ~0.1 m/s for 2 s): the engine skips it until a
+        # moving body touches it (the arm, a box, another part) and wakes it. Most parts rest in
+        # the bins most of the time; this halves the cost of a physics step. Whatever moves a
+        # part without touching it wakes it first (Conveyor.apply).
+        p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING,
+                         physicsClientId=self.client)
         part = PartBody(name, part_type, body, parts.part_shape(part_type))
         self.parts[name] = part
         self._part_by_body[body] = part

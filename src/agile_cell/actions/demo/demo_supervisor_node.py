@@ -21,6 +21,7 @@ from agile_cell.actions.errors import ActionsError
 from agile_cell.actions.demo.kpi import (ActionTiming, CycleRecord, KpiReport, max_score_of_orders,
                                          parse_score_report)
 from agile_cell.actions.demo.replans import ReplanTimeline
+from agile_cell.actions.demo.startup import launch_age_s
 from agile_cell.actions.messages import order_spec_of
 from agile_cell.msg import PlanningCycle
 from osrf_gear.msg import Order
@@ -121,6 +122,8 @@ class DemoSupervisorNode:
                              queue_size=100),
         ]
         self._wall_start_s = time.monotonic()
+        age_s, self.report.launched_by = launch_age_s()
+        self._launch_wall_s = self._wall_start_s - age_s
 
     # ---- console -------------------------------------------------------------------------
 
@@ -192,6 +195,8 @@ class DemoSupervisorNode:
             return
         signature = "(" + " ".join([msg.name] + [kv.value for kv in msg.parameters]) + ")"
         now_s = rospy.get_rostime().to_sec()
+        if math.isnan(self.report.startup_s):
+            self.report.startup_s = round(time.monotonic() - self._launch_wall_s, 3)
         with self._lock:
             self._running[(msg.plan_id, msg.action_id)] = _Running(signature, msg.name, float(msg.duration), now_s)
             self._replans.on_dispatch(now_s, msg.plan_id)
@@ -253,7 +258,9 @@ class DemoSupervisorNode:
     def run(self) -> int:
         """Start the trial and supervise it; the exit code."""
         setup_wall_s = time.monotonic() - self._wall_start_s
-        self.say(f"everything is up after {setup_wall_s:.1f} wall s; starting the competition")
+        self.report.setup_s = round(time.monotonic() - self._launch_wall_s, 3)
+        self.say(f"everything is up after {setup_wall_s:.1f} wall s ({self.report.setup_s:.1f} s after "
+                 f"the {self.report.launched_by} start); starting the competition")
         try:
             response = self._start_srv()
         except (rospy.ServiceException, rospy.ROSException) as error:
@@ -312,7 +319,8 @@ class DemoSupervisorNode:
         ratios = data.get("duration_ratios") or {}
         self.say(f"game score {data['game_score']} / {data['max_score']}, total process time "
                  f"{data['total_process_time']} s, product travel time {data['product_travel_time']} s, "
-                 f"{data['replans']} replan(s), planning {data['planning_time_s']} s, wall {data['wall_time_s']} s")
+                 f"{data['replans']} replan(s), planning {data['planning_time_s']} s, wall {data['wall_time_s']} s, "
+                 f"start-up {data['startup_s']} s (launch to first dispatch)")
         if data.get("replan_causes"):
             self.say(f"  replans: {', '.join(data['replan_causes'])}; latency {data['replan_latency_s']} s "
                      f"(median {data['replan_latency_median_s']} s)")

@@ -4,7 +4,9 @@
 (ARIAC's, sim s), ``plan_makespan`` (the last plan's, s), ``plan_makespans`` (every plan's),
 ``planning_time_s`` (sum over the planning cycles), ``replans`` (cycles that followed a failed
 one; a new cycle for changed goals is not a replan),
-``wall_time_s``, ``real_time_factor``, ``actions`` (every action that ended, in dispatch order:
+``wall_time_s``, ``setup_s`` and ``startup_s`` (wall s from the launch, i.e. the start of the
+roslaunch or rostest process, ``startup_from``, to the competition start and to the first
+dispatched action), ``real_time_factor``, ``actions`` (every action that ended, in dispatch order:
 ``{action, kind, planned_s, executed_s, succeeded}``) and ``duration_ratios`` (per action kind:
 executed / planned over the successful actions, with the sample count), plus
 ``duration_factors`` (the calibration factors the plans were made with), ``trial`` and
@@ -116,6 +118,9 @@ class KpiReport:
     achieved_real_time_factor: float = math.nan
     planning_gave_up: str = ""
     replan_events: List[Replan] = field(default_factory=list)
+    setup_s: float = math.nan            # wall s, launch -> competition started
+    startup_s: float = math.nan          # wall s, launch -> first action dispatched
+    launched_by: str = ""
 
     def as_dict(self) -> Dict[str, object]:
         """The kpi.json content (NaN becomes null)."""
@@ -132,6 +137,9 @@ class KpiReport:
             "replans": self.replans,
             "planning_gave_up": self.planning_gave_up or None,
             "wall_time_s": self.wall_time_s,
+            "setup_s": self.setup_s,
+            "startup_s": self.startup_s,
+            "startup_from": self.launched_by or None,
             "real_time_factor": self.real_time_factor,
             "achieved_real_time_factor": self.achieved_real_time_factor,
             "competition_state": self.competition_state,
