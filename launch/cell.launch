@@ -4,6 +4,8 @@
   <arg name="trial" default="$(find agile_cell)/config/trials/default.yaml" doc="trial YAML"/>
   <arg name="gui" default="false" doc="show the PyBullet GUI"/>
   <arg name="real_time_factor" default="1.0" doc="sim s per wall s; 0 = as fast as it can"/>
+  <arg name="planning_real_time_factor" default="1.0" doc="no faster than this while the planner runs (0 = no cap): planning costs its wall time in sim time"/>
+  <arg name="init_real_time_factor" default="0" doc="no faster than this until the competition starts (0 = no cap)"/>
   <arg name="score_log_path" default="" doc="also write the end-of-trial score block here"/>
   <arg name="print_score" default="true" doc="print the end-of-trial score block on stdout"/>
   <arg name="exit_on_done" default="false" doc="stop the node (and, required, the launch) at 'done'"/>
@@ -18,6 +20,8 @@
     <param name="trial" value="$(arg trial)"/>
     <param name="gui" value="$(arg gui)"/>
     <param name="real_time_factor" value="$(arg real_time_factor)"/>
+    <param name="planning_real_time_factor" value="$(arg planning_real_time_factor)"/>
+    <param name="init_real_time_factor" value="$(arg init_real_time_factor)"/>
     <param name="score_log_path" value="$(arg score_log_path)"/>
     <param name="print_score" value="$(arg print_score)"/>
     <param name="exit_on_done" value="$(arg exit_on_done)"/>

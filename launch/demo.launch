@@ -10,7 +10,7 @@
   <arg name="output_dir" default="/tmp/agile_cell_demo" doc="score.log, kpi.json, problem.pddl, plan.pddl, plan.png"/>
   <arg name="gui" default="false" doc="show the PyBullet GUI"/>
   <arg name="viz" default="true" doc="draw the live plan picture (plan.png in output_dir)"/>
-  <arg name="real_time_factor" default="1.0" doc="sim s per wall s (0 = as fast as it can); planning time counts in sim time"/>
+  <arg name="real_time_factor" default="1.0" doc="sim s per wall s (0 = as fast as it can); planning time counts in sim time, at real time"/>
   <arg name="max_planning_time_s" default="3" doc="wall s of anytime planning per cycle (LPG finds its best default-trial plan in ~1.2 s)"/>
   <arg name="planner_workers" default="0" doc="parallel planner runs (0 = number of cores)"/>
   <arg name="planner_restart_s" default="0" doc="budget of each planner run, then the next seed (0 = no restarts; 1.5 s runs gave no better default-trial plan at real time on 2 cores: 101.7 vs 100.3)"/>
@@ -24,6 +24,9 @@
     <arg name="trial" value="$(arg trial)"/>
     <arg name="gui" value="$(arg gui)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <!-- real time while the planner plans (its budget is wall time) and while the nodes start up -->
+    <arg name="planning_real_time_factor" value="1.0"/>
+    <arg name="init_real_time_factor" value="1.0"/>
     <arg name="score_log_path" value="$(arg output_dir)/score.log"/>
     <arg name="print_score" value="false"/>
     <arg name="seed" value="$(arg seed)"/>

@@ -12,7 +12,7 @@ from agile_cell.gear.config import CellNodeConfig
 from agile_cell.params import ParamError
 from agile_cell.gear.errors import SimLoopUnavailable
 from agile_cell.gear.sim_queue import SimCommandQueue
-from agile_cell.gear.timing import PeriodicSchedule, PlanningPacing, RealTimePacer, factor_while_planning
+from agile_cell.gear.timing import LoopPacing, PeriodicSchedule, RealTimePacer, factor_while_planning
 from agile_cell.sim.sensors import CameraImage, CameraModel
 from agile_cell.sim.trial import load_trial_text
 from agile_cell.sim.world import ContentItem
@@ -270,11 +270,19 @@ def test_the_planner_running_caps_the_factor(normal, planning, expected):
     assert factor_while_planning(normal, planning) == expected
 
 
-def test_planning_pacing_switches_when_the_planner_starts_and_stops():
-    pacing = PlanningPacing(0.0, 1.0)
-    assert pacing.update(False) is None
-    assert pacing.update(True) == 1.0
-    assert pacing.update(True) is None                 # an improvement: still planning
-    assert pacing.update(False) == 0.0
-    same = PlanningPacing(1.0, 1.0)
-    assert same.update(True) is None and same.update(False) is None
+def test_loop_pacing_switches_when_the_planner_starts_and_stops():
+    pacing = LoopPacing(0.0, planning_real_time_factor=1.0)
+    assert pacing.current == 0.0
+    assert pacing.update(planning=False, waiting=False) is None
+    assert pacing.update(planning=True, waiting=False) == 1.0
+    assert pacing.update(planning=True, waiting=False) is None     # an improvement: still planning
+    assert pacing.update(planning=False, waiting=False) == 0.0
+    same = LoopPacing(1.0, planning_real_time_factor=1.0)
+    assert same.update(True, False) is None and same.update(False, False) is None
+
+
+def test_loop_pacing_holds_the_init_cap_until_the_competition_starts():
+    pacing = LoopPacing(0.0, planning_real_time_factor=1.0, init_real_time_factor=2.0)
+    assert pacing.current == 2.0                                   # the cell starts in init
+    assert pacing.update(planning=True, waiting=True) == 1.0       # the lower cap wins
+    assert pacing.update(planning=False, waiting=False) == 0.0

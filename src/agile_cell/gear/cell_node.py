@@ -13,9 +13,9 @@ from agile_cell.gear.config import CellNodeConfig
 from agile_cell.params import ParamError
 from agile_cell.gear.errors import GearError
 from agile_cell.gear.cell_loop import CellLoop
-from agile_cell.gear.timing import PlanningPacing, RealTimePacer
+from agile_cell.gear.timing import LoopPacing, RealTimePacer
 from agile_cell.msg import PlanningCycle
-from agile_cell.sim.cell import DONE, Cell
+from agile_cell.sim.cell import DONE, INIT, Cell
 from agile_cell.sim.errors import SimError
 from agile_cell.sim.trial import Trial, load_trial
 
@@ -93,6 +93,9 @@ class CellNode:
           loop goes no faster than this, so an unpaced run (``~real_time_factor`` 0: rostests,
           ``run_trials --rtf 0``) spends the planner's wall time in sim time as ``make demo``
           does at real time (the planner's budget is wall time), instead of many times it.
+        * **~init_real_time_factor** (float, 0 = no limit): the loop goes no faster than this
+          until the competition starts (demo.launch: 1, so an unpaced cell does not take the
+          CPU, and flood every node with /clock, while the other nodes start up).
 
     ROS Publishers (rates in sim time, see :mod:`agile_cell.gear.publishers`):
         * **/clock** (rosgraph_msgs/Clock): sim time; the launch sets ``/use_sim_time``.
@@ -148,9 +151,10 @@ class CellNode:
         self.config = config
         self.cell = Cell(trial, gui=config.gui, physics_dt_s=config.physics_dt_s, seed=config.seed)
         self.loop = CellLoop(self.cell, config, on_job_error=self._on_job_error)
-        self.pacer = RealTimePacer(config.real_time_factor)
         self.planning = PlanningWatch(config.planning_status_topic)
-        self.planning_pacing = PlanningPacing(config.real_time_factor, config.planning_real_time_factor)
+        self.pacing = LoopPacing(config.real_time_factor, config.planning_real_time_factor,
+                                 config.init_real_time_factor)
+        self.pacer = RealTimePacer(self.pacing.current)
         self._score_reported = False
         for region in self.cell.drop_challenge.inactive_regions:
             rospy.logwarn("%s: drop region '%s' names a frame this cell never has: it will not fire",
@@ -183,7 +187,7 @@ class CellNode:
                     if self.config.exit_on_done:
                         reason = "competition done"
                         break
-                self._pace_for_planning(now_s)
+                self._pace(now_s)
                 delay_s = self.pacer.delay_s(now_s)
                 if delay_s >= MIN_SLEEP_S:
                     self.loop.queue.wait_for_work(delay_s)
@@ -193,12 +197,14 @@ class CellNode:
             self.close()
             rospy.signal_shutdown(reason)
 
-    def _pace_for_planning(self, now_s: float) -> None:
-        factor = self.planning_pacing.update(self.planning.active)
+    def _pace(self, now_s: float) -> None:
+        planning, waiting = self.planning.active, self.cell.competition_state == INIT
+        factor = self.pacing.update(planning, waiting)
         if factor is not None:
             self.pacer.set_factor(factor, now_s)
-            rospy.logdebug("%s: planner %s: real-time factor %s", rospy.get_name(),
-                           "running" if self.planning_pacing.planning else "done", factor or "unlimited")
+            rospy.logdebug("%s: planner %s, competition %s: real-time factor %s", rospy.get_name(),
+                           "running" if planning else "idle", self.cell.competition_state,
+                           factor or "unlimited")
 
     def close(self) -> None:
         """Stop the interfaces and the simulation."""

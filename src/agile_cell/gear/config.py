@@ -26,6 +26,7 @@ class CellNodeConfig:
     service_timeout_s: float = seconds(5.0)
     planning_status_topic: str = text("/rosplan_planner_interface/planning_status")
     planning_real_time_factor: float = number(1.0, ge=0.0, le=1.0e6)   # 0: no limit
+    init_real_time_factor: float = number(0.0, ge=0.0, le=1.0e6)       # 0: no limit
 
     @classmethod
     def from_params(cls, get_param: GetParam, default_trial_path: str) -> "CellNodeConfig":

@@ -86,29 +86,41 @@ class RealTimePacer:
 
 
 
-def factor_while_planning(real_time_factor: float, planning_real_time_factor: float) -> float:
-    """The loop's factor while the planner runs: no faster than ``planning_real_time_factor``
-    (0 there: no limit), so planning costs at least as much sim time as at that factor."""
-    if planning_real_time_factor <= 0.0:
+def factor_while_planning(real_time_factor: float, cap: float) -> float:
+    """``real_time_factor`` (0: unpaced) no faster than ``cap`` (0: no cap). While the planner
+    runs, so planning costs at least as much sim time as at the cap."""
+    if cap <= 0.0:
         return real_time_factor
     if real_time_factor == 0.0:
-        return planning_real_time_factor
-    return min(real_time_factor, planning_real_time_factor)
+        return cap
+    return min(real_time_factor, cap)
 
 
-class PlanningPacing:
-    """Which factor the loop holds as the planner starts and stops running."""
+class LoopPacing:
+    """Which factor the loop holds: ``real_time_factor``, capped while the planner runs
+    (``planning_real_time_factor``) and before the competition starts (``init_real_time_factor``;
+    nothing a trial scores happens then); a cap of 0 is no cap."""
 
-    def __init__(self, real_time_factor: float, planning_real_time_factor: float) -> None:
+    def __init__(self, real_time_factor: float, planning_real_time_factor: float = 0.0,
+                 init_real_time_factor: float = 0.0) -> None:
         self.normal = float(real_time_factor)
-        self.while_planning = factor_while_planning(real_time_factor, planning_real_time_factor)
-        self.planning = False
+        self.planning_cap = float(planning_real_time_factor)
+        self.init_cap = float(init_real_time_factor)
+        self.current = self.factor(planning=False, waiting=True)     # the cell starts in init
 
-    def update(self, planning: bool) -> Optional[float]:
+    def factor(self, planning: bool, waiting: bool) -> float:
+        """The factor for the planner running or not, the competition not started or started."""
+        factor = self.normal
+        if planning:
+            factor = factor_while_planning(factor, self.planning_cap)
+        if waiting:
+            factor = factor_while_planning(factor, self.init_cap)
+        return factor
+
+    def update(self, planning: bool, waiting: bool) -> Optional[float]:
         """The factor to hold from now on when it changes, else None."""
-        if planning == self.planning:
+        factor = self.factor(planning, waiting)
+        if factor == self.current:
             return None
-        self.planning = planning
-        before, after = ((self.normal, self.while_planning) if planning
-                         else (self.while_planning, self.normal))
-        return after if after != before else None
+        self.current = factor
+        return factor
