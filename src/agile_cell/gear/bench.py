@@ -161,6 +161,18 @@ def bare_pybullet(trial_path: str, physics_dt_s: float, sim_s: float) -> float:
         return steps * physics_dt_s / (time.perf_counter() - start)
 
 
+def _stop(processes: Sequence[subprocess.Popen], timeout_s: float = 10.0) -> None:
+    """SIGTERM, then SIGKILL what has not ended within ``timeout_s``."""
+    for process in processes:
+        process.terminate()
+    for process in processes:
+        try:
+            process.wait(timeout_s)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait(timeout_s)
+
+
 def _free_port() -> int:
     probe = socket.socket()
     probe.bind(("127.0.0.1", 0))
@@ -210,7 +222,8 @@ def bench(trial_path: str, sim_s: float, cprofile_rows: int, clients: int) -> Li
     try:
         topics = _cell_topics()
         listeners = [subprocess.Popen([sys.executable, "-m", "agile_cell.gear.bench_listener",
-                                       *(topics if index == 0 else ["/clock"])])
+                                       *(topics if index == 0 else ["/clock"])],
+                                      stdout=subprocess.DEVNULL)
                      for index in range(clients)]
         try:
             _wait_for(lambda: _all_connected(topics, clients), LISTENER_WAIT_S, "the listeners did not connect")
@@ -235,10 +248,7 @@ def bench(trial_path: str, sim_s: float, cprofile_rows: int, clients: int) -> Li
             if profiler is not None:
                 profiler.disable()
         finally:
-            for listener in listeners:
-                listener.terminate()
-            for listener in listeners:
-                listener.wait(10.0)
+            _stop(listeners)
     finally:
         node.close()
         cell.close()
@@ -291,7 +301,6 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             _wait_for(_master_up, MASTER_WAIT_S, "no ROS master came up")
             lines = bench(os.path.abspath(args.trial), args.sim_s, args.cprofile, max(args.clients, 1))
         finally:
-            master.terminate()
-            master.wait(15.0)
+            _stop([master], 15.0)
     print("\n".join(lines), flush=True)
     return 0
