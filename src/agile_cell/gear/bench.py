@@ -4,7 +4,8 @@ One run, headless, on its own ROS master (a free port) with a listener process s
 every topic the node publishes (so every image is computed and every message sent, as with the
 demo's clients): the default trial, the competition started, the arm following a long
 trajectory (rail end to end and back, cubic points), the suction on and the belt moving (its
-direction flips every ``BELT_FLIP_S``). Three phases of ``--sim-s`` sim seconds each:
+direction flips every ``BELT_FLIP_S``). After ``WARM_UP_S`` untimed, three phases of ``--sim-s``
+sim seconds each:
 
 1. *profiled*: every part of :meth:`CellLoop.spin_once` timed (wrapped on the instance), one
    line per part as a share of the loop's step time;
@@ -41,10 +42,10 @@ from agile_cell.sim.trial import load_trial
 
 DEFAULT_TRIAL = os.path.join(os.path.dirname(__file__), "..", "..", "..", "config", "trials", "default.yaml")
 BELT_FLIP_S = 4.0
-BARE_WARM_UP_S = 3.0
+WARM_UP_S = 3.0
 BELT_POWER = 100.0
 MASTER_WAIT_S = 30.0
-LISTENER_WAIT_S = 30.0
+LISTENER_WAIT_S = 120.0         # ten rospy processes starting on a loaded machine
 NODE_NAME = "bench_sim"
 
 #: rospy nodes of demo.launch besides the cell, each subscribed to /clock (use_sim_time)
@@ -150,9 +151,9 @@ def run_loop(node: CellLoop, sim_s: float, flip_s: float = BELT_FLIP_S) -> float
 
 def bare_pybullet(trial_path: str, physics_dt_s: float, sim_s: float) -> float:
     """Sim s per wall s of ``stepSimulation`` alone over a fresh cell of the trial, after
-    ``BARE_WARM_UP_S`` untimed (resting parts fall asleep, as in the node's phases)."""
+    ``WARM_UP_S`` untimed (resting parts fall asleep, as before the node's phases)."""
     with Cell(load_trial(trial_path), physics_dt_s=physics_dt_s) as cell:
-        for _ in range(int(round(BARE_WARM_UP_S / physics_dt_s))):
+        for _ in range(int(round(WARM_UP_S / physics_dt_s))):
             p.stepSimulation(physicsClientId=cell.client)
         steps = int(round(sim_s / physics_dt_s))
         start = time.perf_counter()
@@ -236,6 +237,7 @@ def bench(trial_path: str, sim_s: float, cprofile_rows: int, clients: int) -> Li
             ok, why = cell.command_arm(JOINT_NAMES, long_trajectory(3.0 * sim_s + 5.0))
             if not ok:
                 raise RuntimeError(f"bench_sim: the arm refused the trajectory: {why}")
+            run_loop(node, WARM_UP_S)        # untimed: resting parts fall asleep
             timer = PartTimer()
             for label, path, method in PARTS:
                 timer.wrap(_owner(node, path), method, label)
