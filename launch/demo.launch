@@ -10,7 +10,7 @@
   <arg name="output_dir" default="/tmp/agile_cell_demo" doc="score.log, kpi.json, problem.pddl, plan.pddl, plan.png"/>
   <arg name="gui" default="false" doc="show the PyBullet GUI"/>
   <arg name="viz" default="true" doc="draw the live plan picture (plan.png in output_dir)"/>
-  <arg name="real_time_factor" default="1.0" doc="sim s per wall s (0 = as fast as it can); planning time counts in sim time"/>
+  <arg name="real_time_factor" default="1.0" doc="sim s per wall s (0 = as fast as it can); planning time counts in sim time, at real time"/>
   <arg name="max_planning_time_s" default="3" doc="wall s of anytime planning per cycle (LPG finds its best default-trial plan in ~1.2 s)"/>
   <arg name="replan_planning_time_s" default="1.5" doc="wall s of planning for a replan (time from a failure or change to the new plan)"/>
   <arg name="planner_workers" default="0" doc="parallel planner runs (0 = number of cores)"/>
@@ -26,6 +26,9 @@
     <arg name="trial" value="$(arg trial)"/>
     <arg name="gui" value="$(arg gui)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <!-- real time while the planner plans (its budget is wall time) and while the nodes start up -->
+    <arg name="planning_real_time_factor" value="1.0"/>
+    <arg name="init_real_time_factor" value="1.0"/>
     <arg name="score_log_path" value="$(arg output_dir)/score.log"/>
     <arg name="print_score" value="false"/>
     <arg name="seed" value="$(arg seed)"/>

@@ -55,6 +55,14 @@ class RealTimePacer:
         self._ref_wall_s, self._ref_sim_s = now, float(sim_s)
         self._start_wall_s, self._start_sim_s = now, float(sim_s)
 
+    def set_factor(self, real_time_factor: float, sim_s: float) -> None:
+        """Hold ``real_time_factor`` from now on (``sim_s`` is the sim time now); 0 = unpaced.
+        :meth:`achieved_factor` still counts from :meth:`start`."""
+        if real_time_factor < 0.0:
+            raise ValueError(f"real_time_factor must be >= 0, got {real_time_factor}")
+        self.real_time_factor = float(real_time_factor)
+        self._ref_wall_s, self._ref_sim_s = self.wall_clock(), float(sim_s)
+
     def delay_s(self, sim_s: float) -> float:
         """Wall seconds to wait before simulating past ``sim_s`` (0 when behind or unpaced)."""
         if self._ref_wall_s is None:
@@ -75,3 +83,44 @@ class RealTimePacer:
             return 0.0
         wall_s = self.wall_clock() - self._start_wall_s
         return (sim_s - self._start_sim_s) / wall_s if wall_s > 0.0 else 0.0
+
+
+
+def factor_while_planning(real_time_factor: float, cap: float) -> float:
+    """``real_time_factor`` (0: unpaced) no faster than ``cap`` (0: no cap). While the planner
+    runs, so planning costs at least as much sim time as at the cap."""
+    if cap <= 0.0:
+        return real_time_factor
+    if real_time_factor == 0.0:
+        return cap
+    return min(real_time_factor, cap)
+
+
+class LoopPacing:
+    """Which factor the loop holds: ``real_time_factor``, capped while the planner runs
+    (``planning_real_time_factor``) and before the competition starts (``init_real_time_factor``;
+    nothing a trial scores happens then); a cap of 0 is no cap."""
+
+    def __init__(self, real_time_factor: float, planning_real_time_factor: float = 0.0,
+                 init_real_time_factor: float = 0.0) -> None:
+        self.normal = float(real_time_factor)
+        self.planning_cap = float(planning_real_time_factor)
+        self.init_cap = float(init_real_time_factor)
+        self.current = self.factor(planning=False, waiting=True)     # the cell starts in init
+
+    def factor(self, planning: bool, waiting: bool) -> float:
+        """The factor for the planner running or not, the competition not started or started."""
+        factor = self.normal
+        if planning:
+            factor = factor_while_planning(factor, self.planning_cap)
+        if waiting:
+            factor = factor_while_planning(factor, self.init_cap)
+        return factor
+
+    def update(self, planning: bool, waiting: bool) -> Optional[float]:
+        """The factor to hold from now on when it changes, else None."""
+        factor = self.factor(planning, waiting)
+        if factor == self.current:
+            return None
+        self.current = factor
+        return factor
