@@ -68,7 +68,8 @@
 
   <node name="cell_actions" pkg="agile_cell" type="cell_actions" output="log" required="true"/>
 
-  <node if="$(arg viz)" name="plan_viz" pkg="agile_cell" type="plan_viz" output="log">
+  <!-- drawing yields the CPU to the cell and the planner (nice 10): the picture may lag, the run does not -->
+  <node if="$(arg viz)" name="plan_viz" pkg="agile_cell" type="plan_viz" output="log" launch-prefix="nice -n 10">
     <param name="output_dir" value="$(arg output_dir)"/>
     <param name="title" value="$(arg trial)"/>
   </node>

@@ -18,7 +18,9 @@ status=0
 
 if [ "${1:-}" != "--rostest-only" ]; then
   echo "==================== pytest (unit, no ROS master) ===================="
-  python -m pytest -q -p no:cacheprovider test/unit --junitxml="$RESULTS/pytest.xml" || status=1
+  # one pytest worker per core (pytest-xdist); AGILE_CELL_TEST_WORKERS=0 runs them in this process
+  python -m pytest -q -p no:cacheprovider -n "${AGILE_CELL_TEST_WORKERS:-auto}" test/unit \
+    --junitxml="$RESULTS/pytest.xml" || status=1
 fi
 
 echo "==================== rostest (ROS wiring) ===================="

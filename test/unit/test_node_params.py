@@ -8,7 +8,7 @@ import pytest
 
 from agile_cell.actions.demo.demo_supervisor_node import DemoSupervisorConfig
 from agile_cell.actions.interfaces.cell_actions_node import CellActionsConfig
-from agile_cell.actions.population.knowledge_population_node import KnowledgePopulationConfig
+from agile_cell.actions.population.config import KnowledgePopulationConfig
 from agile_cell.gear.config import CellNodeConfig
 from agile_cell.params import ParamError, param_name, rules_of
 from agile_cell.planning.ros.action_interface import ActionInterfaceConfig
@@ -65,7 +65,12 @@ def test_the_defaults_load(cls):
     assert isinstance(READERS[cls]({}), cls)
 
 
-@pytest.mark.parametrize("cls, param, rule", _numeric_params(), ids=lambda x: getattr(x, "__name__", str(x)))
+def _param_id(value) -> str:
+    """A test id that is the same in every process (pytest-xdist compares them): no reprs."""
+    return getattr(value, "__name__", None) or (value if isinstance(value, str) else type(value).__name__)
+
+
+@pytest.mark.parametrize("cls, param, rule", _numeric_params(), ids=_param_id)
 def test_every_numeric_parameter_has_both_bounds_and_refuses_nan_inf_and_out_of_range(cls, param, rule):
     assert (rule.gt is not None or rule.ge is not None) and (rule.lt is not None or rule.le is not None), \
         f"{cls.__name__} {param} needs a range"

@@ -14,6 +14,7 @@ from typing import Dict, Optional, Tuple
 from agile_cell.cell import naming
 from agile_cell.actions.duration_model import DurationModel
 from agile_cell.actions.cell_model import CellLayout, Durations
+from agile_cell.actions.kinematics_cache import KinematicFacts, compute
 from agile_cell.kinematics import motion
 from agile_cell.cell import layout as cell_layout
 
@@ -37,18 +38,20 @@ def station_rails() -> Dict[str, float]:
     return {naming.station_name(b): float(r) for b, r in sorted(motion.ARM_STATIONS.items(), key=lambda i: i[1])}
 
 
-def build_cell_model(model: DurationModel) -> Tuple[CellLayout, Durations]:
+def build_cell_model(model: DurationModel, facts: Optional[KinematicFacts] = None) -> Tuple[CellLayout, Durations]:
     """Layout (with reachability) and calibrated durations of the cell.
 
     Reachability and motion estimates come from :func:`agile_cell.kinematics.motion.reachable_places`
     and :func:`~agile_cell.kinematics.motion.estimate_durations` (a disk; other types differ by
-    a few millimetres of height).
+    a few millimetres of height), computed unless ``facts`` has them
+    (:func:`agile_cell.actions.kinematics_cache.kinematic_facts` with ``NOMINAL_PART``).
     """
     rails = station_rails()
-    estimates = motion.estimate_durations(NOMINAL_PART)
+    facts = facts if facts is not None else compute(NOMINAL_PART)
+    estimates = facts.estimates
     can_pick, can_place = set(), set()
     for bin_name in motion.ARM_STATIONS:
-        reach = motion.reachable_places(bin_name)
+        reach = facts.reach[bin_name]
         station = naming.station_name(bin_name)
         can_pick.update((station, b) for b in reach.bins)
         can_place.update((station, p) for p in reach.belt_positions)

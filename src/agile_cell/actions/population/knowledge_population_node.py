@@ -4,7 +4,6 @@ from __future__ import annotations
 import sys
 import threading
 import time
-from dataclasses import dataclass
 from typing import Any, Dict, List, Optional, Sequence, Set
 
 import rospy
@@ -18,10 +17,12 @@ from agile_cell.actions.cell_io import CellIO, now_s
 from agile_cell.actions.cell_model import BeltModel, CellLayout, Durations
 from agile_cell.actions.errors import ActionsError, PopulationError
 from agile_cell.actions.messages import cell_model_msg, order_spec_of
-from agile_cell.actions.model_source import build_cell_model, pick_problem
+from agile_cell.actions.kinematics_cache import kinematic_facts
+from agile_cell.actions.model_source import NOMINAL_PART, build_cell_model, pick_problem
 from agile_cell.actions.orders import OrderBook, OrderSpec, Slot
 from agile_cell.actions.parts import PartRegistry, PartSighting
 from agile_cell.actions.population.box_reader import BoxReader
+from agile_cell.actions.population.config import KnowledgePopulationConfig
 from agile_cell.actions.population.world_watch import BIN_KINDS, WorldWatch
 from agile_cell.actions.population.exclusions import (PlaceExclusions, describe_place_exclusion,
                                                       describe_take_out_exclusion, parse_lines)
@@ -34,32 +35,14 @@ from agile_cell.actions.world_model import (CELL_MODEL_TOPIC, EXCLUDED_PARTS_TOP
                                             EXCLUDED_TAKE_OUTS_TOPIC, HELD_TYPE_TOPIC, BoxInfo, WorldModel)
 from agile_cell.msg import CellModel
 from osrf_gear.msg import Order
-from agile_cell.params import GetParam, ParamError, read_params, seconds, text
+from agile_cell.params import ParamError
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.knowledge.items import Fact, FunctionValue, Instance, Update, UpdateType
-from agile_cell.planning.ros.kb_client import DEFAULT_KNOWLEDGE_BASE, KbClient
+from agile_cell.planning.ros.kb_client import KbClient
 
 CAMERA_TIMEOUT_S = 1.0
 STUCK_AFTER_PLACES = 2        # a held part whose place failed from this many places is discarded instead
 BOX_FRAME_MAX_AGE_S = 0.5
-
-
-@dataclass(frozen=True)
-class KnowledgePopulationConfig:
-    """The node's ``~`` parameters (see KnowledgePopulationNode)."""
-
-    knowledge_base: str = text(DEFAULT_KNOWLEDGE_BASE, empty_is_default=True)
-    duration_model_path: str = text("")
-    order_batch_s: float = seconds(0.5, positive=False)
-    setup_timeout_s: float = seconds(120.0)
-    watch_period_s: float = seconds(1.0, positive=False)
-    watch_confirm_s: float = seconds(2.0, positive=False)
-    plan_topic: str = text("/rosplan_planner_interface/planner_output", empty_is_default=True)
-
-    @classmethod
-    def from_params(cls, get_param: GetParam = rospy.get_param) -> "KnowledgePopulationConfig":
-        """Read and validate the parameters (ParamError: one breaks its rule)."""
-        return read_params(cls, get_param)
 
 
 class KnowledgePopulationNode:
@@ -81,6 +64,10 @@ class KnowledgePopulationNode:
         * **~setup_timeout_s** (float, 120): wall s to wait for the KB and the cell's sensors.
         * **~watch_period_s** (float, 1; 0 = off), **~watch_confirm_s** (float, 2), **~plan_topic**
           (str, "/rosplan_planner_interface/planner_output"): continuous sensing (sim s), see below.
+        * **~kinematics_cache** (bool, true), **~kinematics_cache_dir** (str, "" = ``$ROS_HOME/agile_cell``):
+          keep the kinematics' reachability and duration estimates (some 7 s of motion planning) in a
+          file named by a hash of the kinematics' and the cell description's source
+          (:mod:`~agile_cell.actions.kinematics_cache`); false computes them at every start.
 
     ROS Publishers: **~world_changed** (agile_cell/WorldChange): each confirmed difference of sensors and
     KB (``replan``: the plan on ``~plan_topic`` relies on it). **~cell_model** (agile_cell/CellModel,
@@ -587,8 +574,14 @@ def main() -> None:
     try:
         config = KnowledgePopulationConfig.from_params()
         started = time.monotonic()
-        layout, durations = build_cell_model(load_duration_model(config.duration_model_path))
-        rospy.loginfo("%s: cell model from the kinematics in %.1f s", rospy.get_name(), time.monotonic() - started)
+        facts, cached = kinematic_facts(NOMINAL_PART, config.cache_dir())
+        layout, durations = build_cell_model(load_duration_model(config.duration_model_path), facts)
+        rospy.loginfo("%s: cell model from the kinematics in %.1f s (%s)", rospy.get_name(),
+                      time.monotonic() - started, f"read from {cached.path}" if cached.hit
+                      else f"computed, kept in {cached.path}" if cached.path and not cached.write_error
+                      else "computed")
+        if cached.write_error:
+            rospy.logwarn("%s: cannot keep the kinematics' facts: %s", rospy.get_name(), cached.write_error)
         node = KnowledgePopulationNode(config, layout, durations)
     except (ParamError, ActionsError, PlanningError, OSError) as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
