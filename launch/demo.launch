@@ -21,6 +21,7 @@
   <arg name="max_replans" default="10"/>
   <arg name="max_wall_time_s" default="1800" doc="the supervisor ends the competition after this many wall s"/>
   <arg name="supervisor_required" default="true" doc="false in rostests: the test node, not the supervisor, ends the launch"/>
+  <arg name="planning_clock" default="/ariac/cell/clock_coarse" doc="the clock topic of the planning system, the plan picture and the supervisor: the cell's 100 Hz copy of /clock (/clock: the 500 Hz one every node then takes)"/>
 
   <include file="$(find agile_cell)/launch/cell.launch">
     <arg name="trial" value="$(arg trial)"/>
@@ -34,18 +35,23 @@
     <arg name="seed" value="$(arg seed)"/>
   </include>
 
-  <include file="$(find agile_cell)/launch/planning.launch">
-    <arg name="domain_path" value="$(find agile_cell)/pddl/domain.pddl"/>
-    <arg name="max_planning_time_s" value="$(arg max_planning_time_s)"/>
-    <arg name="workers" value="$(arg planner_workers)"/>
-    <arg name="restart_s" value="$(arg planner_restart_s)"/>
-    <arg name="order_search_s" value="$(arg planner_order_search_s)"/>
-    <arg name="use_simulated_actions" value="false"/>
-    <arg name="max_replans" value="$(arg max_replans)"/>
-    <arg name="output_dir" value="$(arg output_dir)"/>
-    <arg name="data_path" value="$(arg output_dir)/planning/"/>
-    <arg name="resense_service" value="/knowledge_population/resense"/>
-  </include>
+  <!-- The planning system, the plan picture and the supervisor need no 2 ms clock: they take the
+       cell's 100 Hz copy (fewer /clock messages for the cell to send and for them to read). -->
+  <group>
+    <remap from="/clock" to="$(arg planning_clock)"/>
+    <include file="$(find agile_cell)/launch/planning.launch">
+      <arg name="domain_path" value="$(find agile_cell)/pddl/domain.pddl"/>
+      <arg name="max_planning_time_s" value="$(arg max_planning_time_s)"/>
+      <arg name="workers" value="$(arg planner_workers)"/>
+      <arg name="restart_s" value="$(arg planner_restart_s)"/>
+      <arg name="order_search_s" value="$(arg planner_order_search_s)"/>
+      <arg name="use_simulated_actions" value="false"/>
+      <arg name="max_replans" value="$(arg max_replans)"/>
+      <arg name="output_dir" value="$(arg output_dir)"/>
+      <arg name="data_path" value="$(arg output_dir)/planning/"/>
+      <arg name="resense_service" value="/knowledge_population/resense"/>
+    </include>
+  </group>
   <!-- A halted belt move finishes at the next logical position (up to ~4 s) before the actions
        report: the dispatcher waits for them, so the next problem sees the re-sensed world. -->
   <param name="/rosplan_plan_dispatcher/cancel_wait_s" value="15.0"/>
@@ -68,19 +74,22 @@
 
   <node name="cell_actions" pkg="agile_cell" type="cell_actions" output="log" required="true"/>
 
-  <!-- drawing yields the CPU to the cell and the planner (nice 10): the picture may lag, the run does not -->
-  <node if="$(arg viz)" name="plan_viz" pkg="agile_cell" type="plan_viz" output="log" launch-prefix="nice -n 10">
-    <param name="output_dir" value="$(arg output_dir)"/>
-    <param name="title" value="$(arg trial)"/>
-  </node>
+  <group>
+    <remap from="/clock" to="$(arg planning_clock)"/>
+    <!-- drawing yields the CPU to the cell and the planner (nice 10): the picture may lag, the run does not -->
+    <node if="$(arg viz)" name="plan_viz" pkg="agile_cell" type="plan_viz" output="log" launch-prefix="nice -n 10">
+      <param name="output_dir" value="$(arg output_dir)"/>
+      <param name="title" value="$(arg trial)"/>
+    </node>
 
-  <node name="demo_supervisor" pkg="agile_cell" type="demo_supervisor" output="screen"
-        required="$(arg supervisor_required)">
-    <param name="output_dir" value="$(arg output_dir)"/>
-    <param name="trial" value="$(arg trial)"/>
-    <param name="real_time_factor" value="$(arg real_time_factor)"/>
-    <param name="duration_model_path" value="$(arg duration_model)"/>
-    <param name="max_wall_time_s" value="$(arg max_wall_time_s)"/>
-    <param name="end_launch" value="$(arg supervisor_required)"/>
-  </node>
+    <node name="demo_supervisor" pkg="agile_cell" type="demo_supervisor" output="screen"
+          required="$(arg supervisor_required)">
+      <param name="output_dir" value="$(arg output_dir)"/>
+      <param name="trial" value="$(arg trial)"/>
+      <param name="real_time_factor" value="$(arg real_time_factor)"/>
+      <param name="duration_model_path" value="$(arg duration_model)"/>
+      <param name="max_wall_time_s" value="$(arg max_wall_time_s)"/>
+      <param name="end_launch" value="$(arg supervisor_required)"/>
+    </node>
+  </group>
 </launch>

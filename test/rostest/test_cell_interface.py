@@ -18,7 +18,7 @@ from rostest_support import wait_for
 import rosservice
 import rostest
 import tf2_ros
-from rosgraph_msgs.msg import Log
+from rosgraph_msgs.msg import Clock, Log
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
@@ -37,6 +37,7 @@ CAMERAS = ([f"logical_camera_{name}" for name in layout.BIN_NAMES]
 
 EXPECTED_TOPICS: Dict[str, str] = {
     "/clock": "rosgraph_msgs/Clock",
+    "/ariac/cell/clock_coarse": "rosgraph_msgs/Clock",
     "/ariac/competition_state": "std_msgs/String",
     "/ariac/orders": "osrf_gear/Order",
     "/ariac/arm/command": "trajectory_msgs/JointTrajectory",
@@ -102,6 +103,7 @@ class TestCellInterface(unittest.TestCase):
         cls.joints = Latest("/ariac/joint_states", JointState)
         cls.camera = Latest("/ariac/logical_camera_bin1", LogicalCameraImage)
         cls.rosout = Latest("/rosout", Log, keep_all=True)
+        cls.coarse_clock = Latest("/ariac/cell/clock_coarse", Clock, keep_all=True)
         cls.beam_changes = {beam: Latest(f"/ariac/{beam}_change", Proximity, keep_all=True)
                             for beam in BEAMS}
         cls.beam = Latest("/ariac/break_beam_bin1", Proximity)
@@ -151,6 +153,15 @@ class TestCellInterface(unittest.TestCase):
         camera_part = self.tf_buffer.lookup_transform("world", "logical_camera_bin1_disk_part_1_frame",
                                                       rospy.Time(0), rospy.Duration(5.0))
         self.assertLess(abs(camera_part.transform.translation.x - layout.BIN_X_M), 0.3)
+
+    def test_1_the_coarse_clock_is_the_sim_time_every_10_ms(self) -> None:
+        self.assertTrue(wait_for(lambda: len(self.coarse_clock.all) >= 20, TIMEOUT_S))
+        times_s = [m.clock.to_sec() for m in list(self.coarse_clock.all)]
+        for earlier, later in zip(times_s, times_s[1:]):
+            steps = (later - earlier) / 0.01
+            self.assertGreaterEqual(steps, 0.999, (earlier, later))           # never back, never faster
+            self.assertAlmostEqual(steps, round(steps), delta=1e-3)          # on the 10 ms grid
+        self.assertLessEqual(times_s[-1], rospy.get_time() + 0.01)           # the same time as /clock
 
     # ---- 2: before the start --------------------------------------------------------------------
     def test_2_before_the_start_belt_and_drone_refuse_and_the_gripper_answers(self) -> None:

@@ -12,7 +12,8 @@ from agile_cell.gear.config import CellNodeConfig
 from agile_cell.params import ParamError
 from agile_cell.gear.errors import SimLoopUnavailable
 from agile_cell.gear.sim_queue import SimCommandQueue
-from agile_cell.gear.timing import LoopPacing, PeriodicSchedule, RealTimePacer, factor_while_planning
+from agile_cell.gear.timing import (LoopPacing, PeriodicSchedule, RealTimePacer, factor_while_planning,
+                                    loop_thinking, planner_busy)
 from agile_cell.sim.sensors import CameraImage, CameraModel
 from agile_cell.sim.trial import load_trial_text
 from agile_cell.sim.world import ContentItem
@@ -33,6 +34,7 @@ def test_config_defaults_match_the_documented_ones():
     assert (config.gui, config.real_time_factor, config.physics_dt_s) == (False, 1.0, 0.001)
     assert (config.exit_on_done, config.development_mode, config.score_log_path) == (False, True, "")
     assert config.clock_period_s == pytest.approx(0.002)
+    assert config.coarse_clock_period_s == pytest.approx(0.01)      # gazebo_ros's 100 Hz
     assert config.gripper_state_period_s == pytest.approx(0.002)
     assert config.paced and config.print_score
 
@@ -61,6 +63,8 @@ def test_empty_trial_parameter_falls_back_to_the_default():
     ("gui", "yes", "~gui"),
     ("seed", 1.5, "~seed"),
     ("clock_period_s", 0.0001, "~clock_period_s"),
+    ("coarse_clock_period_s", 0.0001, "~coarse_clock_period_s"),
+    ("coarse_clock_period_s", 0.0, "~coarse_clock_period_s"),
     ("service_timeout_s", 0.0, "~service_timeout_s"),
     ("trial", 7, "~trial"),
 ])
@@ -268,6 +272,21 @@ def test_pacer_takes_a_new_factor_from_now_on():
 ])
 def test_the_planner_running_caps_the_factor(normal, planning, expected):
     assert factor_while_planning(normal, planning) == expected
+
+
+@pytest.mark.parametrize("phase, replanning, thinking", [
+    ("generating", False, True), ("planning", False, True), ("parsing", False, True),
+    ("dispatching", False, False), ("done", False, False),
+    ("failed", True, True),          # stopping and re-sensing before the replan: wall-time work
+    ("failed", False, False),        # given up (or a new cycle follows at once): nothing to count
+    ("", False, False),
+])
+def test_the_loop_is_thinking_between_plans_only(phase, replanning, thinking):
+    assert loop_thinking(phase, replanning) is thinking
+
+
+def test_the_planner_is_busy_from_its_planning_status_to_the_next():
+    assert planner_busy("planning") and not planner_busy("done") and not planner_busy("failed")
 
 
 def test_loop_pacing_switches_when_the_planner_starts_and_stops():

@@ -2,7 +2,7 @@
 
 One run, headless, on its own ROS master (a free port) with a listener process subscribed to
 every topic the node publishes (so every image is computed and every message sent, as with the
-demo's clients): the default trial, the competition started, the arm following a long
+demo's clients; more on ``/clock`` and on ``~clock_coarse``, as many as in ``demo.launch``): the default trial, the competition started, the arm following a long
 trajectory (rail end to end and back, cubic points), the suction on and the belt moving (its
 direction flips every ``BELT_FLIP_S``). After ``WARM_UP_S`` untimed, three phases of ``--sim-s``
 sim seconds each:
@@ -48,8 +48,11 @@ MASTER_WAIT_S = 30.0
 LISTENER_WAIT_S = 120.0         # ten rospy processes starting on a loaded machine
 NODE_NAME = "bench_sim"
 
-#: rospy nodes of demo.launch besides the cell, each subscribed to /clock (use_sim_time)
-DEMO_CLOCK_CLIENTS = 10
+#: rospy nodes of demo.launch on /clock (use_sim_time): cell_actions and knowledge_population
+DEMO_CLOCK_CLIENTS = 2
+#: and on the cell's ~clock_coarse (demo.launch remaps /clock): the planning system's six nodes,
+#: plan_viz and the supervisor
+DEMO_COARSE_CLOCK_CLIENTS = 8
 #: (label, owner path from the node, method): what phase 1 times, in step order
 PARTS: Tuple[Tuple[str, str, str], ...] = (
     ("jobs (queued commands)", "queue", "run_pending"),
@@ -213,7 +216,8 @@ def _all_connected(topics: Sequence[str], clients: int) -> bool:
     return all(listening.get(topic, 0) > 0 for topic in topics) and listening.get("/clock", 0) >= clients
 
 
-def bench(trial_path: str, sim_s: float, cprofile_rows: int, clients: int) -> List[str]:
+def bench(trial_path: str, sim_s: float, cprofile_rows: int, clients: int,
+          coarse_clients: int = DEMO_COARSE_CLOCK_CLIENTS) -> List[str]:
     """Run the three phases in this process (master and listener already up); report lines."""
     rospy.set_param("/use_sim_time", True)
     rospy.init_node(NODE_NAME, disable_signals=True)
@@ -226,9 +230,14 @@ def bench(trial_path: str, sim_s: float, cprofile_rows: int, clients: int) -> Li
                                        *(topics if index == 0 else ["/clock"])],
                                       stdout=subprocess.DEVNULL)
                      for index in range(clients)]
+        coarse_topic = node.publishers.coarse_clock.resolved_name
+        listeners += [subprocess.Popen([sys.executable, "-m", "agile_cell.gear.bench_listener", coarse_topic],
+                                       stdout=subprocess.DEVNULL)
+                      for _ in range(coarse_clients)]
         try:
             _wait_for(lambda: _all_connected(topics, clients), LISTENER_WAIT_S, "the listeners did not connect")
             _wait_for(lambda: node.publishers.clock.get_num_connections() >= clients
+                      and node.publishers.coarse_clock.get_num_connections() >= coarse_clients
                       and node.tf.has_listeners, LISTENER_WAIT_S, "the listeners did not connect")
             cell.start_competition()
             node.spin_once()
@@ -256,7 +265,8 @@ def bench(trial_path: str, sim_s: float, cprofile_rows: int, clients: int) -> Li
         cell.close()
     bare_factor = bare_pybullet(trial_path, config.physics_dt_s, sim_s)
     steps = int(round(sim_s / config.physics_dt_s))
-    lines = [f"trial {os.path.basename(trial_path)}, {len(topics)} topics listened to, /clock by {clients}, {steps} steps "
+    lines = [f"trial {os.path.basename(trial_path)}, {len(topics)} topics listened to, /clock by {clients}, "
+             f"{os.path.basename(coarse_topic)} by {coarse_clients}, {steps} steps "
              f"per phase, step time {1e6 * profiled_wall_s / steps:.0f} us (profiled), "
              f"{1e6 * timed_wall_s / steps:.0f} us (timed)"]
     for label, share in timer.shares(profiled_wall_s):
@@ -293,6 +303,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument("--cprofile", type=int, default=0, metavar="N", help="print the N top functions")
     parser.add_argument("--clients", type=int, default=DEMO_CLOCK_CLIENTS,
                         help="processes subscribed to /clock (the first one to every topic)")
+    parser.add_argument("--coarse-clients", type=int, default=DEMO_COARSE_CLOCK_CLIENTS,
+                        help="processes subscribed to the cell's ~clock_coarse")
     args = parser.parse_args(argv)
     port = _free_port()
     with tempfile.TemporaryDirectory(prefix="bench_sim_") as home:
@@ -301,7 +313,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                                   stderr=subprocess.DEVNULL)
         try:
             _wait_for(_master_up, MASTER_WAIT_S, "no ROS master came up")
-            lines = bench(os.path.abspath(args.trial), args.sim_s, args.cprofile, max(args.clients, 1))
+            lines = bench(os.path.abspath(args.trial), args.sim_s, args.cprofile, max(args.clients, 1),
+                          max(args.coarse_clients, 0))
         finally:
             _stop([master], 15.0)
     print("\n".join(lines), flush=True)

@@ -13,7 +13,7 @@ from agile_cell.gear.config import CellNodeConfig
 from agile_cell.params import ParamError
 from agile_cell.gear.errors import GearError
 from agile_cell.gear.cell_loop import CellLoop
-from agile_cell.gear.timing import LoopPacing, RealTimePacer
+from agile_cell.gear.timing import LoopPacing, RealTimePacer, loop_thinking, planner_busy
 from agile_cell.msg import PlanningCycle
 from agile_cell.sim.cell import DONE, INIT, Cell
 from agile_cell.sim.errors import SimError
@@ -21,7 +21,6 @@ from agile_cell.sim.trial import Trial, load_trial
 
 NODE_NAME = "cell"                   # cell.launch runs it in namespace /ariac: /ariac/cell
 MIN_SLEEP_S = 0.002                  # pacing sleeps shorter than this are saved up
-PLANNING_PHASE = "planning"          # PlanningCycle.phase while the planner interface plans
 
 
 class StopSignal:
@@ -46,20 +45,31 @@ class StopSignal:
 
 
 class PlanningWatch:
-    """Whether the planner runs, from its status topic (phase ``planning`` until another)."""
+    """Whether the planning system works in wall time (:mod:`agile_cell.gear.timing`): the planner
+    interface's status says ``planning``, or the planning loop's cycle is between plans."""
 
-    def __init__(self, topic: str) -> None:
-        self.active = False          # a bool written by the subscriber thread, read by the loop
-        self._subscriber = (rospy.Subscriber(topic, PlanningCycle, self._on_status, queue_size=10)
-                            if topic else None)
+    def __init__(self, status_topic: str, cycle_topic: str) -> None:
+        self._planner = False        # bools written by the subscriber threads, read by the loop
+        self._loop = False
+        self._subscribers = [rospy.Subscriber(topic, PlanningCycle, callback, queue_size=10)
+                             for topic, callback in ((status_topic, self._on_status), (cycle_topic, self._on_cycle))
+                             if topic]
+
+    @property
+    def active(self) -> bool:
+        """The planning system works: the cell holds ``~planning_real_time_factor``."""
+        return self._planner or self._loop
 
     def _on_status(self, status: PlanningCycle) -> None:
-        self.active = status.phase == PLANNING_PHASE
+        self._planner = planner_busy(status.phase)
+
+    def _on_cycle(self, cycle: PlanningCycle) -> None:
+        self._loop = loop_thinking(cycle.phase, cycle.replanning)
 
     def close(self) -> None:
         """Stop listening."""
-        if self._subscriber is not None:
-            self._subscriber.unregister()
+        for subscriber in self._subscribers:
+            subscriber.unregister()
 
 
 class CellNode:
@@ -83,22 +93,29 @@ class CellNode:
         * **~clock_period_s** (float, 0.002): /clock period in sim s (2 physics steps: sim-time
           sleeps of clients resolve to 2 ms at a third of the cost of every step; gazebo_ros
           publishes at 100 Hz).
+        * **~coarse_clock_period_s** (float, 0.01): ``~clock_coarse`` period in sim s (below).
         * **~gripper_state_period_s** (float, 0.002): /ariac/gripper/state period in sim s
           (it is also published at once on every change, so ``attached`` is never late).
         * **~service_timeout_s** (float, 5.0): wall s a service waits for the sim loop.
         * **~planning_status_topic** (str, ``/rosplan_planner_interface/planning_status``; "" =
           none): the planner interface's status (agile_cell/PlanningCycle); the planner runs
           from a ``planning`` phase to the next other phase.
-        * **~planning_real_time_factor** (float, 1.0; 0 = no limit): while the planner runs the
-          loop goes no faster than this, so an unpaced run (``~real_time_factor`` 0: rostests,
-          ``run_trials --rtf 0``) spends the planner's wall time in sim time as ``make demo``
-          does at real time (the planner's budget is wall time), instead of many times it.
+        * **~planning_cycle_topic** (str, ``/rosplan_planning_loop/cycle``; "" = none): the
+          planning loop's cycles (agile_cell/PlanningCycle); between plans (generating,
+          planning, parsing, and a failed cycle that replans) the planning system works too.
+        * **~planning_real_time_factor** (float, 1.0; 0 = no limit): while the planning system
+          works (either topic) the loop goes no faster than this, so an unpaced run
+          (``~real_time_factor`` 0: rostests, ``run_trials --rtf 0``) spends its wall time (the
+          planner's budget, the problem, the parse, the re-sensing) in sim time as ``make demo``
+          does at real time, instead of many times it.
         * **~init_real_time_factor** (float, 0 = no limit): the loop goes no faster than this
           until the competition starts (demo.launch: 1, so an unpaced cell does not take the
           CPU, and flood every node with /clock, while the other nodes start up).
 
     ROS Publishers (rates in sim time, see :mod:`agile_cell.gear.publishers`):
         * **/clock** (rosgraph_msgs/Clock): sim time; the launch sets ``/use_sim_time``.
+        * **~clock_coarse** (rosgraph_msgs/Clock, 100 Hz): the same sim time for nodes that
+          remap ``/clock`` to it (fewer messages: see :mod:`agile_cell.gear.publishers`).
         * **/ariac/competition_state** (std_msgs/String, 10 Hz + on change): init, ready, go,
           end_game, done.
         * **/ariac/orders** (osrf_gear/Order, latched): each announced order or update.
@@ -121,8 +138,8 @@ class CellNode:
         * **/ariac/arm/command** (trajectory_msgs/JointTrajectory): joint_names in any order
           (others hold), time_from_start, velocities optional; ``header.stamp`` 0 or past =
           start now, future = start then. Refusals are logged (rospy.logwarn) with the reason.
-        * **<~planning_status_topic>** (agile_cell/PlanningCycle): paces the loop while the
-          planner runs (see ``~planning_real_time_factor``).
+        * **<~planning_status_topic>**, **<~planning_cycle_topic>** (agile_cell/PlanningCycle):
+          pace the loop while the planning system works (see ``~planning_real_time_factor``).
 
     ROS Services:
         * **/ariac/start_competition**, **/ariac/end_competition** (std_srvs/Trigger; ARIAC's
@@ -151,7 +168,7 @@ class CellNode:
         self.config = config
         self.cell = Cell(trial, gui=config.gui, physics_dt_s=config.physics_dt_s, seed=config.seed)
         self.loop = CellLoop(self.cell, config, on_job_error=self._on_job_error)
-        self.planning = PlanningWatch(config.planning_status_topic)
+        self.planning = PlanningWatch(config.planning_status_topic, config.planning_cycle_topic)
         self.pacing = LoopPacing(config.real_time_factor, config.planning_real_time_factor,
                                  config.init_real_time_factor)
         self.pacer = RealTimePacer(self.pacing.current)

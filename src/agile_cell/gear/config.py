@@ -22,9 +22,11 @@ class CellNodeConfig:
     exit_on_done: bool = flag(False)
     development_mode: bool = flag(True)
     clock_period_s: float = number(0.002, gt=0.0, le=MAX_SECONDS)
+    coarse_clock_period_s: float = number(0.01, gt=0.0, le=MAX_SECONDS)
     gripper_state_period_s: float = number(0.002, gt=0.0, le=MAX_SECONDS)
     service_timeout_s: float = seconds(5.0)
     planning_status_topic: str = text("/rosplan_planner_interface/planning_status")
+    planning_cycle_topic: str = text("/rosplan_planning_loop/cycle")
     planning_real_time_factor: float = number(1.0, ge=0.0, le=1.0e6)   # 0: no limit
     init_real_time_factor: float = number(0.0, ge=0.0, le=1.0e6)       # 0: no limit
 
@@ -36,7 +38,7 @@ class CellNodeConfig:
             ParamError: a parameter has the wrong type or is out of range (the message names it).
         """
         config = read_params(cls, get_param, trial_path=default_trial_path)
-        for name in ("clock_period_s", "gripper_state_period_s"):
+        for name in ("clock_period_s", "coarse_clock_period_s", "gripper_state_period_s"):
             period_s = getattr(config, name)
             if period_s < config.physics_dt_s - 1e-12:
                 raise ParamError("~" + name, period_s, f"must be >= ~physics_dt_s ({config.physics_dt_s} s)")

@@ -5,6 +5,8 @@ sim time (rates below), plus some topics at once when their value changes:
 
 =====================================  ===============================================
 ``/clock``                             every ``clock_period_s`` (default 2 ms)
+``/ariac/cell/clock_coarse``           every ``coarse_clock_period_s`` (10 ms): the same sim time,
+                                       for nodes that need no finer clock (remap ``/clock``)
 ``/ariac/gripper/state``               every ``gripper_state_period_s`` (2 ms) and on change
 ``/ariac/joint_states``                50 Hz
 ``/ariac/break_beam_<position>``       each 20 Hz sample; ``..._change`` (latched) on change
@@ -22,6 +24,13 @@ sim time (rates below), plus some topics at once when their value changes:
 During a sensor blackout the break beams, logical cameras and QC sensors publish nothing
 (ARIAC); gripper, joint, belt and drone states go on. Images nobody listens to (neither the
 topic nor /tf) are not computed.
+
+Every rospy node with ``/use_sim_time`` takes every ``/clock`` message (deserialized in a thread
+of its own), and the simulation thread writes each one to every subscriber's socket: with a
+dozen nodes, ``/clock`` was most of the messages the cell sent. ``demo.launch`` remaps ``/clock``
+to ``~clock_coarse`` (100 Hz in sim time, gazebo_ros's default rate) for the planning system,
+the live plan picture and the supervisor, whose waits and stamps need no finer time; the cell's
+clients (``cell_actions``, ``knowledge_population``, any ARIAC client) keep ``/clock`` at 500 Hz.
 
 Publishing is synchronous (:func:`sync_publisher`, all topics but the RViz markers): the
 simulation thread writes each message to every subscriber's socket itself. rospy's queued
@@ -77,6 +86,7 @@ class CellPublishers:
         self.on_clock = on_clock
         self.development_mode = config.development_mode
         self.clock = sync_publisher("/clock", Clock)
+        self.coarse_clock = sync_publisher("~clock_coarse", Clock)
         self.competition_state = sync_publisher("/ariac/competition_state", String)
         self.orders = sync_publisher("/ariac/orders", Order, latch=True)
         self.joint_states = sync_publisher("/ariac/joint_states", JointState)
@@ -102,6 +112,7 @@ class CellPublishers:
         self.markers = rospy.Publisher("~markers", MarkerArray, queue_size=2, latch=True)
         self._markers_due = PeriodicSchedule(MARKERS_PERIOD_S)
         self._clock_due = PeriodicSchedule(config.clock_period_s)
+        self._coarse_clock_due = PeriodicSchedule(config.coarse_clock_period_s)
         self._gripper_due = PeriodicSchedule(config.gripper_state_period_s)
         self._joints_due = PeriodicSchedule(JOINT_STATES_PERIOD_S)
         self._states_due = PeriodicSchedule(STATE_PERIOD_S)
@@ -124,6 +135,8 @@ class CellPublishers:
             self.clock.publish(conversions.clock_msg(now_s))
             if self.on_clock is not None:
                 self.on_clock(now_s)
+        if self._coarse_clock_due.due(now_s):
+            self.coarse_clock.publish(conversions.clock_msg(now_s))
         self._publish_gripper(now_s)
         if self._joints_due.due(now_s):
             self.joint_states.publish(conversions.joint_state_msg(now_s, *cell.joint_state()))

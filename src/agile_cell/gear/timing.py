@@ -86,6 +86,24 @@ class RealTimePacer:
 
 
 
+#: PlanningCycle phases (agile_cell/PlanningCycle) in which the planning system works in wall time
+PLANNER_BUSY_PHASES = ("planning",)                       # the planner interface's status
+LOOP_RUNNING_PHASES = ("dispatching", "done")             # the loop's cycle: a plan runs, or none is due
+
+
+def planner_busy(phase: str) -> bool:
+    """The planner interface's status ``phase``: it plans (until its next status)."""
+    return phase in PLANNER_BUSY_PHASES
+
+
+def loop_thinking(phase: str, replanning: bool) -> bool:
+    """The planning loop's cycle ``phase``: no plan runs and one is on its way (generating the
+    problem, planning, parsing, or a failed cycle that replans: stopping, re-sensing)."""
+    if phase == "failed":
+        return replanning
+    return bool(phase) and phase not in LOOP_RUNNING_PHASES
+
+
 def factor_while_planning(real_time_factor: float, cap: float) -> float:
     """``real_time_factor`` (0: unpaced) no faster than ``cap`` (0: no cap). While the planner
     runs, so planning costs at least as much sim time as at the cap."""
