@@ -231,7 +231,8 @@ def bench(trial_path: str, sim_s: float, cprofile_rows: int, clients: int,
                                       stdout=subprocess.DEVNULL)
                      for index in range(clients)]
         coarse_topic = node.publishers.coarse_clock.resolved_name
-        listeners += [subprocess.Popen([sys.executable, "-m", "agile_cell.gear.bench_listener", coarse_topic],
+        listeners += [subprocess.Popen([sys.executable, "-m", "agile_cell.gear.bench_listener", coarse_topic,
+                                        f"/clock:={coarse_topic}"],      # rospy's own clock too, as in the demo
                                        stdout=subprocess.DEVNULL)
                       for _ in range(coarse_clients)]
         try:

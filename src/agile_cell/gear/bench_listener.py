@@ -1,5 +1,7 @@
 """bench_sim's client process: subscribes to the topics given on the command line (not
-deserialized) until it is terminated; imports rospy only, so many can run at once."""
+deserialized) until it is terminated; imports rospy only, so many can run at once. ROS remaps
+(``/clock:=...``, as demo.launch gives the nodes on the cell's coarse clock) apply to its own
+sim-time subscription."""
 from __future__ import annotations
 
 import sys
@@ -20,4 +22,4 @@ def listen(topics: Sequence[str]) -> None:
 
 
 if __name__ == "__main__":
-    listen(sys.argv[1:])
+    listen(rospy.myargv(sys.argv)[1:])
