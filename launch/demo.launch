@@ -51,6 +51,22 @@
       <arg name="data_path" value="$(arg output_dir)/planning/"/>
       <arg name="resense_service" value="/knowledge_population/resense"/>
     </include>
+
+    <!-- drawing yields the CPU to the cell and the planner (nice 10): the picture may lag, the run does not -->
+    <node if="$(arg viz)" name="plan_viz" pkg="agile_cell" type="plan_viz" output="log" launch-prefix="nice -n 10">
+      <param name="output_dir" value="$(arg output_dir)"/>
+      <param name="title" value="$(arg trial)"/>
+    </node>
+
+    <node name="demo_supervisor" pkg="agile_cell" type="demo_supervisor" output="screen"
+          required="$(arg supervisor_required)">
+      <param name="output_dir" value="$(arg output_dir)"/>
+      <param name="trial" value="$(arg trial)"/>
+      <param name="real_time_factor" value="$(arg real_time_factor)"/>
+      <param name="duration_model_path" value="$(arg duration_model)"/>
+      <param name="max_wall_time_s" value="$(arg max_wall_time_s)"/>
+      <param name="end_launch" value="$(arg supervisor_required)"/>
+    </node>
   </group>
   <!-- A halted belt move finishes at the next logical position (up to ~4 s) before the actions
        report: the dispatcher waits for them, so the next problem sees the re-sensed world. -->
@@ -73,23 +89,4 @@
   </node>
 
   <node name="cell_actions" pkg="agile_cell" type="cell_actions" output="log" required="true"/>
-
-  <group>
-    <remap from="/clock" to="$(arg planning_clock)"/>
-    <!-- drawing yields the CPU to the cell and the planner (nice 10): the picture may lag, the run does not -->
-    <node if="$(arg viz)" name="plan_viz" pkg="agile_cell" type="plan_viz" output="log" launch-prefix="nice -n 10">
-      <param name="output_dir" value="$(arg output_dir)"/>
-      <param name="title" value="$(arg trial)"/>
-    </node>
-
-    <node name="demo_supervisor" pkg="agile_cell" type="demo_supervisor" output="screen"
-          required="$(arg supervisor_required)">
-      <param name="output_dir" value="$(arg output_dir)"/>
-      <param name="trial" value="$(arg trial)"/>
-      <param name="real_time_factor" value="$(arg real_time_factor)"/>
-      <param name="duration_model_path" value="$(arg duration_model)"/>
-      <param name="max_wall_time_s" value="$(arg max_wall_time_s)"/>
-      <param name="end_launch" value="$(arg supervisor_required)"/>
-    </node>
-  </group>
 </launch>

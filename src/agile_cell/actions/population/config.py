@@ -4,6 +4,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 
+import rospkg
 import rospy
 
 from agile_cell.params import GetParam, flag, read_params, seconds, text
@@ -26,12 +27,12 @@ class KnowledgePopulationConfig:
 
     def cache_dir(self) -> str:
         """Where the kinematics' facts are kept ("" = not kept): ``~kinematics_cache_dir``, or
-        ``$ROS_HOME/agile_cell`` (``~/.ros/agile_cell``) when that is empty."""
+        ``<ROS home>/agile_cell`` (``$ROS_HOME``, else ``~/.ros``) when that is empty."""
         if not self.kinematics_cache:
             return ""
         if self.kinematics_cache_dir:
             return os.path.expanduser(self.kinematics_cache_dir)
-        return os.path.join(os.environ.get("ROS_HOME") or os.path.expanduser("~/.ros"), "agile_cell")
+        return os.path.join(rospkg.get_ros_home(), "agile_cell")
 
     @classmethod
     def from_params(cls, get_param: GetParam = rospy.get_param) -> "KnowledgePopulationConfig":
