@@ -16,7 +16,7 @@
   <arg name="max_planning_time_s" default="10" doc="anytime planning budget (wall s)"/>
   <arg name="workers" default="0" doc="parallel planner runs (0 = number of cores)"/>
   <arg name="restart_s" default="0" doc="budget of each planner run, then the next seed (0 = no restarts)"/>
-  <arg name="order_search_s" default="0" doc="cell domain: last s of the budget spent reordering the best plan (0 = off)"/>
+  <arg name="order_search_s" default="0" doc="cell and paper domains: last s of the budget spent reordering the best plan (0 = off)"/>
   <arg name="allowed_planners" default="" doc="program basenames planner commands may run, e.g. 'lpg' ('' = any, as ROSPlan)"/>
   <arg name="plan_type" default="esterel" doc="esterel or simple"/>
   <arg name="use_simulated_actions" default="true" doc="start simulated action interfaces for every operator"/>

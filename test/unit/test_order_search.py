@@ -66,9 +66,9 @@ def test_an_infeasible_order_is_never_returned(cell):
 
 
 def test_other_domains_are_left_alone():
-    domain = load_domain(os.path.join(ROOT, "pddl", "paper", "domain.pddl"))
-    problem = load_problem(os.path.join(ROOT, "pddl", "paper", "problem.pddl"), domain)
-    plan = parse_plan_text(open(os.path.join(DATA, "paper", "optimal_plan.txt")).read())
+    domain = load_domain(os.path.join(DATA, "planner", "minicell_domain.pddl"))
+    problem = load_problem(os.path.join(DATA, "planner", "minicell_problem.pddl"), domain)
+    plan = parse_plan_text(open(os.path.join(DATA, "lpg_outputs", "minicell_n5_seed1", "plan")).read())
     assert not is_cell_domain(domain)
     result = improve_order(plan, domain, problem, make_validator(domain, problem), time_budget_s=600.0)
     assert result.plan is plan and result.evaluations == 0

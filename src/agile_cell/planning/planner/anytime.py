@@ -33,7 +33,7 @@ from agile_cell.planning.pddl.model import Domain, Problem
 from agile_cell.planning.plan import Plan, PlannedAction
 from agile_cell.planning.planner.lpg import ANYTIME_LPG_COMMAND, PlannerRun, run_planner
 from agile_cell.planning.planner.command import template_placeholders
-from agile_cell.planning.planner.order_search import improve_from_both, is_cell_domain
+from agile_cell.planning.planner.order_search import has_order_search, improve_from_both
 from agile_cell.planning.planner.repair import make_duration_evaluator, make_repairer, make_validator
 
 _NO_MORE_SEEDS = object()
@@ -376,21 +376,24 @@ def make_checked_planner(domain: Domain, problem: Problem, command_template: str
 
     ``domain``/``problem`` must be the models of the files later passed to ``plan()``; ``options``
     go to AnytimePlanner (workers, seeds, on_improvement, stop_at_metric...). ``order_search_s`` > 0
-    (cell domain only): the last that many seconds of the budget go to ``order_search.improve_from_both``
+    (the cell and the paper domains): the last that many seconds of the budget go to ``order_search.improve_from_both``
     (the search from the constructive plan, then from the shorter of it and the best plan) instead
     of the planners.
     """
     validate = make_validator(domain, problem, epsilon_s)
-    improve = None
     order_search_s = min(order_search_s, max_planning_time_s / 2)
-    if order_search_s > 0 and is_cell_domain(domain):
-        def improve(plan: Plan, budget_s: float) -> Plan:
-            return improve_from_both(plan, domain, problem, validate, budget_s)
+    improve = _order_search(domain, problem, validate) if order_search_s > 0 and has_order_search(domain) else None
     return AnytimePlanner(command_template, validate=validate,
                           max_planning_time_s=max_planning_time_s,
                           repair=make_repairer(domain, problem) if repair_plans else None,
                           exact_durations=make_duration_evaluator(domain, problem), improve=improve,
                           improve_time_s=order_search_s if improve is not None else 0.0, **options)
+
+
+def _order_search(domain: Domain, problem: Problem, validate: Validator) -> Improver:
+    def improve(plan: Plan, budget_s: float) -> Plan:
+        return improve_from_both(plan, domain, problem, validate, budget_s)
+    return improve
 
 
 @dataclass

@@ -12,8 +12,12 @@ with the whole wall budget:
   ``search_share`` of the budget early and the order search improves the best plan. Its gain over
   LPG's plan as printed is split into rescheduling (printed plan -> best rescheduled copy) and
   order search (-> final);
-* ``by order+search`` (cell only): decomposition by order (``order_search.constructive_plan``: the
-  boxes one after the other) and the order search for the whole budget, no planner.
+* ``by order+search``: decomposition by order (``order_search.constructive_plan``: the cell's boxes
+  one after the other; the paper's (source, box) groups in their best order) and the order search for
+  the whole budget, no planner.
+
+The plan's ``source`` says which start the order search's best came from (``constructive (by
+order)``, or the planner's plan).
 """
 from __future__ import annotations
 
@@ -101,7 +105,7 @@ def _shares(result) -> str:
     if gain <= 1e-9:
         return f"printed {raw:.2f}: no gain"
     return (f"printed {raw:.2f} -> rescheduled {before:.2f} ({100 * (raw - before) / gain:.0f} %) -> "
-            f"search {final:.2f} ({100 * (before - final) / gain:.0f} %)")
+            f"search {final:.2f} ({100 * (before - final) / gain:.0f} %); the plan: {result.plan.source}")
 
 
 def print_suite(problems: Sequence[SuiteProblem], workers: int, search_share: float, seed: int) -> int:

@@ -1,4 +1,6 @@
-"""Local search over the order of a cell plan's arm work and belt moves (``pddl/domain.pddl`` only).
+"""Local search over the order of a plan's arm work and belt moves: the cell model
+(``pddl/domain.pddl``, this module's decoder) and the seed paper's (``pddl/paper``, the decoder of
+``paper_order``); other domains are left alone.
 
 A valid plan is abstracted to a sequence of *tokens*: its picks, places, take-outs, clears,
 discards and belt moves in start order (moves of the arm, quality checks and shipments are left
@@ -8,7 +10,7 @@ belt's offset then), a box is checked as soon as it is complete and resting unde
 quality-control sensor and shipped as soon as it is checked at the drone, and the boxes still to
 ship are moved there at the end. Each ground action then starts as early as the earlier actions it
 interferes with allow (list scheduling, ``repair`` "interference" semantics) with the model's
-durations (static in the cell domain).
+durations (static in the cell domain; ``list_schedule``).
 
 :func:`improve_order` does first-improvement hill climbing with plateau moves on the token
 sequence: relocate or swap an arm unit (a pick with its place, a take-out with its discard...) or a
@@ -23,10 +25,13 @@ import time
 from dataclasses import dataclass
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
-from agile_cell.planning.action_literals import PlanActionError, action_literals, evaluate_duration
+from agile_cell.planning.action_literals import PlanActionError, evaluate_duration
 from agile_cell.planning.pddl.model import Domain, FluentRef, Problem
 from agile_cell.planning.pddl.state import initial_state
 from agile_cell.planning.plan import Plan, make_plan
+from agile_cell.planning.planner.list_schedule import InterferenceScheduler
+from agile_cell.planning.planner.paper_order import PaperDecoder, is_paper_domain
+from agile_cell.planning.planner.paper_order import constructive_tokens as paper_constructive_tokens
 from agile_cell.planning.planner.repair import DEFAULT_SEPARATION_S
 
 Token = Tuple[str, Tuple[str, ...]]  # (action name, the arguments that are not derived)
@@ -80,10 +85,8 @@ class CellDecoder:
         self.boxes = sorted({x for x, _ in self.box_stations} | {x for (x,) in _facts(problem, "box_on_belt")})
         self.part_bin = {p: b for p, b in _facts(problem, "in_bin")}
         self.part_type = {p: k for p, k in _facts(problem, "is_type")}
-        self._ids: Dict[Ground, int] = {}
-        self._keys: List[Tuple[Tuple[int, ...], Tuple[int, ...]]] = []  # per action: keys written, touched
-        self._key_ids: Dict[object, int] = {}
-        self._durations: List[float] = []
+        self.scheduler = InterferenceScheduler(domain, separation_s)
+        self._durations: Dict[Ground, float] = {}
 
     # ---- tokens -------------------------------------------------------------------------------
     def tokens(self, plan: Plan) -> Optional[List[Token]]:
@@ -221,55 +224,23 @@ class CellDecoder:
         return belt(target)
 
     # ---- scheduling ---------------------------------------------------------------------------
-    def _id(self, ground: Ground) -> int:
-        gid = self._ids.get(ground)
-        if gid is None:
-            lits = action_literals(self.domain, ground[0], ground[1])
-            gid = self._ids[ground] = len(self._keys)
-            self._durations.append(evaluate_duration(lits, self.state0, 0.0))
-            effects = frozenset().union(*lits.adds.values(), *lits.dels.values())
-            fluent_writes = lits.fluents_written()
-            # what it writes, what it touches (atoms: conditions and effects; fluents: read or written)
-            self._keys.append((self._intern(list(effects) + [("f", f) for f in fluent_writes]),
-                               self._intern(list(lits.atoms_touched())
-                                            + [("f", f) for f in lits.fluents_read() | fluent_writes])))
-        return gid
-
-    def _intern(self, keys) -> Tuple[int, ...]:
-        return tuple(self._key_ids.setdefault(key, len(self._key_ids)) for key in keys)
-
     def schedule(self, grounds: Sequence[Ground]) -> Tuple[List[Tuple[float, float]], float]:
-        """(start, duration) per action and the makespan: each action as early as the earlier actions
-        it interferes with allow (``repair`` "interference": one writes what the other touches, a
-        fluent one writes and the other reads or writes). Raises PlanActionError if an action does
-        not fit the domain."""
-        ids = [self._id(g) for g in grounds]
-        never = -1.0 - self.separation_s
-        written = [never] * len(self._key_ids)  # latest end of an earlier action writing the key
-        touched = [never] * len(self._key_ids)  # latest end of an earlier action touching the key
-        timing: List[Tuple[float, float]] = []
-        makespan, separation = 0.0, self.separation_s
-        for gid in ids:
-            writes, touches = self._keys[gid]
-            latest = never
-            for key in touches:
-                if written[key] > latest:
-                    latest = written[key]
-            for key in writes:
-                if touched[key] > latest:
-                    latest = touched[key]
-            start = max(0.0, latest + separation)
-            duration = self._durations[gid]
-            end = start + duration
-            for key in writes:
-                if written[key] < end:
-                    written[key] = end
-            for key in touches:
-                if touched[key] < end:
-                    touched[key] = end
-            timing.append((start, duration))
-            makespan = max(makespan, end)
-        return timing, makespan
+        """(start, duration) per action and the makespan (``list_schedule``; the cell's durations are
+        static). Raises PlanActionError if an action does not fit the domain."""
+        durations = []
+        for ground in grounds:
+            duration = self._durations.get(ground)
+            if duration is None:
+                duration = self._durations[ground] = evaluate_duration(self.scheduler.literals(ground), self.state0, 0.0)
+            durations.append(duration)
+        return self.scheduler.schedule(grounds, durations)
+
+    @staticmethod
+    def units(tokens: Sequence[Token]) -> List[Tuple[Token, ...]]:
+        return _cell_units(tokens)
+
+    def neighbour(self, units: List[Tuple[Token, ...]], rng: random.Random) -> List[Tuple[Token, ...]]:
+        return _cell_neighbour(units, self, rng)
 
     def evaluate(self, tokens: Sequence[Token]) -> Optional[Tuple[float, List[Ground], List[Tuple[float, float]]]]:
         grounds = self.decode(tokens)
@@ -326,13 +297,28 @@ def constructive_tokens(decoder: CellDecoder) -> Optional[List[Token]]:
     return tokens
 
 
+def has_order_search(domain: Domain) -> bool:
+    """True for the domains the order search knows: the cell's and the seed paper's."""
+    return is_cell_domain(domain) or is_paper_domain(domain)
+
+
+def make_decoder(domain: Domain, problem: Problem, separation_s: float = DEFAULT_SEPARATION_S):
+    """The decoder for ``domain`` (``CellDecoder`` or ``paper_order.PaperDecoder``), None for others."""
+    if is_cell_domain(domain):
+        return CellDecoder(domain, problem, separation_s)
+    if is_paper_domain(domain):
+        return PaperDecoder(domain, problem, separation_s)
+    return None
+
+
 def constructive_plan(domain: Domain, problem: Problem) -> Optional[Plan]:
-    """The plan of :func:`constructive_tokens` (list-scheduled), or None (not the cell domain, or the
-    construction does not apply)."""
-    if not is_cell_domain(domain):
+    """The plan of the decomposition by order (:func:`constructive_tokens` for the cell,
+    ``paper_order.constructive_tokens`` for the paper model), list-scheduled; None for other
+    domains or when the construction does not apply."""
+    decoder = make_decoder(domain, problem)
+    if decoder is None:
         return None
-    decoder = CellDecoder(domain, problem)
-    tokens = constructive_tokens(decoder)
+    tokens = constructive_tokens(decoder) if isinstance(decoder, CellDecoder) else paper_constructive_tokens(decoder)
     result = decoder.evaluate(tokens) if tokens is not None else None
     return decoder.to_plan(result[1], result[2], "constructive (by order)") if result is not None else None
 
@@ -349,7 +335,7 @@ def _goal_atoms(problem: Problem):
     return found
 
 
-def _units(tokens: Sequence[Token]) -> List[Tuple[Token, ...]]:
+def _cell_units(tokens: Sequence[Token]) -> List[Tuple[Token, ...]]:
     """Arm units (an acquire up to its release) and single belt moves / leftovers."""
     units: List[Tuple[Token, ...]] = []
     current: List[Token] = []
@@ -377,7 +363,7 @@ class SearchResult:
     elapsed_s: float
 
 
-def _neighbour(units: List[Tuple[Token, ...]], decoder: CellDecoder, rng: random.Random) -> List[Tuple[Token, ...]]:
+def _cell_neighbour(units: List[Tuple[Token, ...]], decoder: CellDecoder, rng: random.Random) -> List[Tuple[Token, ...]]:
     new = list(units)
     move = rng.random()
     n = len(new)
@@ -429,12 +415,12 @@ def improve_order(plan: Plan, domain: Domain, problem: Problem, validate: Valida
     without a new best; returns the best plan the validator accepts (``plan`` itself if none is
     better)."""
     started = clock()
-    decoder = CellDecoder(domain, problem) if is_cell_domain(domain) else None
+    decoder = make_decoder(domain, problem)
     tokens = decoder.tokens(plan) if decoder is not None else None
     if tokens is None:
         return SearchResult(plan, plan.makespan, None, 0, 0, clock() - started)
     rng = random.Random(seed)
-    units = _units(tokens)
+    units = decoder.units(tokens)
     best_plan, best_makespan = plan, plan.makespan
     first = decoder.evaluate(tokens)
     current_cost = first[0] if first is not None else float("inf")
@@ -448,12 +434,12 @@ def improve_order(plan: Plan, domain: Domain, problem: Problem, validate: Valida
         if stale >= patience:  # iterated local search: restart from a random kick of the best sequence
             units, stale = best_units, 0
             for _ in range(kick_moves):
-                units = _neighbour(units, decoder, rng)
+                units = decoder.neighbour(units, rng)
             kicked = decoder.evaluate([t for unit in units for t in unit])
             evaluations += 1
             current_cost = kicked[0] if kicked is not None else float("inf")
             continue
-        candidate_units = _neighbour(units, decoder, rng)
+        candidate_units = decoder.neighbour(units, rng)
         result = decoder.evaluate([t for unit in candidate_units for t in unit])
         evaluations += 1
         stale += 1

@@ -137,9 +137,10 @@ class PlannerInterfaceNode:
         * **~workers** (int, number of cores): parallel planner runs.
         * **~restart_s** (float, 0): with a SEED placeholder, each run gets at most this budget and the
           next seed starts after it (restarts); 0: every run gets the remaining budget.
-        * **~order_search_s** (float, 0 = off): cell domain only: once there is a valid plan, the
-          planners stop this long before the end of the budget (at most half of it) and the best plan's
-          arm work and belt moves are reordered by local search for that time (``planner.order_search``);
+        * **~order_search_s** (float, 0 = off): the cell and the seed paper's domains: once there is a
+          valid plan, the planners stop this long before the end of the budget (at most half of it) and
+          the best plan's arm work and belt moves are reordered by local search for that time
+          (``planner.order_search``, from the decomposition by order first);
           the result is published only if the validator accepts it and it is shorter. Only on a
           full-budget plan: a replan's shorter budget (``~replan_planning_time_s``) is the planners'
           alone (LPG-td's plans in half of it were poor enough to waste good parts). Off by default
