@@ -24,26 +24,54 @@ if [ "${1:-}" != "--rostest-only" ]; then
 fi
 
 echo "==================== rostest (ROS wiring) ===================="
-passed=(); failed=()
-for t in test/rostest/*.test; do
-  [ -e "$t" ] || continue
-  name="$(basename "$t")"
+# Two lanes (AGILE_CELL_ROSTEST_LANES=1: one): the end-to-end demo_* tests one after the other in
+# one, the smaller tests in the other (two end-to-end tests at once on 2 cores took longer: 333 s
+# for the rostests against 284 s). Each rostest starts its own master on a free port; their
+# logs and results are per test, so nothing is shared but the CPU.
+run_one() {  # run_one NAME: one rostest; writes RESULTS/NAME.result "PASS|FAIL <s> <why>"
+  local name="$1" start why
   start=$(date +%s)
   # Not --text: with it rostest's exit status says nothing about the result. The SUMMARY check
   # guards against a run that exits 0 without passing.
   if rostest agile_cell "$name" > "$RESULTS/${name%.test}.log" 2>&1 \
       && grep -q "RESULT: SUCCESS" "$RESULTS/${name%.test}.log"; then
-    passed+=("$name ($(( $(date +%s) - start )) s)")
+    echo "PASS $(( $(date +%s) - start ))" > "$RESULTS/${name%.test}.result"
   else
     # the first line of each failure rostest reports (the assertion), for the summary below
     why="$(grep -A1 -h '\]\[FAILURE\]\|\]\[ERROR\]' "$RESULTS/${name%.test}.log" | grep -v '^\[\|^--' \
            | head -n 2 | cut -c1-400 | tr '\n' ' ')"
-    failed+=("$name ($(( $(date +%s) - start )) s): ${why:-see its log}")
+    echo "FAIL $(( $(date +%s) - start )) ${why:-see its log}" > "$RESULTS/${name%.test}.result"
+  fi
+  echo "  done: $name ($(cut -d' ' -f1,2 "$RESULTS/${name%.test}.result")s)"
+}
+run_lane() { local name; for name in "$@"; do run_one "$name"; done; }
+
+all=(); heavy=(); light=()
+for t in test/rostest/*.test; do
+  [ -e "$t" ] || continue
+  name="$(basename "$t")"; all+=("$name")
+  case "$name" in demo_*) heavy+=("$name") ;; *) light+=("$name") ;; esac
+done
+rostest_start=$(date +%s)
+if [ "${AGILE_CELL_ROSTEST_LANES:-2}" = "1" ]; then
+  run_lane "${all[@]}"
+else
+  run_lane "${heavy[@]}" & heavy_lane=$!
+  run_lane "${light[@]}" & light_lane=$!
+  wait "$heavy_lane" "$light_lane"
+fi
+passed=(); failed=()
+for name in "${all[@]}"; do
+  read -r verdict seconds why < "$RESULTS/${name%.test}.result" 2>/dev/null || verdict="FAIL"
+  if [ "$verdict" = "PASS" ]; then
+    passed+=("$name (${seconds} s)")
+  else
+    failed+=("$name (${seconds:-?} s): ${why:-see its log}")
     echo "---- $name FAILED; last lines of its log ----"
     tail -n 40 "$RESULTS/${name%.test}.log"
   fi
 done
-echo "rostest summary: ${#passed[@]} passed, ${#failed[@]} failed"
+echo "rostest summary: ${#passed[@]} passed, ${#failed[@]} failed in $(( $(date +%s) - rostest_start )) s"
 for p in "${passed[@]}"; do echo "  PASS $p"; done
 for f in "${failed[@]}"; do echo "  FAIL $f"; done
 [ ${#failed[@]} -eq 0 ] || status=1
