@@ -52,7 +52,7 @@ for t in test/rostest/*.test; do
   name="$(basename "$t")"; all+=("$name")
   case "$name" in demo_*) heavy+=("$name") ;; *) light+=("$name") ;; esac
 done
-rostest_start=$(date +%s)
+lanes_started=$(date +%s)
 if [ "${AGILE_CELL_ROSTEST_LANES:-2}" = "1" ]; then
   run_lane "${all[@]}"
 else
@@ -71,7 +71,7 @@ for name in "${all[@]}"; do
     tail -n 40 "$RESULTS/${name%.test}.log"
   fi
 done
-echo "rostest summary: ${#passed[@]} passed, ${#failed[@]} failed in $(( $(date +%s) - rostest_start )) s"
+echo "rostest summary: ${#passed[@]} passed, ${#failed[@]} failed in $(( $(date +%s) - lanes_started )) s"
 for p in "${passed[@]}"; do echo "  PASS $p"; done
 for f in "${failed[@]}"; do echo "  FAIL $f"; done
 [ ${#failed[@]} -eq 0 ] || status=1
