@@ -14,7 +14,8 @@ end of the last place is at least the sum of the arm's unavoidable work before i
 After the last place (cell model only): its box is checked (``qc_check`` needs it complete), moved
 by the belt to where the drone collects it unless it can be placed there, and shipped; check, belt
 move and ship exclude each other in time (all read ``belt_at`` over all or need ``checked``), so the
-cheapest such tail over the boxes is added. The bound is ``None`` for other domains.
+cheapest such tail over the boxes is added. The bound is ``None`` for other domains. This is the
+bound issue 14 defines; ``belt_bound`` adds the belt's travel before the last place (tighter).
 """
 from __future__ import annotations
 
@@ -38,10 +39,12 @@ class MakespanBound:
     moves_s: float
     tail_s: float
     model: str
+    belt_wait_s: float = 0.0  # belt time the arm cannot hide (``belt_bound``; 0 here)
 
     def describe(self) -> str:
+        wait = f" + belt waits {self.belt_wait_s:.2f}" if self.belt_wait_s else ""
         return (f"{self.value_s:.2f} = picks {self.picks_s:.2f} + places {self.places_s:.2f} + moves "
-                f"{self.moves_s:.2f} + tail {self.tail_s:.2f} ({self.model} model)")
+                f"{self.moves_s:.2f}{wait} + tail {self.tail_s:.2f} ({self.model} model)")
 
 
 def _facts(problem: Problem, predicate: str) -> List[Tuple[str, ...]]:
