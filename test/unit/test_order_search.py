@@ -187,3 +187,57 @@ def test_without_a_plan_at_the_search_time_the_planners_go_on():
                           os.path.join(DATA, "planner", "minicell_problem.pddl"))
     assert result.success  # the first plan comes after the planners' early stop (2 s), and is kept
     assert len(budgets) == 1 and budgets[0] < 8.0 and result.searched_from == 1.0
+
+
+def _replay_planner_template():
+    fake = os.path.join(DATA, "planner", "fake_planner.py")
+    replay = os.path.join(DATA, "lpg_outputs", "minicell_n5_seed1")
+    return " ".join(shlex.quote(w) for w in [sys.executable, fake, "--replay", f"1={replay}"]) + \
+        " -o DOMAIN -f PROBLEM -n 5 -cputime TIMEOUT -seed SEED -out OUTPUT"
+
+
+def test_a_background_search_runs_beside_the_planners_and_its_plan_joins_the_portfolio():
+    """The background gets the time up to the improver's share and a way to learn it must stop; a
+    better valid plan of it becomes the best, and the improver starts from it."""
+    domain_path = os.path.join(DATA, "planner", "minicell_domain.pddl")
+    problem_path = os.path.join(DATA, "planner", "minicell_problem.pddl")
+    seen = {}
+
+    def validate(plan):
+        return SimpleNamespace(valid=plan.source != "invalid", reason="", metric_value=plan.makespan)
+
+    def background(budget_s, cancelled):
+        seen["budget_s"], seen["cancelled"] = budget_s, cancelled
+        first = parse_plan_text(open(os.path.join(DATA, "lpg_outputs", "minicell_n5_seed1", "plan")).read())
+        return retimed_plan(first, [(a.start_s / 3, a.duration_s / 3) for a in first.actions], source="background")
+    improved_from = []
+
+    def improve(plan, budget_s):
+        improved_from.append(plan.source)
+        return plan
+    planner = AnytimePlanner(_replay_planner_template(), validate=validate, max_planning_time_s=6.0, workers=1,
+                             seeds=[1], improve=improve, improve_time_s=2.0, background=background)
+    result = planner.plan(domain_path, problem_path)
+    assert seen["budget_s"] == pytest.approx(4.0) and seen["cancelled"]()  # told to stop by the end
+    assert result.plan.source == "background" and improved_from == ["background"]
+    assert any(i.seed is None for i in result.improvements)
+
+
+def test_an_invalid_or_failing_background_plan_leaves_the_planners_plan():
+    from agile_cell.planning.errors import PlanningError
+    domain_path = os.path.join(DATA, "planner", "minicell_domain.pddl")
+    problem_path = os.path.join(DATA, "planner", "minicell_problem.pddl")
+
+    def validate(plan):
+        return SimpleNamespace(valid=plan.source != "invalid", reason="", metric_value=plan.makespan)
+
+    def invalid(budget_s, cancelled):
+        return retimed_plan(parse_plan_text("0.0: (arm_move a b c) [0.1]"), [(0.0, 0.1)], source="invalid")
+
+    def failing(budget_s, cancelled):
+        raise PlanningError("cannot evaluate")
+    for background in (invalid, failing):
+        planner = AnytimePlanner(_replay_planner_template(), validate=validate, max_planning_time_s=4.0, workers=1,
+                                 seeds=[1], background=background)
+        result = planner.plan(domain_path, problem_path)
+        assert result.plan is not None and result.plan.source != "invalid" and result.plan.planner_seed == 1
