@@ -15,7 +15,7 @@
   <arg name="replan_planning_time_s" default="1.5" doc="wall s of planning for a replan (time from a failure or change to the new plan)"/>
   <arg name="planner_workers" default="0" doc="parallel planner runs (0 = number of cores)"/>
   <arg name="planner_restart_s" default="0" doc="budget of each planner run, then the next seed (0 = no restarts; 1.5 s runs gave no better default-trial plan at real time on 2 cores: 101.7 vs 100.3)"/>
-  <arg name="planner_order_search_s" default="1.5" doc="order search: the search from the constructive plan runs beside the planners, and for this last part of the budget (s) the planners stop and the search goes on from the best plan (0 = off; default trial: a 91.9 s plan instead of LPG-td's 100-102; README, Plans near a bound)"/>
+  <arg name="planner_order_search_s" default="1.5" doc="last s of the planning budget spent reordering arm work and belt moves, from the constructive plan and then from the best plan (0 = off; default trial: plans of 94-97 s instead of 100-102; README, Plans near a bound)"/>
   <arg name="duration_model" default="$(find agile_cell)/config/duration_model.yaml" doc="calibrated duration factors"/>
   <arg name="seed" default="0" doc="seed of the sensor noise"/>
   <arg name="max_replans" default="10"/>
