@@ -280,9 +280,8 @@ class PlannerInterfaceNode:
             return PlanningReport(PlanStatus.BAD_INPUT, None, f"cannot read the domain/problem: {error}", 0.0)
 
         def on_improvement(elapsed_s: float, plan: Plan, metric: float) -> None:
-            origin = f"seed {plan.planner_seed}" if plan.planner_seed is not None else "order search"
-            rospy.loginfo("%s: plan improved at %.2f s: metric %g, makespan %.3f, %d actions (%s)",
-                          rospy.get_name(), elapsed_s, metric, plan.makespan, len(plan.actions), origin)
+            rospy.loginfo("%s: plan improved at %.2f s: metric %g, makespan %.3f, %d actions (seed %s)",
+                          rospy.get_name(), elapsed_s, metric, plan.makespan, len(plan.actions), plan.planner_seed)
             self._status("planning", plan, elapsed_s, f"improved: metric {metric:g} at {elapsed_s:.2f} s")
 
         budget_s = planning_budget_s(self._config, self._last_cycle)
