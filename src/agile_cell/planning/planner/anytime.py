@@ -9,10 +9,7 @@ beat best-of-2 long ones there; in the demo at real time on 2 cores, where the r
 with the cell, they did not: 101.7 vs 100.3). With an improver (``improve``, e.g. the order search of
 ``order_search.py``), the planners stop ``improve_time_s`` before the end if there is a valid plan
 by then (else they go on, and the improver gets what is left after the first one) and the improver
-gets the best plan for that time; its plan is kept if it validates and is better. A ``background``
-search (e.g. ``order_search.search_from_construction``: no planner needed) runs in a thread from the
-start until the improver's time (or the deadline) and its plan joins the portfolio like a planner's,
-before the improver starts. Every plan is validated as
+gets the best plan for that time; its plan is kept if it validates and is better. Every plan is validated as
 it appears; an invalid plan is repaired if a repairer is
 given (LPG's stale durations, see ``repair.py``) and its candidates are validated in turn. The best
 valid plan (by the validator's metric value, else the makespan) is kept, and
@@ -36,7 +33,7 @@ from agile_cell.planning.pddl.model import Domain, Problem
 from agile_cell.planning.plan import Plan, PlannedAction
 from agile_cell.planning.planner.lpg import ANYTIME_LPG_COMMAND, PlannerRun, run_planner
 from agile_cell.planning.planner.command import template_placeholders
-from agile_cell.planning.planner.order_search import has_order_search, improve_order, search_from_construction
+from agile_cell.planning.planner.order_search import has_order_search, improve_from_both
 from agile_cell.planning.planner.repair import make_duration_evaluator, make_repairer, make_validator
 
 _NO_MORE_SEEDS = object()
@@ -46,9 +43,6 @@ ImprovementCallback = Callable[[float, Plan, float], None]
 Validator = Callable[[Plan], object]  # returns an object with .valid, .reason and optional .metric_value
 Repairer = Callable[[Plan], List[Plan]]
 Improver = Callable[[Plan, float], Plan]  # (valid plan, wall budget s) -> a plan at least as good
-Background = Callable[[float, Callable[[], bool]], Optional[Plan]]  # (budget s, cancelled) -> a plan or None
-#: wall s the portfolio waits for its background search to return once told to stop
-BACKGROUND_JOIN_S = 1.0
 
 
 @dataclass(frozen=True)
@@ -118,7 +112,6 @@ class AnytimePlanner:
     ``.metric_value``); None accepts every plan (not recommended for LPG). ``repair(plan)`` returns
     candidate repaired plans. ``seeds``: the seeds to use in order (default 1, 2, 3...).
     ``stop_at_metric``: stop early once a valid plan this good (e.g. a known lower bound) is found.
-    ``background(budget_s, cancelled)``: a search beside the planners (see the module docstring).
     ``exact_durations(plan)``: the plan with each duration as the model evaluates it (LPG prints 4
     decimals); used instead of the plan when it validates, so a published plan reads back exactly.
     """
@@ -130,8 +123,7 @@ class AnytimePlanner:
                  minimize: bool = True, stop_at_metric: Optional[float] = None, min_run_budget_s: float = 0.2,
                  clock: Callable[[], float] = time.monotonic,
                  exact_durations: Optional[Callable[[Plan], Plan]] = None, restart_s: Optional[float] = None,
-                 improve: Optional[Improver] = None, improve_time_s: float = 0.0,
-                 background: Optional[Background] = None):
+                 improve: Optional[Improver] = None, improve_time_s: float = 0.0):
         if not (math.isfinite(max_planning_time_s) and max_planning_time_s > 0):  # NaN too (issue 12)
             raise ValueError("max_planning_time_s must be finite and > 0")
         if restart_s is not None and not (math.isfinite(restart_s) and restart_s > 0):
@@ -155,7 +147,6 @@ class AnytimePlanner:
         self.min_run_budget_s = min_run_budget_s
         self.clock = clock
         self.exact_durations = exact_durations
-        self.background = background
 
     def _better(self, metric: float, best: Optional[float]) -> bool:
         if best is None:
@@ -207,21 +198,6 @@ class AnytimePlanner:
         searched_from: Optional[float] = None
         search_s, searched = 0.0, False
 
-        background = self._start_background(search_at - started if self.improve is not None
-                                            else self.max_planning_time_s)
-
-        def collect_background() -> None:
-            """The background search's plan joins the portfolio like a planner's (validated)."""
-            nonlocal background
-            if background is None:
-                return
-            thread, result, halt = background
-            background = None
-            halt.set()
-            thread.join(BACKGROUND_JOIN_S)
-            if result and not cancelled:
-                self._consider(result[0], None, self.clock() - started, cache, state, callback)
-
         def search() -> None:
             nonlocal searched_from, search_s, searched
             searched, searched_from, began = True, state.best_metric, self.clock()
@@ -236,7 +212,6 @@ class AnytimePlanner:
                 (self.improve is not None and now >= search_at and state.best_plan is not None)
             if stopping:
                 stop.set()
-                collect_background()
                 # the search starts at once: stopped planners may take a while to end on a busy machine
                 if not searched and not cancelled and not errors and self.improve is not None \
                         and state.best_plan is not None:
@@ -285,7 +260,6 @@ class AnytimePlanner:
                 runs.append(event[2])
         if errors:
             raise errors[0]
-        collect_background()
         if not searched and self.improve is not None and state.best_plan is not None and not cancelled:
             search()  # every run ended before the deadline
         elapsed = self.clock() - started
@@ -297,25 +271,6 @@ class AnytimePlanner:
             plans_total=state.total, plans_valid=state.valid, plans_repaired=state.repaired,
             plans_invalid=state.invalid, cancelled=cancelled, searched_from=searched_from, search_s=search_s,
             raw_makespan=state.best_raw_makespan)
-
-    def _start_background(self, budget_s: float):
-        """Start ``background`` in a thread for ``budget_s``: (thread, result list, halt event), or None."""
-        if self.background is None or budget_s <= 0:
-            return None
-        result: List[Plan] = []
-        halt = threading.Event()
-        background = self.background
-
-        def run() -> None:
-            try:
-                plan = background(budget_s, halt.is_set)
-            except PlanningError:  # a plan the model cannot evaluate: the planners' plans stand
-                return
-            if plan is not None:
-                result.append(plan)
-        thread = threading.Thread(target=run, name="portfolio-background", daemon=True)
-        thread.start()
-        return thread, result, halt
 
     def _search(self, state: "_Progress", started: float,
                 cache: Dict[Tuple[PlannedAction, ...], Tuple[bool, str, Optional[float]]],
@@ -421,27 +376,24 @@ def make_checked_planner(domain: Domain, problem: Problem, command_template: str
 
     ``domain``/``problem`` must be the models of the files later passed to ``plan()``; ``options``
     go to AnytimePlanner (workers, seeds, on_improvement, stop_at_metric...). ``order_search_s`` > 0
-    (the cell and the paper domains): the order search from the decomposition by order runs beside
-    the planners from the start (``order_search.search_from_construction``), and the last that many
-    seconds of the budget go to the order search from the best plan so far (the planners' or the
-    background's) instead of the planners.
+    (the cell and the paper domains): the last that many seconds of the budget go to ``order_search.improve_from_both``
+    (the search from the constructive plan, then from the shorter of it and the best plan) instead
+    of the planners.
     """
     validate = make_validator(domain, problem, epsilon_s)
     order_search_s = min(order_search_s, max_planning_time_s / 2)
-    searching = order_search_s > 0 and has_order_search(domain)
-
-    def improve(plan: Plan, budget_s: float) -> Plan:
-        return improve_order(plan, domain, problem, validate, budget_s, seed=1).plan
-
-    def background(budget_s: float, cancelled: Callable[[], bool]) -> Optional[Plan]:
-        return search_from_construction(domain, problem, validate, budget_s, cancelled)
+    improve = _order_search(domain, problem, validate) if order_search_s > 0 and has_order_search(domain) else None
     return AnytimePlanner(command_template, validate=validate,
                           max_planning_time_s=max_planning_time_s,
                           repair=make_repairer(domain, problem) if repair_plans else None,
-                          exact_durations=make_duration_evaluator(domain, problem),
-                          improve=improve if searching else None,
-                          improve_time_s=order_search_s if searching else 0.0,
-                          background=background if searching else None, **options)
+                          exact_durations=make_duration_evaluator(domain, problem), improve=improve,
+                          improve_time_s=order_search_s if improve is not None else 0.0, **options)
+
+
+def _order_search(domain: Domain, problem: Problem, validate: Validator) -> Improver:
+    def improve(plan: Plan, budget_s: float) -> Plan:
+        return improve_from_both(plan, domain, problem, validate, budget_s)
+    return improve
 
 
 @dataclass

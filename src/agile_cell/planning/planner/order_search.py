@@ -409,12 +409,11 @@ def _replace(unit: Tuple[Token, ...], index: int, token: Token) -> Tuple[Token, 
 
 def improve_order(plan: Plan, domain: Domain, problem: Problem, validate: Validator, time_budget_s: float,
                   seed: int = 0, clock: Callable[[], float] = time.monotonic,
-                  max_evaluations: Optional[int] = None, patience: int = 300, kick_moves: int = 3,
-                  cancelled: Callable[[], bool] = lambda: False) -> SearchResult:
-    """Hill climbing on ``plan``'s token sequence for ``time_budget_s`` (or ``max_evaluations``, or
-    until ``cancelled()``), restarting from ``kick_moves`` random moves of the best sequence after
-    ``patience`` evaluations without a new best; returns the best plan the validator accepts
-    (``plan`` itself if none is better)."""
+                  max_evaluations: Optional[int] = None, patience: int = 300, kick_moves: int = 3) -> SearchResult:
+    """Hill climbing on ``plan``'s token sequence for ``time_budget_s`` (or ``max_evaluations``),
+    restarting from ``kick_moves`` random moves of the best sequence after ``patience`` evaluations
+    without a new best; returns the best plan the validator accepts (``plan`` itself if none is
+    better)."""
     started = clock()
     decoder = make_decoder(domain, problem)
     tokens = decoder.tokens(plan) if decoder is not None else None
@@ -431,8 +430,7 @@ def improve_order(plan: Plan, domain: Domain, problem: Problem, validate: Valida
         if getattr(validate(candidate), "valid", False):
             best_plan, best_makespan, improvements = candidate, first[0], 1
     best_units, stale = units, 0
-    while clock() - started < time_budget_s and (max_evaluations is None or evaluations < max_evaluations) \
-            and not cancelled():
+    while clock() - started < time_budget_s and (max_evaluations is None or evaluations < max_evaluations):
         if stale >= patience:  # iterated local search: restart from a random kick of the best sequence
             units, stale = best_units, 0
             for _ in range(kick_moves):
@@ -479,18 +477,3 @@ def improve_from_both(plan: Plan, domain: Domain, problem: Problem, validate: Va
     if rest_s > 0:
         best = improve_order(best, domain, problem, validate, rest_s, seed=seed + 1, clock=clock).plan
     return best
-
-
-def search_from_construction(domain: Domain, problem: Problem, validate: Validator, time_budget_s: float,
-                             cancelled: Callable[[], bool] = lambda: False, seed: int = 0) -> Optional[Plan]:
-    """The order search from :func:`constructive_plan` for ``time_budget_s`` (or until
-    ``cancelled()``): the portfolio runs it beside the planners (``AnytimePlanner``'s
-    ``background``). None when the construction does not apply or is not valid."""
-    started = time.monotonic()
-    start = constructive_plan(domain, problem)
-    if start is None or not getattr(validate(start), "valid", False):
-        return None
-    rest_s = time_budget_s - (time.monotonic() - started)
-    if rest_s <= 0 or cancelled():
-        return start
-    return improve_order(start, domain, problem, validate, rest_s, seed=seed, cancelled=cancelled).plan
