@@ -9,9 +9,10 @@ with the whole wall budget:
 * ``LPG``: the planner interface's portfolio without the order search (LPG-td seeds in parallel,
   every plan validated and rescheduled);
 * ``LPG+search``: the portfolio as the planner interface runs it: the planners stop
-  ``search_share`` of the budget early and the order search improves the best plan. Its gain over
-  LPG's plan as printed is split into rescheduling (printed plan -> best rescheduled copy) and
-  order search (-> final);
+  ``search_share`` of the budget early and the order search (from the decomposition by order, then
+  from the shorter of its plan and the planners' best) improves the best plan. Its gain over
+  LPG-td's plan as printed (the ``LPG`` run's) is split into rescheduling (-> the ``LPG`` run's
+  plan) and order search (-> final);
 * ``by order+search``: decomposition by order (``order_search.constructive_plan``: the cell's boxes
   one after the other; the paper's (source, box) groups in their best order) and the order search for
   the whole budget, no planner.
@@ -102,16 +103,18 @@ def run_problem(problem: SuiteProblem, workers: int, search_share: float, seed: 
             "by_order_start": start.makespan if start is not None else None}
 
 
-def _shares(result) -> str:
-    raw, before, final = result.raw_makespan, result.searched_from, result.metric
+def _shares(plain, searched) -> str:
+    """The gain of LPG+search over LPG-td's printed plan (the plain portfolio's best, as LPG-td printed
+    it), split into rescheduling (-> the plain portfolio's plan) and order search (-> LPG+search)."""
+    raw, before, final = plain.raw_makespan, plain.metric, searched.metric
     if raw is None or final is None:
         return "-"
-    before = final if before is None else before
+    before = final if before is None else min(before, raw)
     gain = raw - final
     if gain <= 1e-9:
         return f"printed {raw:.2f}: no gain"
     return (f"printed {raw:.2f} -> rescheduled {before:.2f} ({100 * (raw - before) / gain:.0f} %) -> "
-            f"search {final:.2f} ({100 * (before - final) / gain:.0f} %); the plan: {result.plan.source}")
+            f"search {final:.2f} ({100 * (before - final) / gain:.0f} %); the plan: {searched.plan.source}")
 
 
 def print_suite(problems: Sequence[SuiteProblem], workers: int, search_share: float, seed: int) -> int:
@@ -134,7 +137,7 @@ def print_suite(problems: Sequence[SuiteProblem], workers: int, search_share: fl
         print(f"{problem.name:<10} {problem.wall_s:>4g}s | {_num(bound):>7} | {_num(plain):>7} {_gap(plain, reference):>7} "
               f"| {_num(searched):>10} {_gap(searched, reference):>7} | {_num(by_order_value):>15} "
               f"{_gap(by_order_value, reference):>7} | {problem.aim} | {_num(belt):>10} {_gap(best, belt):>7}")
-        details.append((f"{problem.name} {problem.wall_s:g}s", _shares(row["searched"])))
+        details.append((f"{problem.name} {problem.wall_s:g}s", _shares(row["plain"], row["searched"])))
         if row["bound"] is not None:
             details.append(("", f"bound {row['bound'].describe()}"
                                 + (f"; optimum {problem.optimum_s:g} (gaps against it)" if problem.optimum_s else "")))
