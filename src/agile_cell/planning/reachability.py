@@ -17,7 +17,7 @@ from typing import Dict, FrozenSet, List, Optional, Set, Tuple
 
 from agile_cell.planning.action_literals import PlanActionError, action_literals
 from agile_cell.planning.pddl.grounding import iter_groundings
-from agile_cell.planning.pddl.model import And, Atom, Domain, Formula, Not, Problem
+from agile_cell.planning.pddl.model import Atom, Domain, Not, Problem
 from agile_cell.planning.pddl.state import objects_by_type
 
 #: Groundings examined at most (the diagnosis answers "too large" beyond it).
@@ -43,14 +43,6 @@ class Diagnosis:
 
 def _atom_text(atom: Atom) -> str:
     return "(" + " ".join((atom.predicate,) + tuple(atom.args)) + ")"
-
-
-def _positive_goal_atoms(formula: Optional[Formula]) -> List[Atom]:
-    if isinstance(formula, Atom):
-        return [formula]
-    if isinstance(formula, And):
-        return [atom for operand in formula.operands for atom in _positive_goal_atoms(operand)]
-    return []
 
 
 def _effect_predicate(effect) -> Optional[str]:
@@ -139,7 +131,7 @@ def diagnose_unreachable(domain: Domain, problem: Problem) -> Diagnosis:
         for atom in action.adds:
             achievers.setdefault(atom, []).append(action)
     unreachable = {goal: _root_causes(goal, reached, achievers)
-                   for goal in _positive_goal_atoms(problem.goal) if goal not in reached}
+                   for goal in problem.goal_atoms() if goal not in reached}
     if not unreachable:
         return Diagnosis({}, True, "every goal is reachable when deletes are ignored (the cause is "
                                    "an ordering, negative or numeric condition)")

@@ -277,3 +277,15 @@ class Problem:
     timed_literals: List[TimedLiteral] = field(default_factory=list)
     goal: Optional[Formula] = None
     metric: Optional[Metric] = None
+
+    def goal_atoms(self) -> List[Atom]:
+        """The atoms the goal requires: those of its top-level conjunction (or the goal itself)."""
+        return _conjunct_atoms(self.goal)
+
+
+def _conjunct_atoms(formula: Optional[Formula]) -> List[Atom]:
+    if isinstance(formula, Atom):
+        return [formula]
+    if isinstance(formula, And):
+        return [atom for operand in formula.operands for atom in _conjunct_atoms(operand)]
+    return []

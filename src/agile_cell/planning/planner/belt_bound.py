@@ -24,11 +24,11 @@ It is ``None`` for other models, and for problems with held parts or strays. Pur
 """
 from __future__ import annotations
 
-from collections import Counter
 from typing import Dict, List, Optional, Tuple
 
 from agile_cell.planning.pddl.model import Problem
-from agile_cell.planning.planner.bound import (MakespanBound, _facts, _goal_atoms, _value, cell_lower_bound)
+from agile_cell.planning.planner.bound import (MakespanBound, _closure, _facts, _value, cell_demand, cell_lower_bound,
+                                              cell_open_slots, cell_pick_options, cheapest_picks)
 
 INF = float("inf")
 
@@ -59,34 +59,6 @@ def _travel_by_moves(start: str, moves: Dict[Tuple[str, str], float], limit: int
     return best
 
 
-def _shortest(start: str, moves: Dict[Tuple[str, str], float], offsets: List[str]) -> Dict[str, float]:
-    """The least belt time from ``start`` to every offset (forward moves only)."""
-    best = {start: 0.0}
-    for _ in offsets:
-        for (a, b), duration in moves.items():
-            if a in best and best[a] + duration < best.get(b, INF):
-                best[b] = best[a] + duration
-    return best
-
-
-def _cheapest_picks(problem: Problem, demand: Counter) -> List[float]:
-    """The cheapest pick durations of the demanded parts, ascending (a part picked once)."""
-    part_type = dict(_facts(problem, "is_type"))
-    can_pick = _facts(problem, "can_pick")
-    cheapest: List[float] = []
-    for kind, count in demand.items():
-        per_part: Dict[str, float] = {}
-        for part, bin_name in _facts(problem, "in_bin"):
-            if part_type.get(part) != kind:
-                continue
-            for station, b in can_pick:
-                duration = _value(problem, "pick_duration", station, b) if b == bin_name else None
-                if duration is not None:
-                    per_part[part] = min(per_part.get(part, INF), duration)
-        cheapest += sorted(per_part.values())[:count]
-    return sorted(cheapest)
-
-
 def belt_aware_bound(problem: Problem) -> Optional[MakespanBound]:
     """The bound of the module docstring (its ``tail_s`` is the belt, drone and check time after the
     last place; ``belt_wait_s`` the belt time before it that picks and moves cannot hide)."""
@@ -96,21 +68,19 @@ def belt_aware_bound(problem: Problem) -> Optional[MakespanBound]:
     moves = _belt_moves(problem)
     start = next(iter(_facts(problem, "belt_at")), (None,))[0]
     slot_box = dict(_facts(problem, "slot_of"))
-    slot_type = dict(_facts(problem, "slot_type"))
-    empty = {a[0] for a in _facts(problem, "slot_empty")}
-    open_slots = [a.args[0] for a in _goal_atoms(problem) if a.predicate == "filled" and a.args[0] in empty]
+    open_slots = cell_open_slots(problem)
     if moves is None or start is None or not open_slots:
         return None
     offsets = sorted({o for pair in moves for o in pair} | {start})
-    demand = Counter(slot_type[s] for s in open_slots if s in slot_type)
-    cheapest = _cheapest_picks(problem, demand)
+    belt_s = _closure(offsets, moves)
+    cheapest = cheapest_picks(cell_pick_options(problem), cell_demand(problem, open_slots))
     prefix = [0.0]
     for duration in cheapest:
         prefix.append(prefix[-1] + duration)
     travel = _travel_by_moves(start, moves, len(offsets))
     boxes = {slot_box[s] for s in open_slots if s in slot_box}
     shipped = {a[0] for a in _facts(problem, "shipped")}
-    goal_boxes = {a.args[0] for a in _goal_atoms(problem) if a.predicate == "shipped"} - shipped
+    goal_boxes = {a.args[0] for a in problem.goal_atoms() if a.predicate == "shipped"} - shipped
     ship_offsets: Dict[str, List[str]] = {}
     for x, o in _facts(problem, "can_ship"):
         ship_offsets.setdefault(x, []).append(o)
@@ -123,7 +93,8 @@ def belt_aware_bound(problem: Problem) -> Optional[MakespanBound]:
             continue
         arm = min((max(picks_moves, prefix[max(0, len(cheapest) - n)] + by_n[o])
                    for n, by_n in enumerate(travel) if o in by_n), default=INF)
-        tail = _tail_after(x, o, goal_boxes, ship_offsets, _shortest(o, moves, offsets), check, ship)
+        reach = {b: belt_s[(o, b)] for b in offsets if belt_s[(o, b)] < INF}  # the offsets ahead of o
+        tail = _tail_after(x, o, goal_boxes, ship_offsets, reach, check, ship)
         if arm + tail < (best[2] if best else INF):
             best = (arm, tail, arm + tail)
     if best is None or best[2] == INF:

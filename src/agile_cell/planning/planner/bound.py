@@ -24,7 +24,7 @@ from collections import Counter
 from dataclasses import dataclass
 from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
-from agile_cell.planning.pddl.model import Atom, Domain, FluentRef, Problem
+from agile_cell.planning.pddl.model import Domain, FluentRef, Problem
 
 #: subsets of stations are enumerated up to this many candidate stations (2^n), else moves count 0
 MAX_STATIONS = 12
@@ -118,12 +118,9 @@ def min_visit_cost(start: Optional[str], stations: Sequence[str], dist: Mapping[
 
     def picks_from(allowed) -> Optional[float]:
         total = 0.0
+        usable = [o for o in options if allowed is None or o.station in allowed]
         for kind, count in needed.items():
-            best: Dict[str, float] = {}
-            for option in options:
-                if option.kind == kind and (allowed is None or option.station in allowed):
-                    best[option.part] = min(best.get(option.part, option.duration_s), option.duration_s)
-            cheapest = sorted(best.values())[:count]
+            cheapest = cheapest_picks(usable, {kind: count})
             missing = count - len(cheapest)
             if missing and fallback_s is None:
                 return None
@@ -146,24 +143,52 @@ def min_visit_cost(start: Optional[str], stations: Sequence[str], dist: Mapping[
     return best if best is not None else (picks_from(None) or 0.0, 0.0)
 
 
+def cell_open_slots(problem: Problem) -> List[str]:
+    """The goal's slots still empty, sorted."""
+    empty = {args[0] for args in _facts(problem, "slot_empty")}
+    return sorted({atom.args[0] for atom in problem.goal_atoms() if atom.predicate == "filled"} & empty)
+
+
+def cell_demand(problem: Problem, open_slots: Iterable[str]) -> Counter:
+    """Picks needed per part type: one per open slot, less the parts already held."""
+    slot_type = dict(_facts(problem, "slot_type"))
+    demand: Counter = Counter(slot_type[s] for s in open_slots if s in slot_type)
+    for _, kind in _facts(problem, "holding"):  # a held part fills a slot without a pick
+        demand[kind] = max(0, demand[kind] - 1)
+    return demand
+
+
+def cell_pick_options(problem: Problem) -> List[PickOption]:
+    """Every (station, part) pick the problem allows, with its duration."""
+    part_type = dict(_facts(problem, "is_type"))
+    can_pick = _facts(problem, "can_pick")
+    return [PickOption(s, part_type[part], part, d) for part, bin_name in _facts(problem, "in_bin")
+            if part in part_type for s, b in can_pick if b == bin_name
+            and (d := _value(problem, "pick_duration", s, bin_name)) is not None]
+
+
+def cheapest_picks(options: Sequence[PickOption], demand: Mapping[str, int]) -> List[float]:
+    """The cheapest pick duration of each demanded part, the cheapest parts per type, ascending."""
+    cheapest: List[float] = []
+    for kind, count in demand.items():
+        per_part: Dict[str, float] = {}
+        for option in options:
+            if option.kind == kind:
+                per_part[option.part] = min(per_part.get(option.part, option.duration_s), option.duration_s)
+        cheapest += sorted(per_part.values())[:max(0, count)]
+    return sorted(cheapest)
+
+
 def cell_lower_bound(problem: Problem) -> MakespanBound:
     """The bound for a problem of ``pddl/domain.pddl`` (see the module docstring)."""
     slot_box = dict(_facts(problem, "slot_of"))
-    slot_type = dict(_facts(problem, "slot_type"))
-    empty = {args[0] for args in _facts(problem, "slot_empty")}
-    goal_slots = {atom.args[0] for atom in _goal_atoms(problem) if atom.predicate == "filled"}
-    open_slots = sorted(s for s in goal_slots if s in empty)
-    part_type = dict(_facts(problem, "is_type"))
+    open_slots = cell_open_slots(problem)
     can_pick = _facts(problem, "can_pick")
     can_place = _facts(problem, "can_place")
     arm_at = _facts(problem, "arm_at")
     stations = sorted({s for s, _ in can_pick} | {a[1] for a in arm_at} | {s for s, _, _ in can_place})
-    demand: Counter = Counter(slot_type[s] for s in open_slots if s in slot_type)
-    for _, kind in _facts(problem, "holding"):  # a held part fills a slot without a pick
-        demand[kind] = max(0, demand[kind] - 1)
-    options = [PickOption(s, part_type[part], part, d) for part, bin_name in _facts(problem, "in_bin")
-               if part in part_type for s, b in can_pick if b == bin_name
-               and (d := _value(problem, "pick_duration", s, bin_name)) is not None]
+    demand = cell_demand(problem, open_slots)
+    options = cell_pick_options(problem)
     places = 0.0
     for slot in open_slots:
         durations = [_value(problem, "place_duration", s, x, o) for s, x, o in can_place if x == slot_box.get(slot)]
@@ -174,18 +199,6 @@ def cell_lower_bound(problem: Problem) -> MakespanBound:
                                   options, demand)
     tail = _cell_tail(problem, {slot_box[s] for s in open_slots if s in slot_box}) if open_slots else 0.0
     return MakespanBound(picks + places + moves + tail, picks, places, moves, tail, "cell")
-
-
-def _goal_atoms(problem: Problem) -> List[Atom]:
-    found: List[Atom] = []
-
-    def walk(formula) -> None:
-        if isinstance(formula, Atom):
-            found.append(formula)
-        for child in getattr(formula, "operands", ()):
-            walk(child)
-    walk(problem.goal)
-    return found
 
 
 def _cell_tail(problem: Problem, boxes: Iterable[str]) -> float:
@@ -221,7 +234,7 @@ def paper_lower_bound(problem: Problem) -> MakespanBound:
     x, y = positions("abs_x_position"), positions("abs_y_position")
     yellow = sorted(n for n, t in problem.objects if t == "yellowbox" and n in x and n in y)
     where = {args[0]: args[1] for args in _facts(problem, "is_in")}
-    goals = [a for a in _goal_atoms(problem) if a.predicate == "is_in" and where.get(a.args[0]) != a.args[1]]
+    goals = [a for a in problem.goal_atoms() if a.predicate == "is_in" and where.get(a.args[0]) != a.args[1]]
     reach = set(_facts(problem, "is_reachable"))
     options = [PickOption(a, piece, piece, (dx * dx + (y[a] - y[loc]) ** 2 + 1) * PAPER_ARM_FACTOR)
                for piece, loc in where.items() if loc in x and loc in y

@@ -81,7 +81,7 @@ class CellDecoder:
         self.belt_moves = set(_facts(problem, "belt_can_move"))
         self.offsets = sorted({o for pair in self.belt_moves for o in pair} | {o for (o,) in _facts(problem, "belt_at")},
                               key=lambda o: self.offset_value.get(o) or 0.0)
-        self.goal_boxes = {a.args[0] for a in _goal_atoms(problem) if a.predicate == "shipped"}
+        self.goal_boxes = {a.args[0] for a in problem.goal_atoms() if a.predicate == "shipped"}
         self.boxes = sorted({x for x, _ in self.box_stations} | {x for (x,) in _facts(problem, "box_on_belt")})
         self.part_bin = {p: b for p, b in _facts(problem, "in_bin")}
         self.part_type = {p: k for p, k in _facts(problem, "is_type")}
@@ -265,7 +265,7 @@ def constructive_tokens(decoder: CellDecoder) -> Optional[List[Token]]:
         return None
     slots_of: Dict[str, List[Tuple[str, str]]] = {}
     slot_type = dict(_facts(problem, "slot_type"))
-    goal_slots = {a.args[0] for a in _goal_atoms(problem) if a.predicate == "filled"}
+    goal_slots = {a.args[0] for a in problem.goal_atoms() if a.predicate == "filled"}
     empty = {s for (s,) in _facts(problem, "slot_empty")}
     for slot, box in _facts(problem, "slot_of"):
         if slot in goal_slots and slot in empty and slot in slot_type:
@@ -321,18 +321,6 @@ def constructive_plan(domain: Domain, problem: Problem) -> Optional[Plan]:
     tokens = constructive_tokens(decoder) if isinstance(decoder, CellDecoder) else paper_constructive_tokens(decoder)
     result = decoder.evaluate(tokens) if tokens is not None else None
     return decoder.to_plan(result[1], result[2], "constructive (by order)") if result is not None else None
-
-
-def _goal_atoms(problem: Problem):
-    found = []
-
-    def walk(formula) -> None:
-        if hasattr(formula, "predicate"):
-            found.append(formula)
-        for child in getattr(formula, "operands", ()):
-            walk(child)
-    walk(problem.goal)
-    return found
 
 
 def _cell_units(tokens: Sequence[Token]) -> List[Tuple[Token, ...]]:

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import heapq
 import itertools
+import math
 import random
 from typing import Dict, List, Optional, Sequence, Tuple
 
@@ -277,21 +278,6 @@ class PaperDecoder:
         return new
 
 
-def _goal_placements(problem: Problem) -> List[Tuple[str, str]]:
-    """(piece, box) for every ``is_in`` goal atom."""
-    found: List[Tuple[str, str]] = []
-
-    def walk(formula) -> None:
-        if isinstance(formula, Atom):
-            if formula.predicate == "is_in" and len(formula.args) == 2:
-                found.append(formula.args)
-        for child in getattr(formula, "operands", ()):
-            walk(child)
-    if problem.goal is not None:
-        walk(problem.goal)
-    return found
-
-
 def constructive_tokens(decoder: PaperDecoder) -> Optional[List[Token]]:
     """Decomposition by order: the goal's pieces grouped by (where they are, their box); each group
     is one box moved under the group's source (if the belt can), then its picks and places at the
@@ -300,7 +286,8 @@ def constructive_tokens(decoder: PaperDecoder) -> Optional[List[Token]]:
     state = decoder.state0
     source_of = {a.args[0]: a.args[1] for a in state.facts if a.predicate == "is_in"}
     groups: Dict[Tuple[str, str], List[str]] = {}
-    for piece, box in _goal_placements(decoder.problem):
+    placements = [a.args for a in decoder.problem.goal_atoms() if a.predicate == "is_in" and len(a.args) == 2]
+    for piece, box in placements:
         if source_of.get(piece) != box:
             groups.setdefault((source_of.get(piece, ""), box), []).append(piece)
     if not groups:
@@ -321,7 +308,7 @@ def constructive_tokens(decoder: PaperDecoder) -> Optional[List[Token]]:
         return tokens
 
     keys = sorted(groups)
-    orders = itertools.permutations(keys) if _factorial(len(keys)) <= MAX_GROUP_ORDERS else [keys]
+    orders = itertools.permutations(keys) if math.factorial(len(keys)) <= MAX_GROUP_ORDERS else [keys]
     best: Optional[Tuple[float, List[Token]]] = None
     for order in orders:
         tokens = [t for key in order for t in group_tokens(key, groups[key])]
@@ -330,9 +317,3 @@ def constructive_tokens(decoder: PaperDecoder) -> Optional[List[Token]]:
             best = (result[0], tokens)
     return best[1] if best is not None else None
 
-
-def _factorial(n: int) -> int:
-    value = 1
-    for k in range(2, n + 1):
-        value *= k
-    return value
