@@ -11,12 +11,9 @@ from agile_cell.planning.planner.generate import cell_problem_text
 from agile_cell.planning.planner.order_search import constructive_plan, improve_order
 from agile_cell.planning.planner.repair import make_validator
 
-ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-CELL_DOMAIN = os.path.join(ROOT, "pddl", "domain.pddl")
-DATA = os.path.join(ROOT, "test", "data")
-CELL_PROBLEM = os.path.join(DATA, "planner", "cell_default_problem.pddl")
-CELL_PLAN = os.path.join(DATA, "planner", "cell_default_plan.pddl")
-PICK_S, BELT_S = 2.718671478, 4.263435
+from planner_files import CELL_DOMAIN, CELL_PLAN, CELL_PROBLEM, PAPER, PICK_S
+
+BELT_S = 4.263435  # one belt offset
 
 
 @pytest.fixture(scope="module")
@@ -62,6 +59,6 @@ def test_problems_it_does_not_cover_get_none(domain):
     backwards = parse_problem(text.replace("(belt_can_move belt_offset_0 belt_offset_1)",
                                            "(belt_can_move belt_offset_1 belt_offset_0)"), domain)
     assert belt_aware_bound(backwards) is None
-    paper_domain = load_domain(os.path.join(ROOT, "pddl", "paper", "domain.pddl"))
-    paper = load_problem(os.path.join(ROOT, "pddl", "paper", "problem.pddl"), paper_domain)
+    paper_domain = load_domain(os.path.join(PAPER, "domain.pddl"))
+    paper = load_problem(os.path.join(PAPER, "problem.pddl"), paper_domain)
     assert belt_aware_bound(paper) is None

@@ -15,11 +15,7 @@ from agile_cell.planning.planner.order_search import (CellDecoder, constructive_
                                                       improve_order, is_cell_domain)
 from agile_cell.planning.planner.repair import make_validator
 
-ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-DATA = os.path.join(ROOT, "test", "data")
-CELL_DOMAIN = os.path.join(ROOT, "pddl", "domain.pddl")
-CELL_PROBLEM = os.path.join(DATA, "planner", "cell_default_problem.pddl")
-CELL_PLAN = os.path.join(DATA, "planner", "cell_default_plan.pddl")
+from planner_files import CELL_DOMAIN, CELL_PLAN, CELL_PROBLEM, DATA
 
 
 @pytest.fixture(scope="module")

@@ -12,9 +12,7 @@ from agile_cell.planning.planner.order_search import (constructive_plan, has_ord
 from agile_cell.planning.planner.paper_order import PaperDecoder, is_paper_domain
 from agile_cell.planning.planner.repair import make_validator, reschedule
 
-ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-DATA = os.path.join(ROOT, "test", "data")
-PAPER = os.path.join(ROOT, "pddl", "paper")
+from planner_files import DATA, PAPER
 #: 28 actions after the first, each 1 ms later than the exact schedule (DEFAULT_SEPARATION_S)
 SEPARATIONS_S = 0.03
 

@@ -9,13 +9,7 @@ from agile_cell.planning.planner.bound import PickOption, lower_bound, min_visit
 from agile_cell.planning.planner.generate import cell_problem_text, main as generate_main
 from agile_cell.planning.planner.repair import make_validator
 
-ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-CELL_DOMAIN = os.path.join(ROOT, "pddl", "domain.pddl")
-PAPER = os.path.join(ROOT, "pddl", "paper")
-DATA = os.path.join(ROOT, "test", "data")
-CELL_PROBLEM = os.path.join(DATA, "planner", "cell_default_problem.pddl")
-CELL_PLAN = os.path.join(DATA, "planner", "cell_default_plan.pddl")
-PICK_S, PLACE_S = 2.718671478, 3.061018602
+from planner_files import CELL_DOMAIN, CELL_PLAN, CELL_PROBLEM, DATA, PAPER, PICK_S, PLACE_S
 
 
 @pytest.fixture(scope="module")

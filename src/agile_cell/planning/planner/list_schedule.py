@@ -1,4 +1,5 @@
-"""List scheduling of a sequence of ground actions under ``repair``'s "interference" semantics.
+"""What the order searches' decoders share: list scheduling of a sequence of ground actions under
+``repair``'s "interference" semantics, and the split of a token sequence into units.
 
 Each action starts as early as the earlier actions it interferes with allow (after their end plus
 ``separation_s``): one writes an atom the other touches (a condition or an effect), or a fluent the
@@ -9,7 +10,7 @@ The order searches of ``order_search`` and ``paper_order`` decode into this; pur
 """
 from __future__ import annotations
 
-from typing import Dict, List, Sequence, Tuple
+from typing import Collection, Dict, List, Sequence, Tuple
 
 from agile_cell.planning.action_literals import ActionLiterals, action_literals
 from agile_cell.planning.pddl.model import Domain
@@ -76,3 +77,22 @@ class InterferenceScheduler:
             timing.append((start, duration))
             makespan = max(makespan, end)
         return timing, makespan
+
+
+def arm_units(tokens: Sequence[tuple], belt_action: str, releases: Collection[str]) -> List[tuple]:
+    """The tokens (``token[0]`` is the action) as units the search moves whole: the arm's work from
+    an acquire up to its release (an action in ``releases``), and each belt move on its own (one
+    inside an arm unit too); a trailing incomplete unit as it is."""
+    units: List[tuple] = []
+    current: List[tuple] = []
+    for token in tokens:
+        if token[0] == belt_action:
+            units.append((token,))
+            continue
+        current.append(token)
+        if token[0] in releases:
+            units.append(tuple(current))
+            current = []
+    if current:
+        units.append(tuple(current))
+    return units

@@ -29,7 +29,7 @@ from agile_cell.planning.action_literals import PlanActionError, evaluate_durati
 from agile_cell.planning.pddl.model import Domain, FluentRef, Problem
 from agile_cell.planning.pddl.state import initial_state
 from agile_cell.planning.plan import Plan, make_plan
-from agile_cell.planning.planner.list_schedule import InterferenceScheduler
+from agile_cell.planning.planner.list_schedule import InterferenceScheduler, arm_units
 from agile_cell.planning.planner.paper_order import PaperDecoder, is_paper_domain
 from agile_cell.planning.planner.paper_order import constructive_tokens as paper_constructive_tokens
 from agile_cell.planning.planner.repair import DEFAULT_SEPARATION_S
@@ -237,7 +237,7 @@ class CellDecoder:
 
     @staticmethod
     def units(tokens: Sequence[Token]) -> List[Tuple[Token, ...]]:
-        return _cell_units(tokens)
+        return arm_units(tokens, "shippingbox_move", _RELEASE)
 
     def neighbour(self, units: List[Tuple[Token, ...]], rng: random.Random) -> List[Tuple[Token, ...]]:
         return _cell_neighbour(units, self, rng)
@@ -321,23 +321,6 @@ def constructive_plan(domain: Domain, problem: Problem) -> Optional[Plan]:
     tokens = constructive_tokens(decoder) if isinstance(decoder, CellDecoder) else paper_constructive_tokens(decoder)
     result = decoder.evaluate(tokens) if tokens is not None else None
     return decoder.to_plan(result[1], result[2], "constructive (by order)") if result is not None else None
-
-
-def _cell_units(tokens: Sequence[Token]) -> List[Tuple[Token, ...]]:
-    """Arm units (an acquire up to its release) and single belt moves / leftovers."""
-    units: List[Tuple[Token, ...]] = []
-    current: List[Token] = []
-    for token in tokens:
-        if token[0] == "shippingbox_move":  # also one inside an arm unit: a unit of its own
-            units.append((token,))
-            continue
-        current.append(token)
-        if token[0] in _RELEASE:
-            units.append(tuple(current))
-            current = []
-    if current:
-        units.append(tuple(current))
-    return units
 
 
 @dataclass(frozen=True)

@@ -29,7 +29,7 @@ from agile_cell.planning.pddl.model import Atom, Domain, Problem
 from agile_cell.planning.pddl.state import State, holds, initial_state, objects_by_type
 from agile_cell.planning.errors import ValidationError
 from agile_cell.planning.plan import Plan, make_plan
-from agile_cell.planning.planner.list_schedule import Ground, InterferenceScheduler
+from agile_cell.planning.planner.list_schedule import Ground, InterferenceScheduler, arm_units
 
 Token = Tuple[str, Tuple[str, ...], Optional[str]]  # (action, its non-derived arguments, station or None)
 Unit = Tuple[Token, ...]
@@ -81,19 +81,7 @@ class PaperDecoder:
     @staticmethod
     def units(tokens: Sequence[Token]) -> List[Unit]:
         """Pick-place units (a pick up to its place) and single belt moves."""
-        units: List[Unit] = []
-        current: List[Token] = []
-        for token in tokens:
-            if token[0] == _BELT:
-                units.append((token,))
-                continue
-            current.append(token)
-            if token[0] == "ur_place":
-                units.append(tuple(current))
-                current = []
-        if current:
-            units.append(tuple(current))
-        return units
+        return arm_units(tokens, _BELT, ("ur_place",))
 
     # ---- playing a sequence forward -------------------------------------------------------------
     def _holds(self, lits: ActionLiterals, when: str, state: State) -> bool:
