@@ -1,5 +1,6 @@
 """What the order searches' decoders share: list scheduling of a sequence of ground actions under
-``repair``'s "interference" semantics, and the split of a token sequence into units.
+``repair``'s "interference" semantics, the plan of a schedule, and the split of a token sequence
+into units.
 
 Each action starts as early as the earlier actions it interferes with allow (after their end plus
 ``separation_s``): one writes an atom the other touches (a condition or an effect), or a fluent the
@@ -14,6 +15,7 @@ from typing import Collection, Dict, List, Sequence, Tuple
 
 from agile_cell.planning.action_literals import ActionLiterals, action_literals
 from agile_cell.planning.pddl.model import Domain
+from agile_cell.planning.plan import Plan, make_plan
 
 Ground = Tuple[str, Tuple[str, ...]]  # (action name, its arguments)
 
@@ -77,6 +79,11 @@ class InterferenceScheduler:
             timing.append((start, duration))
             makespan = max(makespan, end)
         return timing, makespan
+
+
+def timed_plan(grounds: Sequence[Ground], timing: Sequence[Tuple[float, float]], source: str) -> Plan:
+    """The plan of ``grounds`` at ``timing`` ((start, duration) each, as :meth:`schedule` gives)."""
+    return make_plan([(n, a, s, d) for (n, a), (s, d) in zip(grounds, timing)], source=source)
 
 
 def arm_units(tokens: Sequence[tuple], belt_action: str, releases: Collection[str]) -> List[tuple]:

@@ -28,8 +28,8 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 from agile_cell.planning.action_literals import PlanActionError, evaluate_duration
 from agile_cell.planning.pddl.model import Domain, FluentRef, Problem
 from agile_cell.planning.pddl.state import initial_state
-from agile_cell.planning.plan import Plan, make_plan
-from agile_cell.planning.planner.list_schedule import InterferenceScheduler, arm_units
+from agile_cell.planning.plan import Plan
+from agile_cell.planning.planner.list_schedule import InterferenceScheduler, arm_units, timed_plan
 from agile_cell.planning.planner.paper_order import PaperDecoder, is_paper_domain
 from agile_cell.planning.planner.paper_order import constructive_tokens as paper_constructive_tokens
 from agile_cell.planning.planner.repair import DEFAULT_SEPARATION_S
@@ -252,8 +252,7 @@ class CellDecoder:
             return None
         return makespan, grounds, timing
 
-    def to_plan(self, grounds: Sequence[Ground], timing: Sequence[Tuple[float, float]], source: str) -> Plan:
-        return make_plan([(n, a, s, d) for (n, a), (s, d) in zip(grounds, timing)], source=source)
+    to_plan = staticmethod(timed_plan)
 
 
 def constructive_tokens(decoder: CellDecoder) -> Optional[List[Token]]:

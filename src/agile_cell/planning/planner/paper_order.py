@@ -28,8 +28,8 @@ from agile_cell.planning.action_literals import ActionLiterals, PlanActionError,
 from agile_cell.planning.pddl.model import Atom, Domain, Problem
 from agile_cell.planning.pddl.state import State, holds, initial_state, objects_by_type
 from agile_cell.planning.errors import ValidationError
-from agile_cell.planning.plan import Plan, make_plan
-from agile_cell.planning.planner.list_schedule import Ground, InterferenceScheduler, arm_units
+from agile_cell.planning.plan import Plan
+from agile_cell.planning.planner.list_schedule import Ground, InterferenceScheduler, arm_units, timed_plan
 
 Token = Tuple[str, Tuple[str, ...], Optional[str]]  # (action, its non-derived arguments, station or None)
 Unit = Tuple[Token, ...]
@@ -55,7 +55,6 @@ class PaperDecoder:
         self.types = objects_by_type(domain, problem.objects)
         self.scheduler = InterferenceScheduler(domain, separation_s)
         self.locations = sorted(self.types.get("location", []))
-        self.boxes = sorted(self.types.get("shippingbox", []))
         self.belt_targets = sorted(self.types.get("yellowbox", []))
         at = sorted(a.args for a in problem.init_facts if a.predicate == "ur_at")
         self.arm, self.arm_start = at[0] if at else ("", "")
@@ -233,8 +232,7 @@ class PaperDecoder:
             return None
         return makespan, decoded[0], timing
 
-    def to_plan(self, grounds: Sequence[Ground], timing: Sequence[Tuple[float, float]], source: str) -> Plan:
-        return make_plan([(n, a, s, d) for (n, a), (s, d) in zip(grounds, timing)], source=source)
+    to_plan = staticmethod(timed_plan)
 
     # ---- the search's moves ---------------------------------------------------------------------
     def neighbour(self, units: List[Unit], rng: random.Random) -> List[Unit]:
