@@ -27,6 +27,9 @@ from agile_cell.planning.ros.kb_client import DEFAULT_KNOWLEDGE_BASE, KbClient, 
 from rosplan_dispatch_msgs.srv import DispatchService, ParsingService, PlanningService, ProblemService
 
 SERVICE_PROBE_S = 0.5  # wall s: a failed call's service that does not answer within this is gone
+#: wall s before that probe: a killed peer's listening socket outlives its broken connections for a
+#: moment, and a probe at once could find it still answering (seen on a loaded machine)
+SERVICE_PROBE_DELAY_S = 0.2
 
 
 @dataclass(frozen=True)
@@ -92,6 +95,7 @@ class _ServiceSteps:
         try:
             return proxy(**kwargs)
         except (rospy.ServiceException, rospy.ROSException) as error:
+            time.sleep(SERVICE_PROBE_DELAY_S)
             try:
                 proxy.wait_for_service(SERVICE_PROBE_S)
             except rospy.ROSException:
