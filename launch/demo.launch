@@ -21,7 +21,7 @@
   <arg name="max_replans" default="10"/>
   <arg name="max_wall_time_s" default="1800" doc="the supervisor ends the competition after this many wall s"/>
   <arg name="supervisor_required" default="true" doc="false in rostests: the test node, not the supervisor, ends the launch"/>
-  <arg name="planning_clock" default="/ariac/cell/clock_coarse" doc="the clock topic of the planning system, the plan picture and the supervisor: the cell's 100 Hz copy of /clock (/clock: the 500 Hz one every node then takes)"/>
+  <arg name="planning_clock" default="/ariac/cell/clock_coarse" doc="the clock topic of the planning system, the knowledge population, the plan picture and the supervisor: the cell's 100 Hz copy of /clock (/clock: the 500 Hz one every node then takes)"/>
 
   <include file="$(find agile_cell)/launch/cell.launch">
     <arg name="trial" value="$(arg trial)"/>
@@ -84,7 +84,11 @@
   <param name="/rosplan_planner_interface/replan_planning_time_s" value="$(arg replan_planning_time_s)"/>
   <param name="/rosplan_planner_interface/cycle_topic" value="/rosplan_planning_loop/cycle"/>
 
+  <!-- The population senses at the cameras' 10 Hz and confirms changes over seconds: the 100 Hz
+       clock is fine enough for it too (400 fewer messages a sim-s for the cell to send and for it
+       to read; cell_actions, the cell's ARIAC client, keeps the 500 Hz /clock). -->
   <node name="knowledge_population" pkg="agile_cell" type="knowledge_population" output="log" required="true">
+    <remap from="/clock" to="$(arg planning_clock)"/>
     <param name="duration_model_path" value="$(arg duration_model)"/>
   </node>
 

@@ -8,6 +8,12 @@ RESULTS="$ROOT/test-results"
 rm -rf "$RESULTS"; mkdir -p "$RESULTS"
 export ROS_LOG_DIR="$RESULTS/ros_log"
 export ROS_HOME="$RESULTS/ros_home"
+# The kinematics' planning facts (agile_cell.actions.kinematics_cache: named by a hash of the
+# code they come from, so never stale) outlive the test run, as they do for `make demo` in
+# ~/.ros: only the first run on a machine, or the first after a change to the kinematics,
+# computes them (9-14 s of the first end-to-end test's start-up).
+KINEMATICS_CACHE="${XDG_CACHE_HOME:-$HOME/.cache}/agile_cell/kinematics"
+mkdir -p "$KINEMATICS_CACHE" "$ROS_HOME" && ln -sfn "$KINEMATICS_CACHE" "$ROS_HOME/agile_cell"
 export PYTHONDONTWRITEBYTECODE=1
 # Third-party IPC domains are read in place from the checkout's ../shared (never copied in).
 if [ -z "${AGILE_CELL_IPC_DATA:-}" ] && [ -d "$ROOT/../shared/data/ipc" ]; then

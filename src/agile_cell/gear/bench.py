@@ -48,11 +48,11 @@ MASTER_WAIT_S = 30.0
 LISTENER_WAIT_S = 120.0         # ten rospy processes starting on a loaded machine
 NODE_NAME = "bench_sim"
 
-#: rospy nodes of demo.launch on /clock (use_sim_time): cell_actions and knowledge_population
-DEMO_CLOCK_CLIENTS = 2
+#: rospy nodes of demo.launch on /clock (use_sim_time): cell_actions
+DEMO_CLOCK_CLIENTS = 1
 #: and on the cell's ~clock_coarse (demo.launch remaps /clock): the planning system's six nodes,
-#: plan_viz and the supervisor
-DEMO_COARSE_CLOCK_CLIENTS = 8
+#: the knowledge population, plan_viz and the supervisor
+DEMO_COARSE_CLOCK_CLIENTS = 9
 #: (label, owner path from the node, method): what phase 1 times, in step order
 PARTS: Tuple[Tuple[str, str, str], ...] = (
     ("jobs (queued commands)", "queue", "run_pending"),

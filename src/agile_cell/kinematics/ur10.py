@@ -124,10 +124,17 @@ def inverse(transform: np.ndarray, q6_singular: float = 0.0) -> List[np.ndarray]
 
 
 def _unique(solutions: List[np.ndarray]) -> List[np.ndarray]:
+    """``solutions`` without repeats: a solution is dropped when every angle matches a kept one
+    within ``np.allclose``'s rule (1e-9 + 1e-5 of the kept angle), tested on plain floats (the IK
+    runs in every motion check; numpy's per-call cost on six values was most of it)."""
     unique: List[np.ndarray] = []
+    kept_values: List[List[float]] = []
     for candidate in solutions:
-        if not any(np.allclose(candidate, kept, atol=1e-9) for kept in unique):
+        values = candidate.tolist()
+        if not any(all(abs(a - b) <= 1e-9 + 1e-5 * abs(b) for a, b in zip(values, kept))
+                   for kept in kept_values):
             unique.append(candidate)
+            kept_values.append(values)
     return unique
 
 

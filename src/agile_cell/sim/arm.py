@@ -75,22 +75,32 @@ class _Segment:
         return self.start_s + self.duration_s
 
     def __post_init__(self) -> None:
-        # Hermite basis weights of (q_a, span v_a, q_b, span v_b) as one matrix, so a sample is
-        # two small matrix products (it runs before every physics step).
+        # Per joint, as plain floats: (q_a, q_b - q_a) for a linear segment, the Hermite knots
+        # (q_a, span v_a, q_b, span v_b) for a cubic one. A sample runs before every physics
+        # step, on seven values: plain float arithmetic costs a fraction of numpy's per call.
+        q_a, q_b = self.q_a.tolist(), self.q_b.tolist()
         if self.v_a is not None and self.v_b is not None:
             span = self.duration_s
-            object.__setattr__(self, "_knots", np.vstack((self.q_a, span * self.v_a, self.q_b,
-                                                          span * self.v_b)))
+            knots = list(zip(q_a, (span * self.v_a).tolist(), q_b, (span * self.v_b).tolist()))
+        else:
+            knots = [(a, b - a) for a, b in zip(q_a, q_b)]
+        object.__setattr__(self, "_knots", knots)
 
     def sample(self, time_s: float) -> Tuple[Vector, Vector]:
-        u = min(max((time_s - self.start_s) / self.duration_s, 0.0), 1.0)
+        position, velocity = self.sample_values(time_s)
+        return np.array(position), np.array(velocity)
+
+    def sample_values(self, time_s: float) -> Tuple[List[float], List[float]]:
+        """(positions, velocities) at ``time_s`` as lists (clamped to the segment)."""
+        duration_s = self.duration_s
+        u = min(max((time_s - self.start_s) / duration_s, 0.0), 1.0)
         if self.v_a is None or self.v_b is None:
-            return self.q_a + u * (self.q_b - self.q_a), (self.q_b - self.q_a) / self.duration_s
+            return [a + u * d for a, d in self._knots], [d / duration_s for _, d in self._knots]
         u2, u3 = u * u, u * u * u
-        knots = self._knots
-        position = np.array((2 * u3 - 3 * u2 + 1, u3 - 2 * u2 + u, -2 * u3 + 3 * u2, u3 - u2)) @ knots
-        velocity = (np.array((6 * u2 - 6 * u, 3 * u2 - 4 * u + 1, -6 * u2 + 6 * u, 3 * u2 - 2 * u))
-                    @ knots) / self.duration_s
+        h0, h1, h2, h3 = 2 * u3 - 3 * u2 + 1, u3 - 2 * u2 + u, -2 * u3 + 3 * u2, u3 - u2
+        d0, d1, d2, d3 = 6 * u2 - 6 * u, 3 * u2 - 4 * u + 1, -6 * u2 + 6 * u, 3 * u2 - 2 * u
+        position = [h0 * a + h1 * b + h2 * c + h3 * d for a, b, c, d in self._knots]
+        velocity = [(d0 * a + d1 * b + d2 * c + d3 * d) / duration_s for a, b, c, d in self._knots]
         return position, velocity
 
     def peak_speeds(self) -> Vector:
@@ -138,10 +148,16 @@ class _Plan:
         return self.segments[-1].q_b if self.segments else self.start_q
 
     def sample(self, time_s: float) -> Tuple[Vector, Vector]:
+        position, velocity = self.sample_values(time_s)
+        return np.array(position), np.array(velocity)
+
+    def sample_values(self, time_s: float) -> Tuple[List[float], List[float]]:
+        """(positions, velocities) of the reference at ``time_s`` as lists."""
         if not self.segments or time_s >= self.end_s:
-            return self.final_q.copy(), np.zeros_like(self.final_q)
+            final = self.final_q.tolist()
+            return final, [0.0] * len(final)
         index = max(bisect.bisect_right(self._starts_s, time_s) - 1, 0)
-        return self.segments[index].sample(time_s)
+        return self.segments[index].sample_values(time_s)
 
 
 def smooth_move_points(start: Sequence[float], goal: Sequence[float],
@@ -191,6 +207,8 @@ class Ur10OnRail:
         self._lower, self._upper = np.array(ur10.LOWER_LIMITS), np.array(ur10.UPPER_LIMITS)
         self._speed_limits = np.asarray(ur10.VELOCITY_LIMITS) * REFERENCE_SPEED_FRACTION
         self._motor_speed_limits = np.asarray(ur10.VELOCITY_LIMITS) * MOTOR_SPEED_FRACTION
+        self._lower_values, self._upper_values = self._lower.tolist(), self._upper.tolist()
+        self._motor_speed_values: List[float] = self._motor_speed_limits.tolist()
         self._plans: List[_Plan] = []
         self._hold_q = np.zeros(len(JOINT_NAMES))
         self._last_update_s: Optional[float] = None
@@ -212,7 +230,7 @@ class Ur10OnRail:
         self._plans = []
         self._hold_q = q.copy()
         self._motor_targets = None
-        self._apply_motors(q, np.zeros_like(q))
+        self._apply_motors(q.tolist(), [0.0] * len(q))
 
     def joint_state(self) -> Tuple[List[str], List[float], List[float], List[float]]:
         """(names, positions, velocities, efforts) of the 7 joints, rail first."""
@@ -225,6 +243,11 @@ class Ur10OnRail:
 
     def desired_state(self, time_s: float) -> Tuple[np.ndarray, np.ndarray]:
         """Reference (positions, velocities) of the current command at sim time ``time_s``."""
+        position, velocity = self._reference(time_s)
+        return np.array(position), np.array(velocity)
+
+    def _reference(self, time_s: float) -> Tuple[List[float], List[float]]:
+        """:meth:`desired_state` as lists (positions inside the joint limits)."""
         plan = None
         for candidate in self._plans:
             if candidate.activation_s <= time_s:
@@ -232,9 +255,11 @@ class Ur10OnRail:
             else:
                 break
         if plan is None:
-            return self._hold_q.copy(), np.zeros_like(self._hold_q)
-        position, velocity = plan.sample(time_s)
-        return np.minimum(np.maximum(position, self._lower), self._upper), velocity
+            hold = self._hold_q.tolist()
+            return hold, [0.0] * len(hold)
+        position, velocity = plan.sample_values(time_s)
+        return [min(max(value, low), high) for value, low, high in zip(position, self._lower_values,
+                                                                         self._upper_values)], velocity
 
     @property
     def trajectory_finished_time_s(self) -> Optional[float]:
@@ -312,20 +337,20 @@ class Ur10OnRail:
         self._last_update_s = float(now_s)
         while len(self._plans) > 1 and self._plans[1].activation_s <= now_s:
             self._plans.pop(0)
-        position, velocity = self.desired_state(now_s)
-        self._apply_motors(position, velocity)
+        self._apply_motors(*self._reference(now_s))
 
-    def _apply_motors(self, position: Vector, velocity: Vector) -> None:
-        targets = (position.tolist(), velocity.tolist())
+    def _apply_motors(self, position: Sequence[float], velocity: Sequence[float]) -> None:
+        targets = (list(position), list(velocity))
         if targets == self._motor_targets:
             return                  # holding still: the motors keep the targets they have
         self._motor_targets = targets
-        for slot, index in enumerate(self.joint_indices):
+        body, client, control = self.body_id, self.client, p.POSITION_CONTROL
+        for index, target, speed, force, max_speed in zip(self.joint_indices, targets[0], targets[1],
+                                                          EFFORT_LIMITS, self._motor_speed_values):
             p.setJointMotorControl2(
-                self.body_id, index, p.POSITION_CONTROL, targetPosition=float(position[slot]),
-                targetVelocity=float(velocity[slot]), force=EFFORT_LIMITS[slot], positionGain=POSITION_GAIN,
-                velocityGain=VELOCITY_GAIN, maxVelocity=float(self._motor_speed_limits[slot]),
-                physicsClientId=self.client)
+                body, index, control, targetPosition=target, targetVelocity=speed, force=force,
+                positionGain=POSITION_GAIN, velocityGain=VELOCITY_GAIN, maxVelocity=max_speed,
+                physicsClientId=client)
 
     # --- validation -------------------------------------------------------------------------
 
