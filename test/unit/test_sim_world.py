@@ -163,6 +163,21 @@ def test_full_negative_power_carries_both_boxes_and_their_contents_toward_plus_y
     assert [item.name for item in rig.world.box_contents("shipping_box_0")] == ["disk_part_1"]
 
 
+def test_a_box_left_to_rest_on_the_stopped_belt_rides_it_with_its_contents_when_it_starts(make_rig):
+    # a box and its contents at rest fall asleep (World: 2 s), and the belt must still carry them
+    rig = make_rig(boxes_trial(shipping_box_0="bin1"))
+    rig.put_in_box("shipping_box_0", "disk_part_1", "disk_part", (0.1, 0.15), yaw=0.4)
+    rig.run(4.0)
+    disk_in_box = to_frame(rig.world.box_pose("shipping_box_0"), *rig.world.part_pose("disk_part_1"))[0]
+    start_y = rig.box_y("shipping_box_0")
+
+    assert rig.conveyor.set_power(-100)[0]
+    rig.run(1.0)
+    assert rig.box_y("shipping_box_0") - start_y == pytest.approx(0.2 * 0.95, abs=0.02)
+    moved_disk = to_frame(rig.world.box_pose("shipping_box_0"), *rig.world.part_pose("disk_part_1"))[0]
+    assert distance(moved_disk, disk_in_box) < 0.01
+
+
 def test_a_box_reaching_the_belt_end_stops_there(make_rig):
     rig = make_rig(boxes_trial(shipping_box_0="right_nomansland"))
     rig.conveyor.set_power(-100)
@@ -173,8 +188,10 @@ def test_a_box_reaching_the_belt_end_stops_there(make_rig):
     assert abs(quat[2]) < 0.01                          # no yaw
 
 
-def test_belt_guides_a_bumped_box_back_to_its_lane_and_orientation(make_rig):
+@pytest.mark.parametrize("rest_s", [0.0, 4.0])        # 4 s: the box sleeps when it is bumped
+def test_belt_guides_a_bumped_box_back_to_its_lane_and_orientation(make_rig, rest_s):
     rig = make_rig(boxes_trial(shipping_box_0="bin3"))
+    rig.run(rest_s)
     box_id = rig.world.box_ids["shipping_box_0"]
     (x, y, z), _ = rig.world.box_pose("shipping_box_0")
     p.resetBasePositionAndOrientation(box_id, (x + 0.04, y, z), p.getQuaternionFromEuler((0, 0, 0.15)),

@@ -13,7 +13,9 @@ physics step every loose body whose bottom touches the belt top gets its velocit
 belt's: y the belt speed, z left to physics, x and the angular velocity zero. Guided loads
 (the shipping boxes) are also steered back onto the belt centre line and to yaw 0 (mod pi) at
 ``GUIDE_GAIN_PER_S``, like side guides on a real belt, so a box bumped by the arm keeps its
-lane and orientation (the break beams rely on aligned boxes). Products inside a box sit on
+lane and orientation (the break beams rely on aligned boxes). Loads may sleep (``World``): the
+drive wakes the ones it moves (the belt running, or a guide correction over 0.1 mm / 1 mrad), so
+a box at rest on a stopped belt sleeps with its contents. Products inside a box sit on
 the box base (friction 1.0) and ride with it. The belt speed follows the commanded speed with a bounded acceleration
 (``acceleration_mps2``, default 2 m/s^2, well below what the base friction holds), so
 contents do not slide and a stop from full speed takes 0.1 s and 1 cm. A load whose leading
@@ -38,6 +40,8 @@ GUIDE_GAIN_PER_S = 10.0            # lane / yaw correction rate of guided loads
 GUIDE_MAX_SPEED_MPS = 0.2
 GUIDE_MAX_RATE_RADPS = 1.0
 QUEUE_OVERLAP_M = 0.05              # a load this far into a held one still counts as behind it
+WAKE_BELOW_MPS = 1e-3               # guide corrections under these (0.1 mm, 1 mrad off) leave
+WAKE_BELOW_RADPS = 1e-2             # a sleeping load asleep
 
 Aabb = Tuple[Tuple[float, float, float], Tuple[float, float, float]]
 
@@ -111,10 +115,10 @@ class Conveyor:
         for body in loads:
             linear, _ = p.getBaseVelocity(body, physicsClientId=self.client)
             vy = 0.0 if body in held else self.speed_mps
-            if self.is_guided(body):
-                vx, yaw_rate = self._guide(body)
-            else:                   # a product on the belt: it may sleep (World), and a
-                vx, yaw_rate = 0.0, 0.0     # sleeping body ignores a new velocity
+            vx, yaw_rate = self._guide(body) if self.is_guided(body) else (0.0, 0.0)
+            if vy != 0.0 or abs(vx) > WAKE_BELOW_MPS or abs(yaw_rate) > WAKE_BELOW_RADPS:
+                # loads may sleep (World) and a sleeping body ignores a new velocity: wake the
+                # ones this step moves; one at rest on its lane sleeps, with what it holds
                 p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_WAKE_UP,
                                  physicsClientId=self.client)
             p.resetBaseVelocity(body, (vx, vy, linear[2]), (0.0, 0.0, yaw_rate),

@@ -234,7 +234,12 @@ class World:
         xyz, quat = box_start_pose(position)
         body = _static_compound(self.client, boxes, xyz, quat, SHIPPING_BOX_RGBA,
                                 mass_kg=SHIPPING_BOX_MASS_KG)
+        # A box at rest sleeps like a part (add_part), and so do the products in it: awake, a box
+        # kept its contents awake too, and a dozen products in boxes quintupled the cost of a
+        # physics step (201 us against 37 us, measured with both boxes full). The belt drive
+        # wakes the boxes it moves (Conveyor.apply).
         p.changeDynamics(body, -1, lateralFriction=SHIPPING_BOX_LATERAL_FRICTION,
+                         activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING,
                          physicsClientId=self.client)
         self.box_ids[name] = body
 
