@@ -29,6 +29,7 @@ class UrDiscard(ActionHandler):
         io = self.cell.io
         # `faulty` is the kind no slot takes: a faulty product taken out of a box, or a held part the
         # population found no place for (it calls that part faulty so the plan discards it)
+        self.check_stop(should_stop, "before discarding")
         held = self.held_part(kind, any_type=kind == naming.FAULTY_KIND)
         try:
             motion = plan_discard(self.cell.arm.current_q(), held.grasp, naming.station_bin(station),
@@ -37,6 +38,7 @@ class UrDiscard(ActionHandler):
             self.cell.exclude_discard(station)
             raise ActionFailure(f"no discard of {held.name} at {station}: {error}; that discard is excluded "
                                 f"while the gripper holds it") from None
+        self.check_stop(should_stop, "before moving to the discard point, the part still held")
         self.say(action, f"{held.name} ({held.type}) -> discard point of {station}, {motion.duration_s:.2f} s")
         lost = []
 

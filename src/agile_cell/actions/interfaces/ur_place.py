@@ -65,6 +65,7 @@ class UrPlace(ActionHandler):
     def run(self, action: DispatchedAction, should_stop: StopFn) -> str:
         _, station, part_type, slot, box, offset = action.args
         io = self.cell.io
+        self.check_stop(should_stop, "before placing")
         held = self.held_part(part_type)
         target, boxes = place_target(self.cell, slot, box, part_type)
         q_now = self.cell.arm.current_q()
@@ -81,6 +82,9 @@ class UrPlace(ActionHandler):
                 raise ActionFailure(f"no place into {slot} of {box}: {error}; placing the held {held.type} into "
                                     f"{box} from {station} at {offset} is excluded while it is held") from None
             how = "planned"
+        # the search can outlast the action's time on a loaded machine: a place cancelled meanwhile
+        # must not go on (its product would lie in a slot the knowledge base calls empty)
+        self.check_stop(should_stop, "before moving to the box, the part still held")
         self.say(action, f"{held.name} -> {slot} in {box} at {[round(v, 3) for v in target[0]]}, "
                          f"{motion.duration_s:.2f} s {how}")
         self.cell.prefetch_next(action, motion.retreat.end)
