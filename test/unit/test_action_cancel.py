@@ -15,6 +15,7 @@ import pytest
 from agile_cell.actions.errors import ActionCancelled
 from agile_cell.actions.interfaces import ur_discard, ur_place
 from agile_cell.actions.interfaces.action_base import HeldPart
+from agile_cell.actions.interfaces.search_signal import MotionSearchSignal
 from agile_cell.planning.ros.action_interface import DispatchedAction
 
 HOME_Q = (0.0,) * 7
@@ -35,7 +36,8 @@ def fake_cell(kind: str) -> SimpleNamespace:
     io = SimpleNamespace(attached=lambda: True, set_suction=lambda on: True)
     return SimpleNamespace(io=io, arm=FakeArm(), held=HeldPart("disk_part_bin1_0", kind, object()),
                            prefetcher=SimpleNamespace(take=lambda action_id: None),
-                           box_poses=lambda: {}, prefetch_next=lambda action, q: None)
+                           box_poses=lambda: {}, prefetch_next=lambda action, q: None,
+                           motion_search=MotionSearchSignal(lambda on: None))
 
 
 def action(name: str, *args: str) -> DispatchedAction:

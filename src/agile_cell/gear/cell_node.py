@@ -15,6 +15,7 @@ from agile_cell.gear.errors import GearError
 from agile_cell.gear.cell_loop import CellLoop
 from agile_cell.gear.timing import LoopPacing, RealTimePacer, loop_thinking, planner_busy
 from agile_cell.msg import PlanningCycle
+from std_msgs.msg import Bool
 from agile_cell.sim.cell import DONE, INIT, Cell
 from agile_cell.sim.errors import SimError
 from agile_cell.sim.trial import Trial, load_trial
@@ -46,19 +47,26 @@ class StopSignal:
 
 class PlanningWatch:
     """Whether the planning system works in wall time (:mod:`agile_cell.gear.timing`): the planner
-    interface's status says ``planning``, or the planning loop's cycle is between plans."""
+    interface's status says ``planning``, the planning loop's cycle is between plans, or an arm
+    action waits for its motion (``cell_actions``' motion search signal)."""
 
-    def __init__(self, status_topic: str, cycle_topic: str) -> None:
+    def __init__(self, status_topic: str, cycle_topic: str, search_topic: str = "") -> None:
         self._planner = False        # bools written by the subscriber threads, read by the loop
         self._loop = False
+        self._search = False
         self._subscribers = [rospy.Subscriber(topic, PlanningCycle, callback, queue_size=10)
                              for topic, callback in ((status_topic, self._on_status), (cycle_topic, self._on_cycle))
                              if topic]
+        if search_topic:
+            self._subscribers.append(rospy.Subscriber(search_topic, Bool, self._on_search, queue_size=10))
 
     @property
     def active(self) -> bool:
         """The planning system works: the cell holds ``~planning_real_time_factor``."""
-        return self._planner or self._loop
+        return self._planner or self._loop or self._search
+
+    def _on_search(self, searching: Bool) -> None:
+        self._search = bool(searching.data)
 
     def _on_status(self, status: PlanningCycle) -> None:
         self._planner = planner_busy(status.phase)
@@ -103,11 +111,13 @@ class CellNode:
         * **~planning_cycle_topic** (str, ``/rosplan_planning_loop/cycle``; "" = none): the
           planning loop's cycles (agile_cell/PlanningCycle); between plans (generating,
           planning, parsing, and a failed cycle that replans) the planning system works too.
+        * **~motion_search_topic** (str, ``/cell_actions/motion_search``; "" = none): on
+          (std_msgs/Bool) while an arm action waits for its motion to be computed: wall time too.
         * **~planning_real_time_factor** (float, 1.0; 0 = no limit): while the planning system
-          works (either topic) the loop goes no faster than this, so an unpaced run
+          works (any of the three topics) the loop goes no faster than this, so an unpaced run
           (``~real_time_factor`` 0: rostests, ``run_trials --rtf 0``) spends its wall time (the
-          planner's budget, the problem, the parse, the re-sensing) in sim time as ``make demo``
-          does at real time, instead of many times it.
+          planner's budget, the problem, the parse, the re-sensing, the arm's motion searches) in
+          sim time as ``make demo`` does at real time, instead of many times it.
         * **~init_real_time_factor** (float, 0 = no limit): the loop goes no faster than this
           until the competition starts (demo.launch: 1, so an unpaced cell does not take the
           CPU, and flood every node with /clock, while the other nodes start up).
@@ -138,8 +148,9 @@ class CellNode:
         * **/ariac/arm/command** (trajectory_msgs/JointTrajectory): joint_names in any order
           (others hold), time_from_start, velocities optional; ``header.stamp`` 0 or past =
           start now, future = start then. Refusals are logged (rospy.logwarn) with the reason.
-        * **<~planning_status_topic>**, **<~planning_cycle_topic>** (agile_cell/PlanningCycle):
-          pace the loop while the planning system works (see ``~planning_real_time_factor``).
+        * **<~planning_status_topic>**, **<~planning_cycle_topic>** (agile_cell/PlanningCycle),
+          **<~motion_search_topic>** (std_msgs/Bool): pace the loop while the planning system
+          works (see ``~planning_real_time_factor``).
 
     ROS Services:
         * **/ariac/start_competition**, **/ariac/end_competition** (std_srvs/Trigger; ARIAC's
@@ -168,7 +179,8 @@ class CellNode:
         self.config = config
         self.cell = Cell(trial, gui=config.gui, physics_dt_s=config.physics_dt_s, seed=config.seed)
         self.loop = CellLoop(self.cell, config, on_job_error=self._on_job_error)
-        self.planning = PlanningWatch(config.planning_status_topic, config.planning_cycle_topic)
+        self.planning = PlanningWatch(config.planning_status_topic, config.planning_cycle_topic,
+                                      config.motion_search_topic)
         self.pacing = LoopPacing(config.real_time_factor, config.planning_real_time_factor,
                                  config.init_real_time_factor)
         self.pacer = RealTimePacer(self.pacing.current)

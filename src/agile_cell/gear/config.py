@@ -27,6 +27,7 @@ class CellNodeConfig:
     service_timeout_s: float = seconds(5.0)
     planning_status_topic: str = text("/rosplan_planner_interface/planning_status")
     planning_cycle_topic: str = text("/rosplan_planning_loop/cycle")
+    motion_search_topic: str = text("/cell_actions/motion_search")
     planning_real_time_factor: float = number(1.0, ge=0.0, le=1.0e6)   # 0: no limit
     init_real_time_factor: float = number(0.0, ge=0.0, le=1.0e6)       # 0: no limit
 

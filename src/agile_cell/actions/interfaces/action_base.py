@@ -16,18 +16,22 @@ from dataclasses import dataclass
 from typing import Callable, Dict, Iterator, List, Optional, Tuple
 
 import rospy
-from std_msgs.msg import String
+from std_msgs.msg import Bool, String
 
 from agile_cell.actions.cell_io import CellIO, now_s
 from agile_cell.actions.cell_model import CellLayout
 from agile_cell.actions.errors import ActionCancelled, ActionFailure
 from agile_cell.actions.interfaces.motion_executor import MotionExecutor
 from agile_cell.actions.interfaces.prefetch import PlanFollower, Prefetcher
+from agile_cell.actions.interfaces.search_signal import MotionSearchSignal
 from agile_cell.actions.interfaces.world_listener import WorldModelListener
 from agile_cell.actions.sensor_silence import DispatchTimeouts, silent_since_s
 from agile_cell.actions.world_model import (EXCLUDED_PARTS_TOPIC, EXCLUDED_PLACES_TOPIC, EXCLUDED_TAKE_OUTS_TOPIC,
                                             HELD_TYPE_TOPIC)
 from agile_cell.planning.ros.action_interface import DispatchedAction
+
+#: on while an arm action waits for its motion (search_signal; the cell paces by it)
+MOTION_SEARCH_TOPIC = "/cell_actions/motion_search"
 
 StopFn = Callable[[], bool]
 #: plans the next arm action after ``action``: (action, joints at its end, the grasp held or None)
@@ -62,6 +66,9 @@ class SharedCell:
         self.prefetcher = Prefetcher()
         self.world = WorldModelListener()
         self._held_pub = rospy.Publisher(HELD_TYPE_TOPIC, String, queue_size=1, latch=True)
+        search_pub = rospy.Publisher(MOTION_SEARCH_TOPIC, Bool, queue_size=10, latch=True)
+        #: ``with cell.motion_search.searching():`` around the wait for an action's motion
+        self.motion_search = MotionSearchSignal(lambda on: search_pub.publish(Bool(data=on)))
         self._lookahead: Optional[Lookahead] = None
         self._lock = threading.Lock()
         self._box_changed = threading.Condition()

@@ -115,7 +115,9 @@ class CellActionsNode(ActionInterface):
     **/cell_actions/excluded_places** (std_msgs/String, latched): ``station box offset`` per line, the
     places found impossible for the part held now ('' once another part or none is held);
     **/cell_actions/excluded_take_outs** (std_msgs/String, latched): ``stray station box offset`` per
-    line, every take-out found impossible so far.
+    line, every take-out found impossible so far; **/cell_actions/motion_search** (std_msgs/Bool,
+    latched): true while an arm action waits for its motion (a search, or a prefetch still
+    running): the cell paces that wall time as the planner's (``search_signal``).
     """
 
     PDDL_ACTION_NAMES = OPERATORS

@@ -31,13 +31,14 @@ class UrDiscard(ActionHandler):
         # population found no place for (it calls that part faulty so the plan discards it)
         self.check_stop(should_stop, "before discarding")
         held = self.held_part(kind, any_type=kind == naming.FAULTY_KIND)
-        try:
-            motion = plan_discard(self.cell.arm.current_q(), held.grasp, naming.station_bin(station),
-                                  box_poses_world=list(self.cell.box_poses().values()))
-        except (MotionError, ValueError) as error:
-            self.cell.exclude_discard(station)
-            raise ActionFailure(f"no discard of {held.name} at {station}: {error}; that discard is excluded "
-                                f"while the gripper holds it") from None
+        with self.cell.motion_search.searching():   # wall time: paced as real time (search_signal)
+            try:
+                motion = plan_discard(self.cell.arm.current_q(), held.grasp, naming.station_bin(station),
+                                      box_poses_world=list(self.cell.box_poses().values()))
+            except (MotionError, ValueError) as error:
+                self.cell.exclude_discard(station)
+                raise ActionFailure(f"no discard of {held.name} at {station}: {error}; that discard is excluded "
+                                    f"while the gripper holds it") from None
         self.check_stop(should_stop, "before moving to the discard point, the part still held")
         self.say(action, f"{held.name} ({held.type}) -> discard point of {station}, {motion.duration_s:.2f} s")
         lost = []

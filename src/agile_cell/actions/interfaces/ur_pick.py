@@ -98,19 +98,20 @@ class UrPick(ActionHandler):
         located = sense_part(self.cell, record, bin_name)
         target = located.pose
         q_now = self.cell.arm.current_q()
-        ready = self.cell.prefetcher.take(action.action_id)
-        if ready is not None and ready.usable(q_now, target):
-            motion, how = ready.motion, "prefetched"
-        else:
-            try:
-                motion = plan_pick(q_now, target, part_type, box_poses_world=list(self.cell.box_poses().values()),
-                                   rail_shifts_m=PICK_RAIL_SHIFTS_M)
-            except MotionError as error:
-                # geometric: no grasp, tilt or rail shift reaches it; the same pick would fail again
-                self.cell.exclude_part(part)
-                raise ActionFailure(f"no pick of {part} in {bin_name}: {error}; {part} is excluded from "
-                                    f"the next problems (unreachable by any grasp or rail position)") from None
-            how = "planned"
+        with self.cell.motion_search.searching():   # wall time: paced as real time (search_signal)
+            ready = self.cell.prefetcher.take(action.action_id)
+            if ready is not None and ready.usable(q_now, target):
+                motion, how = ready.motion, "prefetched"
+            else:
+                try:
+                    motion = plan_pick(q_now, target, part_type, box_poses_world=list(self.cell.box_poses().values()),
+                                       rail_shifts_m=PICK_RAIL_SHIFTS_M)
+                except MotionError as error:
+                    # geometric: no grasp, tilt or rail shift reaches it; the same pick would fail again
+                    self.cell.exclude_part(part)
+                    raise ActionFailure(f"no pick of {part} in {bin_name}: {error}; {part} is excluded from "
+                                        f"the next problems (unreachable by any grasp or rail position)") from None
+                how = "planned"
         offset_mm = 1000.0 * float(np.linalg.norm(np.subtract(target[0], record.xyz)))
         self.say(action, f"{part} {describe_source(located, f'logical_camera_{bin_name}')} at "
                          f"{np.round(target[0], 3).tolist()} ({offset_mm:.0f} mm from its registered pose); "

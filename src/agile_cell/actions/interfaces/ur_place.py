@@ -69,19 +69,20 @@ class UrPlace(ActionHandler):
         held = self.held_part(part_type)
         target, boxes = place_target(self.cell, slot, box, part_type)
         q_now = self.cell.arm.current_q()
-        ready = self.cell.prefetcher.take(action.action_id)
-        if ready is not None and ready.extra and ready.extra[0] is held.grasp and ready.usable(q_now, target):
-            motion, how = ready.motion, "prefetched"
-        else:
-            try:
-                motion = plan_place(q_now, target, held.grasp, box_poses_world=boxes, rail_shifts_m=PICK_RAIL_SHIFTS_M,
-                                    budget_s=PLACE_PLANNING_BUDGET_S)
-            except MotionError as error:
-                # geometric: this part, held as it is, goes into this box from nowhere near here
-                self.cell.exclude_place(station, box, offset)
-                raise ActionFailure(f"no place into {slot} of {box}: {error}; placing the held {held.type} into "
-                                    f"{box} from {station} at {offset} is excluded while it is held") from None
-            how = "planned"
+        with self.cell.motion_search.searching():   # wall time: paced as real time (search_signal)
+            ready = self.cell.prefetcher.take(action.action_id)
+            if ready is not None and ready.extra and ready.extra[0] is held.grasp and ready.usable(q_now, target):
+                motion, how = ready.motion, "prefetched"
+            else:
+                try:
+                    motion = plan_place(q_now, target, held.grasp, box_poses_world=boxes,
+                                        rail_shifts_m=PICK_RAIL_SHIFTS_M, budget_s=PLACE_PLANNING_BUDGET_S)
+                except MotionError as error:
+                    # geometric: this part, held as it is, goes into this box from nowhere near here
+                    self.cell.exclude_place(station, box, offset)
+                    raise ActionFailure(f"no place into {slot} of {box}: {error}; placing the held {held.type} into "
+                                        f"{box} from {station} at {offset} is excluded while it is held") from None
+                how = "planned"
         # the search can outlast the action's time on a loaded machine: a place cancelled meanwhile
         # must not go on (its product would lie in a slot the knowledge base calls empty)
         self.check_stop(should_stop, "before moving to the box, the part still held")

@@ -57,14 +57,15 @@ class UrTakeOut(ActionHandler):
         located = self._sense(stray, box_pose)
         target = located.pose
         boxes = [box_pose] + list(self.cell.box_poses(exclude=box).values())
-        try:
-            motion = plan_pick(self.cell.arm.current_q(), target, stray.type, box_poses_world=boxes,
-                               rail_shifts_m=PICK_RAIL_SHIFTS_M)
-        except MotionError as error:
-            # geometric: no grasp, tilt or rail shift reaches it from here; the same take-out would fail again
-            self.cell.exclude_take_out(stray.name, station, box, offset)
-            raise ActionFailure(f"no take-out of {stray.name} ({stray.type}) from {box} at {station}, {offset}: "
-                                f"{error}; this take-out is excluded from the next problems") from None
+        with self.cell.motion_search.searching():   # wall time: paced as real time (search_signal)
+            try:
+                motion = plan_pick(self.cell.arm.current_q(), target, stray.type, box_poses_world=boxes,
+                                   rail_shifts_m=PICK_RAIL_SHIFTS_M)
+            except MotionError as error:
+                # geometric: no grasp, tilt or rail shift reaches it from here; the same take-out would fail again
+                self.cell.exclude_take_out(stray.name, station, box, offset)
+                raise ActionFailure(f"no take-out of {stray.name} ({stray.type}) from {box} at {station}, {offset}: "
+                                    f"{error}; this take-out is excluded from the next problems") from None
         seen = ("seen" if located.source is PoseSource.SENSED
                 else "not seen (belt camera silent: sensor blackout?), taken at its recorded pose")
         self.say(action, f"{stray.name} ({stray.kind}) {seen} at {np.round(target[0], 3).tolist()}; "
