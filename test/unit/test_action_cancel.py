@@ -50,6 +50,7 @@ def test_a_place_cancelled_during_its_motion_search_leaves_the_arm_still(monkeyp
     monkeypatch.setattr(ur_place, "place_target", lambda cell, slot, box, kind: (((0.8, 1.7, 0.6), (0, 0, 0, 1)), []))
 
     def slow_search(*args, **kwargs):
+        assert cell.motion_search.on    # the cell paces the search's wall time as real time
         cancelled.append(True)          # the dispatcher's cancel arrives while the search runs
         return SimpleNamespace(duration_s=2.9, approach=None, descend=None, retreat=SimpleNamespace(end=HOME_Q))
     monkeypatch.setattr(ur_place, "plan_place", slow_search)
@@ -58,7 +59,7 @@ def test_a_place_cancelled_during_its_motion_search_leaves_the_arm_still(monkeyp
                    "belt_offset_3")
     with pytest.raises(ActionCancelled):
         ur_place.UrPlace(cell).run(place, lambda: bool(cancelled))
-    assert cancelled and cell.arm.runs == []
+    assert cancelled and cell.arm.runs == [] and not cell.motion_search.on
     assert cell.held is not None                  # the part is still held: the next plan places it
 
 
