@@ -58,6 +58,12 @@ for t in test/rostest/*.test; do
   name="$(basename "$t")"; all+=("$name")
   case "$name" in demo_*) heavy+=("$name") ;; *) light+=("$name") ;; esac
 done
+# demo_agility last in its lane: its gear places have the longest motion searches (a CPU-time
+# budget), so it is the test the other lane's load hurts most (under it a place search took 15 wall
+# s and the place timed out: 21 points instead of 23); by then the light lane has finished.
+ordered=(); for name in "${heavy[@]}"; do [ "$name" = demo_agility.test ] || ordered+=("$name"); done
+for name in "${heavy[@]}"; do [ "$name" = demo_agility.test ] && ordered+=("$name"); done
+heavy=("${ordered[@]}")
 lanes_started=$(date +%s)
 if [ "${AGILE_CELL_ROSTEST_LANES:-2}" = "1" ]; then
   run_lane "${all[@]}"
