@@ -89,6 +89,9 @@
        to read; cell_actions, the cell's ARIAC client, keeps the 500 Hz /clock). -->
   <node name="knowledge_population" pkg="agile_cell" type="knowledge_population" output="log" required="true">
     <remap from="/clock" to="$(arg planning_clock)"/>
+    <!-- it reads the gripper's state only when it senses: the cell's latched on-change copy
+         (500 fewer messages a sim-s than /ariac/gripper/state, the same values) -->
+    <remap from="/ariac/gripper/state" to="/ariac/cell/gripper_state_changes"/>
     <param name="duration_model_path" value="$(arg duration_model)"/>
   </node>
 

@@ -43,6 +43,7 @@ EXPECTED_TOPICS: Dict[str, str] = {
     "/ariac/arm/command": "trajectory_msgs/JointTrajectory",
     "/ariac/joint_states": "sensor_msgs/JointState",
     "/ariac/gripper/state": "osrf_gear/VacuumGripperState",
+    "/ariac/cell/gripper_state_changes": "osrf_gear/VacuumGripperState",
     "/ariac/conveyor/state": "osrf_gear/ConveyorBeltState",
     "/ariac/quality_control_sensor_1": "osrf_gear/LogicalCameraImage",
     "/ariac/quality_control_sensor_2": "osrf_gear/LogicalCameraImage",
@@ -99,6 +100,7 @@ class TestCellInterface(unittest.TestCase):
         cls.state = Latest("/ariac/competition_state", String, keep_all=True)
         cls.orders = Latest("/ariac/orders", Order, keep_all=True)
         cls.gripper_state = Latest("/ariac/gripper/state", VacuumGripperState)
+        cls.gripper_changes = Latest("/ariac/cell/gripper_state_changes", VacuumGripperState, keep_all=True)
         cls.conveyor_state = Latest("/ariac/conveyor/state", ConveyorBeltState)
         cls.joints = Latest("/ariac/joint_states", JointState)
         cls.camera = Latest("/ariac/logical_camera_bin1", LogicalCameraImage)
@@ -173,6 +175,10 @@ class TestCellInterface(unittest.TestCase):
         self.assertFalse(self.gripper_state.message.attached)
         self.assertTrue(self.gripper(enable=False).success)
         self.assertTrue(wait_for(lambda: not self.gripper_state.message.enabled, TIMEOUT_S))
+        # the on-change copy: each state once, the last one the current state
+        self.assertTrue(wait_for(lambda: len(self.gripper_changes.all) >= 3, TIMEOUT_S))
+        states = [(m.enabled, m.attached) for m in self.gripper_changes.all]
+        self.assertEqual(states[-3:], [(False, False), (True, False), (False, False)], states)
 
     # ---- 3: start ------------------------------------------------------------------------------------
     def test_3_start_goes_to_go_once_and_announces_the_orders(self) -> None:

@@ -131,7 +131,9 @@ class CellNode:
         * **/ariac/orders** (osrf_gear/Order, latched): each announced order or update.
         * **/ariac/joint_states** (sensor_msgs/JointState, 50 Hz): rail + UR10 joints and
           ARIAC's dummy ``vacuum_gripper_joint``.
-        * **/ariac/gripper/state** (osrf_gear/VacuumGripperState, 500 Hz + on change).
+        * **/ariac/gripper/state** (osrf_gear/VacuumGripperState, 500 Hz + on change);
+          **~gripper_state_changes** (same type, latched): on change only, for nodes that need
+          only the current value (remap ``/ariac/gripper/state``).
         * **/ariac/conveyor/state** (osrf_gear/ConveyorBeltState, 10 Hz + on change).
         * **/ariac/break_beam_<position>** (osrf_gear/Proximity, 20 Hz) and
           **/ariac/break_beam_<position>_change** (latched, on change) for left_nomansland,

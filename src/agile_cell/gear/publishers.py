@@ -8,6 +8,8 @@ sim time (rates below), plus some topics at once when their value changes:
 ``/ariac/cell/clock_coarse``           every ``coarse_clock_period_s`` (10 ms): the same sim time,
                                        for nodes that need no finer clock (remap ``/clock``)
 ``/ariac/gripper/state``               every ``gripper_state_period_s`` (2 ms) and on change
+``/ariac/cell/gripper_state_changes``  on change only (latched): the same state, for nodes that
+                                       need only its value (remap ``/ariac/gripper/state``)
 ``/ariac/joint_states``                50 Hz
 ``/ariac/break_beam_<position>``       each 20 Hz sample; ``..._change`` (latched) on change
 ``/ariac/logical_camera_<name>``,      10 Hz (one image per camera per tick: the TF frames of
@@ -29,8 +31,10 @@ Every rospy node with ``/use_sim_time`` takes every ``/clock`` message (deserial
 of its own), and the simulation thread writes each one to every subscriber's socket: with a
 dozen nodes, ``/clock`` was most of the messages the cell sent. ``demo.launch`` remaps ``/clock``
 to ``~clock_coarse`` (100 Hz in sim time, gazebo_ros's default rate) for the planning system,
-the live plan picture and the supervisor, whose waits and stamps need no finer time; the cell's
-clients (``cell_actions``, ``knowledge_population``, any ARIAC client) keep ``/clock`` at 500 Hz.
+the knowledge population, the live plan picture and the supervisor, whose waits and stamps need
+no finer time; the cell's ARIAC client (``cell_actions``, and any other) keeps ``/clock`` at
+500 Hz. Likewise the population, which reads only the gripper's current state when it senses,
+takes ``~gripper_state_changes`` instead of the 500 Hz ``/ariac/gripper/state``.
 
 Publishing is synchronous (:func:`sync_publisher`, all topics but the RViz markers): the
 simulation thread writes each message to every subscriber's socket itself. rospy's queued
@@ -91,6 +95,7 @@ class CellPublishers:
         self.orders = sync_publisher("/ariac/orders", Order, latch=True)
         self.joint_states = sync_publisher("/ariac/joint_states", JointState)
         self.gripper_state = sync_publisher("/ariac/gripper/state", VacuumGripperState)
+        self.gripper_changes = sync_publisher("~gripper_state_changes", VacuumGripperState, latch=True)
         self.conveyor_state = sync_publisher("/ariac/conveyor/state", ConveyorBeltState)
         self.drone_state = sync_publisher("/ariac/drone/state", String)
         topic = conversions.topic_of
@@ -166,9 +171,13 @@ class CellPublishers:
 
     def _publish_gripper(self, now_s: float) -> None:
         state = self.cell.gripper_state()
-        if self._gripper_due.due(now_s) or state != self._last_gripper:
+        changed = state != self._last_gripper
+        if self._gripper_due.due(now_s) or changed:
             self._last_gripper = state
-            self.gripper_state.publish(VacuumGripperState(enabled=state[0], attached=state[1]))
+            message = VacuumGripperState(enabled=state[0], attached=state[1])
+            self.gripper_state.publish(message)
+            if changed:
+                self.gripper_changes.publish(message)
 
     def _publish_beams(self) -> None:
         stamp_s = self.cell.break_beams_stamp_s
