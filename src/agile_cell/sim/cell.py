@@ -81,15 +81,20 @@ class OrderAnnouncer:
         self.scorer = scorer
         self.pending: List[OrderSpec] = list(orders)
         self.announced: List[OrderSpec] = []
+        self._in_progress: Optional[Tuple[Tuple[int, int], List[str]]] = None
 
     def in_progress(self) -> List[str]:
-        """Announced base orders with shipments still to submit."""
-        bases = []
-        for order in self.announced:
-            base = order.base_order_id
-            if base not in bases and not self.scorer.is_order_complete(base):
-                bases.append(base)
-        return bases
+        """Announced base orders with shipments still to submit (asked every step: kept until
+        an announcement or a submission changes it)."""
+        key = (len(self.announced), self.scorer.submission_count)
+        if self._in_progress is None or self._in_progress[0] != key:
+            bases: List[str] = []
+            for order in self.announced:
+                base = order.base_order_id
+                if base not in bases and not self.scorer.is_order_complete(base):
+                    bases.append(base)
+            self._in_progress = (key, bases)
+        return list(self._in_progress[1])
 
     def all_done(self) -> bool:
         """Nothing left to announce and nothing in progress."""

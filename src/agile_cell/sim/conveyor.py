@@ -135,9 +135,9 @@ class Conveyor:
         return (max(-GUIDE_MAX_SPEED_MPS, min(GUIDE_MAX_SPEED_MPS, vx)),
                 max(-GUIDE_MAX_RATE_RADPS, min(GUIDE_MAX_RATE_RADPS, rate)))
 
-    def _loads_on_belt(self) -> Dict[int, Aabb]:
-        """Bodies whose bottom touches the belt top, with their AABB."""
-        loads: Dict[int, Aabb] = {}
+    def _loads_on_belt(self) -> List[int]:
+        """Bodies whose bottom touches the belt top, in contact order."""
+        loads: List[int] = []
         top = layout.BELT_TOP_Z_M
         for contact in p.getContactPoints(bodyA=self.belt_id, physicsClientId=self.client):
             body = contact[2]
@@ -145,13 +145,15 @@ class Conveyor:
                 continue
             if abs(contact[6][2] - top) > BOTTOM_CONTACT_TOLERANCE_M:
                 continue
-            loads[body] = p.getAABB(body, physicsClientId=self.client)
+            loads.append(body)
         return loads
 
-    def _held_loads(self, loads: Dict[int, Aabb]) -> Set[int]:
-        """Loads that may not move along the belt direction: at an end, or queued behind one."""
+    def _held_loads(self, bodies: List[int]) -> Set[int]:
+        """Loads that may not move along the belt direction: at an end, or queued behind one
+        (their AABBs are read only while the belt moves)."""
         if self.speed_mps == 0.0:
-            return set(loads)
+            return set(bodies)
+        loads: Dict[int, Aabb] = {body: p.getAABB(body, physicsClientId=self.client) for body in bodies}
         forward = 1.0 if self.speed_mps > 0.0 else -1.0
         end = layout.BELT_Y_MAX_M if forward > 0 else layout.BELT_Y_MIN_M
 

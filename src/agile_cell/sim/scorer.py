@@ -270,6 +270,11 @@ class Scorer:
     def submissions(self) -> Tuple[Submission, ...]:
         return tuple(self._submissions)
 
+    @property
+    def submission_count(self) -> int:
+        """How many submissions so far (every one is recorded, scored or not)."""
+        return len(self._submissions)
+
     def current_total(self) -> float:
         """Sum of the submitted shipment scores so far (ARIAC's /ariac/current_score)."""
         return sum(score.total for state in self._orders.values() for score in state.shipments.values())
