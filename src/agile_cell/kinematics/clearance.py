@@ -321,7 +321,7 @@ class CellClearance:
         self._rotations = np.array([o.rotation for o in self.obstacles], dtype=float).reshape(-1, 3, 3)
         self._halves = np.array([o.half_extents for o in self.obstacles], dtype=float).reshape(-1, 3)
         self._bounding = np.linalg.norm(self._halves, axis=1)
-        # for _min_distances: the box axes side by side (3 x 3M) and each centre in its box's axes
+        # for point_distances: the box axes side by side (3 x 3M) and each centre in its box's axes
         self._axes = self._rotations.transpose(1, 0, 2)
         self._local_centres = np.einsum("mji,mj->mi", self._rotations, self._centres)
 
@@ -334,18 +334,24 @@ class CellClearance:
         return cls(obstacles)
 
     def point_distances(self, points: np.ndarray, only: Optional[np.ndarray] = None) -> np.ndarray:
-        """Signed distance (N x M) of each point (N x 3) to each obstacle box (negative inside)."""
-        centres, rotations, halves = self._centres, self._rotations, self._halves
+        """Signed distance (N x M) of each point (N x 3) to each obstacle box (negative inside).
+
+        The points go into every box's axes in one matrix product (a point's coordinates
+        rotated, less the rotated centre) and the passes over the N x M x 3 array are done in
+        place: the motion searches' batches spend most of their time here."""
+        axes, centres, halves = self._axes, self._local_centres, self._halves
         if only is not None:
-            centres, rotations, halves = centres[only], rotations[only], halves[only]
-        if len(centres) == 0 or len(points) == 0:
-            return np.full((len(points), len(centres)), np.inf)
-        relative = points[:, None, :] - centres[None, :, :]
-        local = np.einsum("mji,nmj->nmi", rotations, relative)
-        excess = np.abs(local) - halves[None, :, :]
-        outside = np.sqrt(np.sum(np.maximum(excess, 0.0) ** 2, axis=2))
-        inside = np.minimum(np.max(excess, axis=2), 0.0)
-        return outside + inside
+            axes, centres, halves = axes[:, only], centres[only], halves[only]
+        count = len(centres)
+        if count == 0 or len(points) == 0:
+            return np.full((len(points), count), np.inf)
+        excess = (points @ axes.reshape(3, 3 * count)).reshape(len(points), count, 3)
+        excess -= centres[None]
+        np.abs(excess, out=excess)
+        excess -= halves[None]
+        inside = np.minimum(excess.max(axis=2), 0.0)
+        np.maximum(excess, 0.0, out=excess)
+        return np.sqrt(np.einsum("nmi,nmi->nm", excess, excess)) + inside
 
     def _near(self, points: np.ndarray, reach_m: float) -> np.ndarray:
         """Mask of the obstacles within ``reach_m`` of the points' bounding box."""
@@ -354,27 +360,13 @@ class CellClearance:
         return np.linalg.norm(closest - self._centres, axis=1) <= self._bounding
 
     def _min_distances(self, points: np.ndarray) -> np.ndarray:
-        """Smallest signed distance (N) of each point to any nearby obstacle (inf when none is near).
-
-        :meth:`point_distances` fused for the motion searches' batches (most of their time): the
-        points go into every box's axes in one matrix product (a point's coordinates rotated,
-        less the rotated centre: the same values to within 1e-15 m) and the passes over the
-        N x M x 3 arrays are done in place (2x faster)."""
+        """Smallest signed distance (N) of each point to any nearby obstacle (inf when none is near)."""
         if len(points) == 0:
             return np.zeros(0)
         near = self._near(points, 0.1)
         if not np.any(near):
             return np.full(len(points), np.inf)
-        count = int(np.count_nonzero(near))
-        axes = self._axes[:, near].reshape(3, 3 * count)
-        excess = (points @ axes).reshape(len(points), count, 3)
-        excess -= self._local_centres[near][None]
-        np.abs(excess, out=excess)
-        excess -= self._halves[near][None]
-        inside = np.minimum(excess.max(axis=2), 0.0)
-        np.maximum(excess, 0.0, out=excess)
-        outside = np.sqrt(np.einsum("nmi,nmi->nm", excess, excess))
-        return (outside + inside).min(axis=1)
+        return self.point_distances(points, near).min(axis=1)
 
     def clearances(self, q7s: np.ndarray, grasp: Optional[GraspOffset] = None,
                    check_part: Optional[np.ndarray] = None) -> np.ndarray:
