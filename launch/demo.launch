@@ -86,7 +86,8 @@
 
   <!-- The population senses at the cameras' 10 Hz and confirms changes over seconds: the 100 Hz
        clock is fine enough for it too (400 fewer messages a sim-s for the cell to send and for it
-       to read; cell_actions, the cell's ARIAC client, keeps the 500 Hz /clock). -->
+       to read; cell_actions, the cell's ARIAC client, keeps the 500 Hz /clock: it stamps its
+       trajectories with it). -->
   <node name="knowledge_population" pkg="agile_cell" type="knowledge_population" output="log" required="true">
     <remap from="/clock" to="$(arg planning_clock)"/>
     <!-- it reads the gripper's state only when it senses: the cell's latched on-change copy
@@ -95,5 +96,9 @@
     <param name="duration_model_path" value="$(arg duration_model)"/>
   </node>
 
-  <node name="cell_actions" pkg="agile_cell" type="cell_actions" output="log" required="true"/>
+  <node name="cell_actions" pkg="agile_cell" type="cell_actions" output="log" required="true">
+    <!-- it only asks whether a part is attached (its latest value): the on-change copy too, so
+         /ariac/gripper/state, 500 messages a sim-s, has no subscriber left in the demo -->
+    <remap from="/ariac/gripper/state" to="/ariac/cell/gripper_state_changes"/>
+  </node>
 </launch>

@@ -265,13 +265,22 @@ _OBSTACLE_LINKS = [link for link in _LINKS if link.group >= 0]
 _SELF_LINKS = [link for link in _LINKS if link.for_self_check]
 
 
+def _transformed(frames: np.ndarray, local: np.ndarray) -> np.ndarray:
+    """World points (N x K x 3) of ``local`` points (N x 3) under K transforms (K x 4 x 4).
+
+    One matrix product of the points with the K rotations stacked (3K x 3): numpy's ``einsum``
+    took 5-20x as long for these shapes."""
+    count = len(frames)
+    stacked = np.ascontiguousarray(frames[:, :3, :3]).reshape(3 * count, 3)
+    points = (local @ stacked.T).reshape(len(local), count, 3)
+    points += frames[None, :, :3, 3]
+    return points
+
+
 def _world_points(frames: np.ndarray, links: Sequence[_LinkSpheres], level: int = -1) -> np.ndarray:
     """World centres (K x N x 3) of the spheres (of one ``level``) of ``links`` for batched DH frames."""
-    pieces = []
-    for link in links:
-        frame = frames[:, link.frame]
-        pieces.append(np.einsum("kij,nj->kni", frame[:, :3, :3], link.levels[level][0]) + frame[:, None, :3, 3])
-    return np.concatenate(pieces, axis=1)
+    pieces = [_transformed(frames[:, link.frame], link.levels[level][0]) for link in links]
+    return np.concatenate(pieces, axis=0).transpose(1, 0, 2)
 
 
 _OBSTACLE_RADII = np.concatenate([link.radii for link in _OBSTACLE_LINKS])
@@ -306,8 +315,7 @@ def _part_points(frames: np.ndarray, grasp: GraspOffset) -> Tuple[np.ndarray, fl
     local, radius = part_collision_points(grasp.part_type)
     tool_to_part = ur10.tool0_to_suction_face() @ grasp.face_to_part
     in_tool = local @ tool_to_part[:3, :3].T + tool_to_part[:3, 3]
-    tool = frames[:, 6]
-    return np.einsum("kij,nj->kni", tool[:, :3, :3], in_tool) + tool[:, None, :3, 3], radius
+    return _transformed(frames[:, 6], in_tool).transpose(1, 0, 2), radius
 
 
 # ---- distances ----------------------------------------------------------------------------
@@ -321,6 +329,7 @@ class CellClearance:
         self._rotations = np.array([o.rotation for o in self.obstacles], dtype=float).reshape(-1, 3, 3)
         self._halves = np.array([o.half_extents for o in self.obstacles], dtype=float).reshape(-1, 3)
         self._bounding = np.linalg.norm(self._halves, axis=1)
+        self._bounding_squared = self._bounding ** 2
         # for point_distances: the box axes side by side (3 x 3M) and each centre in its box's axes
         self._axes = self._rotations.transpose(1, 0, 2)
         self._local_centres = np.einsum("mji,mj->mi", self._rotations, self._centres)
@@ -334,30 +343,47 @@ class CellClearance:
         return cls(obstacles)
 
     def point_distances(self, points: np.ndarray, only: Optional[np.ndarray] = None) -> np.ndarray:
-        """Signed distance (N x M) of each point (N x 3) to each obstacle box (negative inside).
+        """Signed distance (N x M) of each point (N x 3) to each obstacle box (negative inside)."""
+        return self._distances_by_obstacle(points, only).T
 
-        The points go into every box's axes in one matrix product (a point's coordinates
-        rotated, less the rotated centre) and the passes over the N x M x 3 array are done in
-        place: the motion searches' batches spend most of their time here."""
+    def _distances_by_obstacle(self, points: np.ndarray, only: Optional[np.ndarray] = None) -> np.ndarray:
+        """Signed distances (M x N): a row per obstacle box, a column per point (N x 3).
+
+        The motion searches' batches spend most of their time here, so it is laid out for numpy:
+        the points go into every box's axes in one matrix product (M x 3 x N: a point's
+        coordinates rotated, less the rotated centre), and every pass, including the minimum
+        over the boxes that callers take, runs along rows of N. numpy's reductions over a short
+        last axis (a point's three coordinates, a dozen boxes) were 4-10x slower than that."""
         axes, centres, halves = self._axes, self._local_centres, self._halves
         if only is not None:
             axes, centres, halves = axes[:, only], centres[only], halves[only]
         count = len(centres)
         if count == 0 or len(points) == 0:
-            return np.full((len(points), count), np.inf)
-        excess = (points @ axes.reshape(3, 3 * count)).reshape(len(points), count, 3)
-        excess -= centres[None]
-        np.abs(excess, out=excess)
-        excess -= halves[None]
-        inside = np.minimum(excess.max(axis=2), 0.0)
-        np.maximum(excess, 0.0, out=excess)
-        return np.sqrt(np.einsum("nmi,nmi->nm", excess, excess)) + inside
+            return np.full((count, len(points)), np.inf)
+        local = (axes.reshape(3, 3 * count).T @ points.T).reshape(count, 3, len(points))
+        local -= centres[:, :, None]
+        np.abs(local, out=local)
+        local -= halves[:, :, None]
+        x, y, z = local[:, 0], local[:, 1], local[:, 2]
+        inside = np.maximum(x, y)
+        np.maximum(inside, z, out=inside)
+        np.minimum(inside, 0.0, out=inside)
+        np.maximum(local, 0.0, out=local)
+        local *= local
+        outside = x + y
+        outside += z
+        np.sqrt(outside, out=outside)
+        outside += inside
+        return outside
 
     def _near(self, points: np.ndarray, reach_m: float) -> np.ndarray:
         """Mask of the obstacles within ``reach_m`` of the points' bounding box."""
-        low, high = points.min(axis=0) - reach_m, points.max(axis=0) + reach_m
-        closest = np.clip(self._centres, low, high)
-        return np.linalg.norm(closest - self._centres, axis=1) <= self._bounding
+        x, y, z = points[:, 0], points[:, 1], points[:, 2]        # per column: numpy is fast there
+        low = np.array((x.min(), y.min(), z.min())) - reach_m
+        high = np.array((x.max(), y.max(), z.max())) + reach_m
+        offset = np.minimum(np.maximum(self._centres, low), high)
+        offset -= self._centres
+        return np.einsum("mi,mi->m", offset, offset) <= self._bounding_squared
 
     def _min_distances(self, points: np.ndarray) -> np.ndarray:
         """Smallest signed distance (N) of each point to any nearby obstacle (inf when none is near)."""
@@ -366,7 +392,7 @@ class CellClearance:
         near = self._near(points, 0.1)
         if not np.any(near):
             return np.full(len(points), np.inf)
-        return self.point_distances(points, near).min(axis=1)
+        return self._distances_by_obstacle(points, near).min(axis=0)
 
     def clearances(self, q7s: np.ndarray, grasp: Optional[GraspOffset] = None,
                    check_part: Optional[np.ndarray] = None) -> np.ndarray:
@@ -386,9 +412,10 @@ class CellClearance:
             pending = np.arange(count)
             for level, (centres, radii) in enumerate(link.levels):
                 frame = frames[pending, link.frame]
-                points = np.einsum("kij,nj->kni", frame[:, :3, :3], centres) + frame[:, None, :3, 3]
-                distances = self._min_distances(points.reshape(-1, 3)).reshape(len(pending), -1)
-                value = np.min(distances - radii[None, :], axis=1) - margin
+                # sphere-major (n x K): the minimum over a link's spheres runs along rows of K
+                points = _transformed(frame, centres)
+                distances = self._min_distances(points.reshape(-1, 3)).reshape(len(centres), len(pending))
+                value = np.min(distances - radii[:, None], axis=0) - margin
                 final = level == len(link.levels) - 1
                 settled = np.ones(len(pending), dtype=bool) if final else value >= 0.0
                 worst[pending[settled]] = np.minimum(worst[pending[settled]], value[settled])
@@ -400,14 +427,18 @@ class CellClearance:
         part_points, part_radius = _part_points(frames, grasp)
         mask = np.ones(count, dtype=bool) if check_part is None else np.asarray(check_part, dtype=bool)
         if np.any(mask):
-            part = self._min_distances(part_points[mask].reshape(-1, 3)).reshape(int(mask.sum()), -1)
-            worst[mask] = np.minimum(worst[mask], part.min(axis=1) - part_radius - PART_MARGIN_M)
+            by_point = part_points[mask].transpose(1, 0, 2)          # point-major (P x K')
+            part = self._min_distances(by_point.reshape(-1, 3)).reshape(by_point.shape[0], -1)
+            worst[mask] = np.minimum(worst[mask], part.min(axis=0) - part_radius - PART_MARGIN_M)
         self_points = _world_points(frames, _SELF_LINKS, level=1)
         # the gap of each self sphere to its nearest part sphere: the root of the least squared
-        # distance (the same values as the least root, at half the cost)
-        squares = part_points[:, :, None, :] - self_points[:, None, :, :]
-        squares *= squares
-        nearest = np.sqrt(np.add.reduce(squares, axis=3).min(axis=1))
+        # distance (the same values as the least root, at half the cost), summed per coordinate
+        squares = None
+        for axis in range(3):
+            delta = part_points[:, :, None, axis] - self_points[:, None, :, axis]      # K x P x S
+            delta *= delta
+            squares = delta if squares is None else np.add(squares, delta, out=squares)
+        nearest = np.sqrt(squares.min(axis=1))
         gaps = nearest - (part_radius + _SELF_RADII[None, :])
         return np.minimum(worst, gaps.min(axis=1) - PART_TO_ARM_MARGIN_M)
 
