@@ -113,6 +113,26 @@ def test_default_trial_puts_fifteen_disks_in_the_bins_and_they_stay_there(make_r
     assert rig.world.material_locations("gear_part") == []
 
 
+def test_a_disk_dropped_on_a_disk_asleep_in_a_bin_comes_to_rest_on_top_of_it(make_rig):
+    # the bins may sleep like the parts on them (World: so Bullet skips the resting pairs);
+    # whatever moves still collides with both
+    trial = load_trial(DEFAULT_TRIAL)
+    rig = make_rig(trial)
+    rig.run(4.0)                                   # every disk at rest long enough to sleep
+    name = trial.bin_parts[0].name
+    frame = bin_pose(trial.bin_parts[0].bin)
+    below = to_frame(frame, *rig.world.part_pose(name))[0]
+    rig.world.add_part("disk_part_99", "disk_part", from_frame(frame, (below[0], below[1], 0.1), IDENTITY)[0],
+                       frame[1])
+    rig.run(2.0)
+
+    lower = to_frame(frame, *rig.world.part_pose(name))[0]
+    upper = to_frame(frame, *rig.world.part_pose("disk_part_99"))[0]
+    assert lower[2] == pytest.approx(0.0, abs=0.003) and distance(lower, below) < 0.005
+    assert upper[2] == pytest.approx(rig.world.parts[name].shape.height_m, abs=0.003)
+    assert distance(upper[:2], lower[:2]) < 0.02
+
+
 def test_bin_frame_x_points_toward_the_rail_and_floor_descends_toward_it():
     (x0, _, z0), quat = bin_pose("bin3")
     toward_rail, _ = from_frame(((x0, 0.0, z0), quat), (0.2, 0.0, 0.0), IDENTITY)

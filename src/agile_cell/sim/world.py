@@ -142,10 +142,23 @@ def _static_compound(client: int, boxes: Iterable[Tuple[Vec3, Vec3]], xyz: Seque
     visual = p.createVisualShapeArray([p.GEOM_BOX] * len(boxes), halfExtents=halves,
                                       visualFramePositions=centres,
                                       rgbaColors=[rgba] * len(boxes), physicsClientId=client)
-    return p.createMultiBody(baseMass=mass_kg, baseCollisionShapeIndex=collision,
+    body = p.createMultiBody(baseMass=mass_kg, baseCollisionShapeIndex=collision,
                              baseVisualShapeIndex=visual, basePosition=xyz,
                              baseOrientation=quat, baseInertialFramePosition=(0.0, 0.0, 0.0),
                              physicsClientId=client)
+    if mass_kg == 0.0:
+        _let_static_body_sleep(client, body)
+    return body
+
+
+def _let_static_body_sleep(client: int, body: int) -> None:
+    """Mark a fixed body (ground, bin, belt) as one that may sleep.
+
+    Bullet skips a contact pair only when neither body is active, and a fixed body that may not
+    sleep counts as active: each sleeping part on a bin floor cost ~2 us of collision detection
+    every step (the default trial's 15 disks: 55 -> 25 us per bare physics step with the world at
+    rest). A fixed body never moves either way; whatever moves still collides with it."""
+    p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=client)
 
 
 def _tray_boxes(size_x_m: float, size_y_m: float, wall_height_m: float, floor_m: float,
@@ -194,7 +207,9 @@ class World:
     # ---- construction -------------------------------------------------------------------
     def _build_ground(self) -> int:
         shape = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=self.client)
-        return p.createMultiBody(0.0, shape, physicsClientId=self.client)
+        body = p.createMultiBody(0.0, shape, physicsClientId=self.client)
+        _let_static_body_sleep(self.client, body)
+        return body
 
     def _build_bin(self, bin_name: str) -> int:
         xyz, quat = bin_pose(bin_name)
