@@ -36,18 +36,21 @@ def _camel(name: str) -> str:
 
 
 def _init_node_name(tree: ast.Module) -> object:
-    """The first argument of ``rospy.init_node`` in ``main``: a string, or None when it is computed."""
+    """The first argument of ``init_rospy`` (agile_cell.node_init: ``rospy.init_node``) in ``main``: a
+    string, or None when it is computed."""
     constants: Dict[str, str] = {t.id: n.value.value for n in tree.body if isinstance(n, ast.Assign)
                                  and isinstance(n.value, ast.Constant) for t in n.targets if isinstance(t, ast.Name)}
     for node in ast.walk(tree):
-        if isinstance(node, ast.Call) and getattr(node.func, "attr", "") == "init_node" and node.args:
+        called = getattr(node, "func", None)
+        if isinstance(node, ast.Call) and getattr(called, "id", getattr(called, "attr", "")) == "init_rospy" \
+                and node.args:
             argument = node.args[0]
             if isinstance(argument, ast.Constant):
                 return argument.value
             if isinstance(argument, ast.Name):
                 return constants.get(argument.id)
             return None
-    raise AssertionError("no rospy.init_node call")
+    raise AssertionError("no init_rospy call")
 
 
 def test_every_node_module_has_its_script():

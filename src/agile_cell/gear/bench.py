@@ -39,6 +39,7 @@ from agile_cell.gear.config import CellNodeConfig
 from agile_cell.sim.arm import HOME_POSITIONS, JOINT_NAMES, TrajectoryPoint, smooth_move_points
 from agile_cell.sim.cell import Cell
 from agile_cell.sim.trial import load_trial
+from agile_cell.node_init import init_rospy
 
 DEFAULT_TRIAL = os.path.join(os.path.dirname(__file__), "..", "..", "..", "config", "trials", "default.yaml")
 BELT_FLIP_S = 4.0
@@ -220,7 +221,7 @@ def bench(trial_path: str, sim_s: float, cprofile_rows: int, clients: int,
           coarse_clients: int = DEMO_COARSE_CLOCK_CLIENTS) -> List[str]:
     """Run the three phases in this process (master and listener already up); report lines."""
     rospy.set_param("/use_sim_time", True)
-    rospy.init_node(NODE_NAME, disable_signals=True)
+    init_rospy(NODE_NAME, disable_signals=True)
     config = CellNodeConfig(trial_path=trial_path, real_time_factor=0.0, print_score=False)
     cell = Cell(load_trial(trial_path), physics_dt_s=config.physics_dt_s, seed=config.seed)
     node = CellLoop(cell, config)

@@ -8,13 +8,14 @@ import sys
 from typing import Sequence
 
 import rospy
+from agile_cell.node_init import init_rospy
 
 LISTENER_NAME = "bench_sim_listener"
 
 
 def listen(topics: Sequence[str]) -> None:
     """Subscribe to ``topics`` (any type) and spin."""
-    rospy.init_node(LISTENER_NAME, anonymous=True)
+    init_rospy(LISTENER_NAME, anonymous=True)
     subscribers = [rospy.Subscriber(topic, rospy.AnyMsg, lambda _msg: None, queue_size=10)
                    for topic in topics]
     rospy.spin()

@@ -19,6 +19,7 @@ from std_msgs.msg import Bool
 from agile_cell.sim.cell import DONE, INIT, Cell
 from agile_cell.sim.errors import SimError
 from agile_cell.sim.trial import Trial, load_trial
+from agile_cell.node_init import init_rospy
 
 NODE_NAME = "cell"                   # cell.launch runs it in namespace /ariac: /ariac/cell
 MIN_SLEEP_S = 0.002                  # pacing sleeps shorter than this are saved up
@@ -279,7 +280,7 @@ def default_trial_path() -> str:
 def main(argv: Optional[list] = None) -> None:
     """Entry point (scripts/cell). A bad parameter, trial or cell is one fatal line, exit 1."""
     stop = StopSignal()
-    rospy.init_node(NODE_NAME, argv=argv, disable_signals=True)
+    init_rospy(NODE_NAME, argv=argv, disable_signals=True)
     stop.install()
     try:
         config = CellNodeConfig.from_params(rospy.get_param, default_trial_path())

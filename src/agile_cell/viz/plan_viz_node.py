@@ -28,6 +28,7 @@ from agile_cell.viz.execution import (ExecutionTracker, Executed, as_executed_pl
                                       plan_from_esterel)
 from agile_cell.viz.frames import LatestFrameWorker
 from agile_cell.viz.timeline import PlanTimeline, build_timeline
+from agile_cell.node_init import init_rospy
 
 PLAN_TYPES = ("esterel", "complete")
 
@@ -272,7 +273,7 @@ class PlanVizNode:
 
 
 def main() -> int:
-    rospy.init_node("plan_viz")
+    init_rospy("plan_viz")
     try:
         node = PlanVizNode()
     except (ParamError, VizError) as error:

@@ -27,6 +27,7 @@ from agile_cell.msg import PlanningCycle
 from osrf_gear.msg import Order
 from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 from agile_cell.params import GetParam, ParamError, flag, number, read_params, seconds, text
+from agile_cell.node_init import init_rospy
 
 ENDED_STATES = ("end_game", "done")
 POLL_S = 0.05
@@ -349,7 +350,7 @@ class DemoSupervisorNode:
 
 def main() -> None:
     """Entry point (scripts/demo_supervisor)."""
-    rospy.init_node("demo_supervisor")
+    init_rospy("demo_supervisor")
     try:
         config = DemoSupervisorConfig.from_params()
     except (ParamError, ActionsError) as error:

@@ -41,6 +41,7 @@ from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.outcomes import ActionStatus
 from agile_cell.planning.ros.action_interface import (ActionInterface, ActionInterfaceConfig, ActionOutcome,
                                                       DispatchedAction)
+from agile_cell.node_init import init_rospy
 
 HANDLERS = (UrMove, UrPick, UrPlace, ShippingboxMove, ShipBox, UrTakeOut, UrDiscard, QcCheck)
 HALTED_REPORT_DELAY_S = 0.3     # wall s a halted action waits so that the failed one reports first
@@ -215,7 +216,7 @@ class CellActionsNode(ActionInterface):
 
 def main() -> None:
     """Entry point (scripts/cell_actions)."""
-    rospy.init_node("cell_actions")
+    init_rospy("cell_actions")
     try:
         config = CellActionsConfig.from_params()
         node = CellActionsNode(config)

@@ -39,6 +39,7 @@ from agile_cell.params import ParamError
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.knowledge.items import Fact, FunctionValue, Instance, Update, UpdateType
 from agile_cell.planning.ros.kb_client import KbClient
+from agile_cell.node_init import init_rospy
 
 CAMERA_TIMEOUT_S = 1.0
 STUCK_AFTER_PLACES = 2        # a held part whose place failed from this many places is discarded instead
@@ -570,7 +571,7 @@ class KnowledgePopulationNode:
 
 def main() -> None:
     """Entry point (scripts/knowledge_population): exit 1 on a bad configuration or setup."""
-    rospy.init_node("knowledge_population")
+    init_rospy("knowledge_population")
     try:
         config = KnowledgePopulationConfig.from_params()
         started = time.monotonic()

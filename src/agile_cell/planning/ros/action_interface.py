@@ -22,6 +22,7 @@ from agile_cell.planning.ros.operator_grounding import (
     GroundingError, GroundOperator, bind_arguments, effect_updates, ground_operator, operator_labels,
     restore_updates, touched_facts, touched_fluents)
 from agile_cell.planning.ros.plan_msgs import CANCEL_ACTION
+from agile_cell.node_init import init_rospy
 
 DEFAULT_DISPATCH_TOPIC = "/rosplan_plan_dispatcher/action_dispatch"
 DEFAULT_FEEDBACK_TOPIC = "/rosplan_plan_dispatcher/action_feedback"
@@ -432,7 +433,7 @@ class ActionInterface:
 def run_action_interface(interface_class: Type[ActionInterface], node_name: str, setup_timeout_s: float = 30.0,
                          **kwargs: Any) -> None:
     """``main()`` of an action-interface script: init the node, construct, ``setup``, spin (exit 1 on errors)."""
-    rospy.init_node(node_name)
+    init_rospy(node_name)
     try:
         interface = interface_class(**kwargs)
     except PlanningError as error:

@@ -16,6 +16,7 @@ from agile_cell.planning.errors import KnowledgeError, PlanningError
 from agile_cell.planning.knowledge import KnowledgeStore, Update
 from agile_cell.planning.pddl.parser import load_domain, load_problem
 from agile_cell.planning.ros import convert
+from agile_cell.node_init import init_rospy
 from rosplan_knowledge_msgs.srv import (
     GetAttributeService, GetAttributeServiceResponse, GetDomainAttributeService, GetDomainAttributeServiceResponse, GetDomainNameService, GetDomainNameServiceResponse, GetDomainOperatorDetailsService, GetDomainOperatorDetailsServiceResponse, GetDomainOperatorService, GetDomainOperatorServiceResponse, GetDomainPredicateDetailsService, GetDomainPredicateDetailsServiceResponse, GetDomainTypeService, GetDomainTypeServiceResponse, GetInstanceService, GetInstanceServiceResponse, GetMetricService, GetMetricServiceResponse, KnowledgeQueryService, KnowledgeQueryServiceResponse, KnowledgeUpdateService, KnowledgeUpdateServiceArray, KnowledgeUpdateServiceArrayResponse, KnowledgeUpdateServiceResponse, SetNamedBool, SetNamedBoolResponse)
 
@@ -287,7 +288,7 @@ class KnowledgeBaseNode:
 
 def main() -> None:
     """Entry point (scripts/knowledge_base): exit code 1 with a fatal log on a bad configuration."""
-    rospy.init_node("rosplan_knowledge_base")
+    init_rospy("rosplan_knowledge_base")
     handler = _RospyLogHandler(logging.WARNING)
     logging.getLogger("agile_cell.planning").addHandler(handler)
     try:

@@ -23,6 +23,7 @@ from agile_cell.planning.plan import Plan, parse_plan_text_strict
 from agile_cell.planning.ros import convert
 from agile_cell.planning.ros.kb_client import DEFAULT_KNOWLEDGE_BASE, KbClient, KnowledgeBaseCallError
 from agile_cell.planning.ros.plan_msgs import complete_plan_msg, esterel_plan_msg
+from agile_cell.node_init import init_rospy
 from rosplan_dispatch_msgs.srv import ParsingService, ParsingServiceResponse
 
 PLAN_TYPES = ("esterel", "simple")
@@ -238,7 +239,7 @@ class ParsingInterfaceNode:
 
 def main() -> None:
     """Entry point (scripts/parsing_interface)."""
-    rospy.init_node("rosplan_parsing_interface")
+    init_rospy("rosplan_parsing_interface")
     try:
         node = ParsingInterfaceNode(ParsingInterfaceConfig.from_params())
     except (ParamError, PlanningError) as error:

@@ -26,6 +26,7 @@ from agile_cell.planning.ros.kb_client import (DEFAULT_KNOWLEDGE_BASE, KbClient,
 from agile_cell.planning.ros.operator_grounding import (GroundingError, bind_arguments, describe_knowledge,
                                                         dispatch_conditions, ground_operator)
 from agile_cell.planning.ros.plan_msgs import cancel_msg, graph_from_esterel_msg, plan_from_complete_plan
+from agile_cell.node_init import init_rospy
 from rosplan_dispatch_msgs.srv import DispatchService, DispatchServiceResponse
 
 PLAN_TYPES = ("esterel", "simple")
@@ -427,7 +428,7 @@ class PlanDispatcherNode:
 
 def main() -> None:
     """Entry point (scripts/plan_dispatcher)."""
-    rospy.init_node("rosplan_plan_dispatcher")
+    init_rospy("rosplan_plan_dispatcher")
     try:
         node = PlanDispatcherNode(PlanDispatcherConfig.from_params())
     except (ParamError, PlanningError) as error:

@@ -24,6 +24,7 @@ from agile_cell.planning.plan import Plan, format_plan_text
 from agile_cell.planning.planner.anytime import AnytimeResult, make_checked_planner
 from agile_cell.planning.planner.command import disallowed_reason, template_placeholders
 from agile_cell.planning.planner.lpg import ANYTIME_LPG_COMMAND
+from agile_cell.node_init import init_rospy
 from rosplan_dispatch_msgs.srv import PlanningService, PlanningServiceResponse
 
 MAX_WORKERS = 256
@@ -346,7 +347,7 @@ class PlannerInterfaceNode:
 
 def main() -> None:
     """Entry point (scripts/planner_interface)."""
-    rospy.init_node("rosplan_planner_interface")
+    init_rospy("rosplan_planner_interface")
     try:
         node = PlannerInterfaceNode(PlannerInterfaceConfig.from_params())
     except (ParamError, PlanningError) as error:

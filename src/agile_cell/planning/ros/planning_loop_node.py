@@ -24,6 +24,7 @@ from agile_cell.planning.reachability import diagnose_unreachable
 from agile_cell.planning.planning_loop import (CycleReport, DispatchOutcome, LoopStepError, PeerLostError,
                                                PlanningLoop, PlanOutcome, RunOutcome, node_of_service)
 from agile_cell.planning.ros.kb_client import DEFAULT_KNOWLEDGE_BASE, KbClient, KnowledgeBaseCallError
+from agile_cell.node_init import init_rospy
 from rosplan_dispatch_msgs.srv import DispatchService, ParsingService, PlanningService, ProblemService
 
 SERVICE_PROBE_S = 0.5  # wall s: a failed call's service that does not answer within this is gone
@@ -488,7 +489,7 @@ class PlanningLoopNode:
 
 def main() -> None:
     """Entry point (scripts/planning_loop)."""
-    rospy.init_node("rosplan_planning_loop")
+    init_rospy("rosplan_planning_loop")
     try:
         node = PlanningLoopNode(PlanningLoopConfig.from_params())
     except (ParamError, PlanningError) as error:

@@ -15,6 +15,7 @@ from agile_cell.params import GetParam, ParamError, flag, read_params, text
 from agile_cell.planning.errors import KnowledgeError
 from agile_cell.planning.knowledge import Instance, ProblemSnapshot, write_problem_text
 from agile_cell.planning.ros import convert
+from agile_cell.node_init import init_rospy
 from rosplan_dispatch_msgs.srv import ProblemService, ProblemServiceResponse
 from rosplan_knowledge_msgs.srv import (
     GetAttributeService, GetDomainNameService, GetDomainTypeService, GetInstanceService, GetMetricService)
@@ -187,7 +188,7 @@ class ProblemInterfaceNode:
 
 def main() -> None:
     """Entry point (scripts/problem_interface)."""
-    rospy.init_node("rosplan_problem_interface")
+    init_rospy("rosplan_problem_interface")
     try:
         node = ProblemInterfaceNode(ProblemInterfaceConfig.from_params())
     except (ParamError, KnowledgeError) as error:

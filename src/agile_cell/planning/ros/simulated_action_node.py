@@ -14,6 +14,7 @@ from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.outcomes import ActionStatus
 from agile_cell.planning.ros.action_interface import (ActionInterface, ActionInterfaceConfig,
                                                       ActionOutcome, DispatchedAction)
+from agile_cell.node_init import init_rospy
 
 SETUP_TIMEOUT_S = 30.0
 
@@ -130,7 +131,7 @@ def default_node_name(argv) -> str:
 
 def main() -> None:
     """Entry point (scripts/simulated_action)."""
-    rospy.init_node(default_node_name(sys.argv))
+    init_rospy(default_node_name(sys.argv))
     try:
         interface = SimulatedActionNode()
     except (ParamError, PlanningError) as error:
