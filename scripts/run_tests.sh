@@ -14,7 +14,15 @@ export ROS_HOME="$RESULTS/ros_home"
 # computes them (9-14 s of the first end-to-end test's start-up).
 KINEMATICS_CACHE="${XDG_CACHE_HOME:-$HOME/.cache}/agile_cell/kinematics"
 mkdir -p "$KINEMATICS_CACHE" "$ROS_HOME" && ln -sfn "$KINEMATICS_CACHE" "$ROS_HOME/agile_cell"
-export PYTHONDONTWRITEBYTECODE=1
+# Compiled bytecode goes to a cache of its own, outside the checkout (which stays clean), and
+# outlives the run, even where the environment says not to write any (PYTHONDONTWRITEBYTECODE):
+# some 150 python processes start in a run (every node of every rostest, the pytest workers) and,
+# with no bytecode written, each compiled every module of the project it imported again (importing
+# the knowledge base node took 0.69 CPU-s, 0.37 from the cache). With a prefix Python reads no
+# other bytecode, so the first run also compiles rospy, numpy and the rest once. Each cached file
+# is checked against its source: none is stale.
+unset PYTHONDONTWRITEBYTECODE
+export PYTHONPYCACHEPREFIX="${XDG_CACHE_HOME:-$HOME/.cache}/agile_cell/pycache"
 # Third-party IPC domains are read in place from the checkout's ../shared (never copied in).
 if [ -z "${AGILE_CELL_IPC_DATA:-}" ] && [ -d "$ROOT/../shared/data/ipc" ]; then
   export AGILE_CELL_IPC_DATA="$(realpath "$ROOT/../shared/data/ipc")"
