@@ -23,6 +23,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float32, String
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from agile_cell.node_init import init_rospy
 
 TIMEOUT_S = 60.0
 JOINT_TOLERANCE = 0.003
@@ -176,7 +177,7 @@ class TestAriacClient(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls) -> None:
-        rospy.init_node("ariac_2018_team_client")
+        init_rospy("ariac_2018_team_client")
         cls.client = AriacClient()
 
     def test_a_2018_style_client_fills_and_ships_an_order(self) -> None:

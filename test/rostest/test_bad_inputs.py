@@ -30,6 +30,7 @@ from rosplan_dispatch_msgs.msg import EsterelPlan, EsterelPlanEdge
 from rosplan_dispatch_msgs.srv import DispatchService, ParsingService, PlanningService
 from rosplan_knowledge_msgs.srv import (GetAttributeService, GetInstanceService, GetMetricService,
                                         KnowledgeUpdateService, KnowledgeUpdateServiceArray)
+from agile_cell.node_init import init_rospy
 
 PKG = "agile_cell"
 KB = "/rosplan_knowledge_base/"
@@ -51,7 +52,7 @@ class TestBadInputs(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls) -> None:
-        rospy.init_node("test_bad_inputs")
+        init_rospy("test_bad_inputs")
         cls.domain = load_domain(rospy.get_param("~domain_path"))
         cls.data = Path(rospy.get_param("~data_path"))
         cls.data.mkdir(parents=True, exist_ok=True)

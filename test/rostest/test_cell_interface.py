@@ -27,6 +27,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from osrf_gear.msg import ConveyorBeltState, LogicalCameraImage, Order, Proximity, VacuumGripperState
 from agile_cell.cell import layout
 from osrf_gear.srv import ConveyorBeltControl, DroneControl, VacuumGripperControl
+from agile_cell.node_init import init_rospy
 
 PKG = "agile_cell"
 TIMEOUT_S = 30.0
@@ -89,7 +90,7 @@ class TestCellInterface(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls) -> None:
-        rospy.init_node("test_cell_interface")
+        init_rospy("test_cell_interface")
         for name in EXPECTED_SERVICES:
             rospy.wait_for_service(name, timeout=TIMEOUT_S)
         cls.start = rospy.ServiceProxy("/ariac/start_competition", Trigger)

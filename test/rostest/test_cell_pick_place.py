@@ -31,6 +31,7 @@ from agile_cell.kinematics.grasp import as_matrix
 from agile_cell.kinematics.trajectory import JointPath
 from osrf_gear.msg import LogicalCameraImage, Order, Proximity, VacuumGripperState
 from osrf_gear.srv import ConveyorBeltControl, DroneControl, VacuumGripperControl
+from agile_cell.node_init import init_rospy
 
 PKG = "agile_cell"
 TIMEOUT_S = 60.0
@@ -136,7 +137,7 @@ class TestCellPickPlace(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls) -> None:
-        rospy.init_node("test_cell_pick_place")
+        init_rospy("test_cell_pick_place")
         cls.score_log_path = rospy.get_param("~score_log_path")
         if os.path.exists(cls.score_log_path):
             os.remove(cls.score_log_path)

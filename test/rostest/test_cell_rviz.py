@@ -11,6 +11,7 @@ import tf2_ros
 from visualization_msgs.msg import Marker, MarkerArray
 
 import rostest_support
+from agile_cell.node_init import init_rospy
 
 TIMEOUT_S = 30.0
 
@@ -19,7 +20,7 @@ class TestCellRviz(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls) -> None:
-        rospy.init_node("test_cell_rviz")
+        init_rospy("test_cell_rviz")
         cls.arrays = []
         cls.sub = rospy.Subscriber("/ariac/cell/markers", MarkerArray, cls.arrays.append, queue_size=10)
         cls.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(30.0))

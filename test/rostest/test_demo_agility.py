@@ -12,6 +12,7 @@ import rostest
 
 from agile_cell.cell.naming import FAULTY_KIND
 from test_demo_default import DemoWatcher, finished_report
+from agile_cell.node_init import init_rospy
 
 PKG = "agile_cell"
 
@@ -66,5 +67,5 @@ class TestDemoAgility(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    rospy.init_node("test_demo_agility")
+    init_rospy("test_demo_agility")
     rostest.rosrun(PKG, "demo_agility", TestDemoAgility)

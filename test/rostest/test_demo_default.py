@@ -11,6 +11,7 @@ import rospy
 import rostest
 from rostest_support import wait_for
 from std_msgs.msg import Float32, String
+from agile_cell.node_init import init_rospy
 
 PKG = "agile_cell"
 TRIAL_TIMEOUT_S = 800.0          # wall s for the whole trial (setup, planning, execution)
@@ -90,5 +91,5 @@ class TestDemoDefault(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    rospy.init_node("test_demo_default")
+    init_rospy("test_demo_default")
     rostest.rosrun(PKG, "demo_default", TestDemoDefault)

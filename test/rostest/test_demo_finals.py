@@ -9,6 +9,7 @@ import rostest
 from agile_cell.planning.outcomes import ReplanCause
 from test_demo_agility import check_faulty_discards, check_no_failed_action_repeated, population_warnings
 from test_demo_default import DemoWatcher, finished_report
+from agile_cell.node_init import init_rospy
 
 PKG = "agile_cell"
 
@@ -26,5 +27,5 @@ class TestDemoFinals(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    rospy.init_node("test_demo_finals")
+    init_rospy("test_demo_finals")
     rostest.rosrun(PKG, "demo_finals", TestDemoFinals)

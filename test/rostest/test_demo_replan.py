@@ -15,6 +15,7 @@ from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 from osrf_gear.srv import VacuumGripperControl
 from rostest_support import wait_for
 from test_demo_default import TRIAL_TIMEOUT_S, DemoWatcher
+from agile_cell.node_init import init_rospy
 
 PKG = "agile_cell"
 MID_LIFT_S = 0.3                 # sim s after the attach: the part is on its way up
@@ -92,5 +93,5 @@ class TestDemoReplan(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    rospy.init_node("test_demo_replan")
+    init_rospy("test_demo_replan")
     rostest.rosrun(PKG, "demo_replan", TestDemoReplan)

@@ -25,6 +25,7 @@ from agile_cell.planning.ros import convert
 from rosplan_dispatch_msgs.srv import ProblemService
 from rosplan_knowledge_msgs.srv import (
     GetAttributeService, GetDomainAttributeService, GetDomainNameService, GetDomainOperatorDetailsService, GetDomainOperatorService, GetDomainPredicateDetailsService, GetDomainTypeService, GetInstanceService, GetMetricService, KnowledgeQueryService, KnowledgeUpdateService, KnowledgeUpdateServiceArray, KnowledgeUpdateServiceArrayRequest, SetNamedBool)
+from agile_cell.node_init import init_rospy
 
 PKG = "agile_cell"
 KB = "/rosplan_knowledge_base/"
@@ -50,7 +51,7 @@ class TestKnowledgeBase(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls) -> None:
-        rospy.init_node("test_knowledge_base")
+        init_rospy("test_knowledge_base")
         cls.domain = load_domain(rospy.get_param("~domain_path"))
         cls.problem = load_problem(rospy.get_param("~problem_path"), cls.domain)
         cls.problem_out = rospy.get_param("~problem_out")

@@ -14,6 +14,7 @@ from sensor_msgs.msg import Image
 from std_msgs.msg import String
 
 from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback, EsterelPlan, EsterelPlanNode
+from agile_cell.node_init import init_rospy
 
 PKG = "agile_cell"
 TIMEOUT_S = 20.0
@@ -49,7 +50,7 @@ class TestPlanViz(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls) -> None:
-        rospy.init_node("test_plan_viz")
+        init_rospy("test_plan_viz")
         cls.output_dir = rospy.get_param("~output_dir")
         cls.plan_png = os.path.join(cls.output_dir, "plan.png")
         if os.path.exists(cls.plan_png):

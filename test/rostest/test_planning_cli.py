@@ -16,6 +16,7 @@ from rosplan_dispatch_msgs.srv import ParsingService, PlanningService
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from planning_test_support import Recorder, kb_goals_hold  # noqa: E402
 from rostest_support import wait_for  # noqa: E402
+from agile_cell.node_init import init_rospy  # noqa: E402
 
 # What a user types (ROSPlan's YAML; KnowledgeItem INSTANCE=0, FACT=1; update_type ADD_KNOWLEDGE=0, ADD_GOAL=1).
 ADD_PART = ("/rosplan_knowledge_base/update",
@@ -47,7 +48,7 @@ class TestPlanningCli(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls) -> None:
-        rospy.init_node("test_planning_cli")
+        init_rospy("test_planning_cli")
         cls.plans = Recorder("/rosplan_parsing_interface/complete_plan", EsterelPlan)
         cls.outputs = Recorder("/rosplan_planner_interface/planner_output", String)
 

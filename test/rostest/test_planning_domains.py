@@ -16,6 +16,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from planning_test_support import (KB, LOOP, cycle_recorder, describe_cycles, kb_goal_count,  # noqa: E402
                                    kb_goals_hold, problem_updates, push_updates, run_finished)
 from rostest_support import wait_for  # noqa: E402
+from agile_cell.node_init import init_rospy  # noqa: E402
 
 TIME_SCALE = 50
 PLANNING_TIME_S = 1.0
@@ -26,7 +27,7 @@ class TestPlanningDomains(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls) -> None:
-        rospy.init_node("test_planning_domains")
+        init_rospy("test_planning_domains")
         cls.data_root = Path(rospy.get_param("~data_root"))
         ipc_root = str(rospy.get_param("~ipc_root", "")).strip()
         cls.ipc_root = Path(ipc_root) if ipc_root else None

@@ -23,6 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from planning_test_support import (DISPATCHER, KB, LOOP, Recorder, cycle_recorder, describe_cycles,  # noqa: E402
                                    feedback_recorder, kb_goals_hold, push_updates, run_finished)
 from rostest_support import wait_for  # noqa: E402
+from agile_cell.node_init import init_rospy  # noqa: E402
 
 RUN_TIMEOUT_S = 45.0
 
@@ -40,7 +41,7 @@ class TestPlanningPipeline(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls) -> None:
-        rospy.init_node("test_planning_pipeline")
+        init_rospy("test_planning_pipeline")
         cls.domain = load_domain(rospy.get_param("~domain_path"))
         cls.problem = load_problem(rospy.get_param("~problem_path"), cls.domain)
         cls.output_dir = Path(rospy.get_param("~output_dir"))

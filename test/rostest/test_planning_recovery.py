@@ -15,6 +15,7 @@ from std_srvs.srv import Trigger
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from planning_test_support import LOOP, cycle_recorder, describe_cycles, kb_goals_hold, run_finished  # noqa: E402
 from rostest_support import wait_for  # noqa: E402
+from agile_cell.node_init import init_rospy  # noqa: E402
 
 PLANNER = "/rosplan_planner_interface"
 RUN_TIMEOUT_S = 90.0
@@ -33,7 +34,7 @@ class TestPlanningRecovery(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls) -> None:
-        rospy.init_node("test_planning_recovery")
+        init_rospy("test_planning_recovery")
         cls.cycles = cycle_recorder()
         rospy.wait_for_service(LOOP + "start", 30.0)
         cls.killed_pid = None

@@ -14,6 +14,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from planning_test_support import (LOOP, cycle_recorder, describe_cycles, feedback_recorder,  # noqa: E402
                                    kb_goals_hold, run_finished)
 from rostest_support import wait_for  # noqa: E402
+from agile_cell.node_init import init_rospy  # noqa: E402
 
 RUN_TIMEOUT_S = 50.0
 
@@ -22,7 +23,7 @@ class TestPlanningReplan(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls) -> None:
-        rospy.init_node("test_planning_replan")
+        init_rospy("test_planning_replan")
         cls.feedback = feedback_recorder()
         cls.cycles = cycle_recorder()
         rospy.wait_for_service(LOOP + "start", 30.0)

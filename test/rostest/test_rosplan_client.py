@@ -21,6 +21,7 @@ from rosplan_knowledge_msgs.msg import KnowledgeItem
 from rosplan_knowledge_msgs.srv import (GetDomainOperatorDetailsService, KnowledgeUpdateServiceArray,
                                         KnowledgeUpdateServiceArrayRequest)
 from std_srvs.srv import Empty
+from agile_cell.node_init import init_rospy
 
 KB = "/rosplan_knowledge_base/"
 CALL_TIMEOUT_S = 30.0
@@ -90,7 +91,7 @@ class TestRosplanClient(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls) -> None:
-        rospy.init_node("test_rosplan_client")
+        init_rospy("test_rosplan_client")
         cls.interface = RosplanStyleActionInterface()
         deadline = time.monotonic() + CALL_TIMEOUT_S
         while cls.interface.sub.get_num_connections() == 0 and time.monotonic() < deadline:

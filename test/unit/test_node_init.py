@@ -63,15 +63,17 @@ def test_threading_the_handshakes_is_idempotent():
     assert node_init.inbound_handshakes_threaded()
 
 
-def test_every_node_of_the_package_starts_through_init_rospy():
+def test_every_node_of_the_package_and_of_its_rostests_starts_through_init_rospy():
     import os
-    root = os.path.join(os.path.dirname(__file__), "..", "..", "src", "agile_cell")
+    here = os.path.dirname(__file__)
+    root = os.path.join(here, "..", "..")
     direct = []
-    for folder, _dirs, files in os.walk(root):
-        for name in files:
-            path = os.path.join(folder, name)
-            if name.endswith(".py") and name != "node_init.py":
-                with open(path, encoding="utf-8") as handle:
-                    if "rospy.init_node(" in handle.read():
-                        direct.append(os.path.relpath(path, root))
+    for top in (os.path.join(root, "src", "agile_cell"), os.path.join(root, "test", "rostest")):
+        for folder, _dirs, files in os.walk(top):
+            for name in files:
+                path = os.path.join(folder, name)
+                if name.endswith(".py") and name != "node_init.py":
+                    with open(path, encoding="utf-8") as handle:
+                        if "rospy.init_node(" in handle.read():
+                            direct.append(os.path.relpath(path, root))
     assert direct == [], "call agile_cell.node_init.init_rospy instead of rospy.init_node"
