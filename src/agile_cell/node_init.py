@@ -39,7 +39,7 @@ def _threaded(handle: Callable[[Any, socket.socket, Tuple[str, int]], None]
     @functools.wraps(handle)
     def start(server: Any, sock: socket.socket, client_addr: Tuple[str, int]) -> None:
         threading.Thread(target=handle, args=(server, sock, client_addr), daemon=True,
-                         name=f"tcpros-inbound-{client_addr[1] if len(client_addr) > 1 else ''}").start()
+                         name="tcpros-inbound").start()
 
     setattr(start, _MARK, True)
     return start

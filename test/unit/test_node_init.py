@@ -2,17 +2,16 @@
 inbound connections (rospy's TCPROS server alone, on a free port: no ROS master needed)."""
 from __future__ import annotations
 
+import os
 import socket
 import threading
 from typing import Dict, Iterator, List
 
 import pytest
+from rosgraph.network import write_ros_handshake_header
+from rospy.impl import tcpros_base
 
-pytest.importorskip("rospy")
-from rosgraph.network import write_ros_handshake_header  # noqa: E402
-from rospy.impl import tcpros_base  # noqa: E402
-
-from agile_cell import node_init  # noqa: E402
+from agile_cell import node_init
 
 WAIT_S = 5.0
 
@@ -64,9 +63,7 @@ def test_threading_the_handshakes_is_idempotent():
 
 
 def test_every_node_of_the_package_and_of_its_rostests_starts_through_init_rospy():
-    import os
-    here = os.path.dirname(__file__)
-    root = os.path.join(here, "..", "..")
+    root = os.path.join(os.path.dirname(__file__), "..", "..")
     direct = []
     for top in (os.path.join(root, "src", "agile_cell"), os.path.join(root, "test", "rostest")):
         for folder, _dirs, files in os.walk(top):
