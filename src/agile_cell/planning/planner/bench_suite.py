@@ -17,9 +17,11 @@ with the whole wall budget:
   one after the other; the paper's (source, box) groups in their best order) and the order search for
   the whole budget, no planner.
 
-A last column gives ``belt_bound``'s tighter bound for the cell problems (it also counts the belt
-travel that picks and moves cannot hide) and the gap of the best of the three plans to it; the aims'
-gaps stay against the issue's bound.
+The last columns give the project's tighter bounds for the cell problems and the gap of the best of
+the three plans to each: ``belt_bound`` (it also counts the belt travel that picks and moves cannot
+hide) and ``walk_bound`` (the arm's walk between places, the belt between them and the bin of each
+pick, by dynamic programming; "-" where its state space is too large). The aims' gaps stay against
+the issue's bound.
 
 The plan's ``source`` says which start the order search's best came from (``constructive (by
 order)``, or the planner's plan).
@@ -40,6 +42,7 @@ from agile_cell.planning.planner.generate import cell_problem_text
 from agile_cell.planning.planner.lpg import ANYTIME_LPG_COMMAND
 from agile_cell.planning.planner.order_search import constructive_plan, improve_order
 from agile_cell.planning.planner.repair import make_validator
+from agile_cell.planning.planner.walk_bound import walk_aware_bound
 
 PAPER_OPTIMUM_S = 62.5  # pddl/paper/README.md (exhaustive A*)
 
@@ -83,7 +86,9 @@ def run_problem(problem: SuiteProblem, workers: int, search_share: float, seed: 
     domain = load_domain(problem.domain_path)
     model = load_problem(problem.problem_path, domain)
     bound = lower_bound(domain, model)
-    belt = belt_aware_bound(model) if bound is not None and bound.model == "cell" else None
+    cell = bound is not None and bound.model == "cell"
+    belt = belt_aware_bound(model) if cell else None
+    walk = walk_aware_bound(model) if cell else None
     validate = make_validator(domain, model)
     seeds = range(seed, seed + 10000)
     plain = make_checked_planner(domain, model, ANYTIME_LPG_COMMAND, problem.wall_s, workers=workers,
@@ -99,8 +104,8 @@ def run_problem(problem: SuiteProblem, workers: int, search_share: float, seed: 
                                  seed=seed).plan
         if not validate(by_order).valid:
             by_order = None
-    return {"bound": bound, "belt_bound": belt, "plain": plain, "searched": searched, "by_order": by_order,
-            "by_order_start": start.makespan if start is not None else None}
+    return {"bound": bound, "belt_bound": belt, "walk_bound": walk, "plain": plain, "searched": searched,
+            "by_order": by_order, "by_order_start": start.makespan if start is not None else None}
 
 
 def _shares(plain, searched) -> str:
@@ -122,7 +127,8 @@ def print_suite(problems: Sequence[SuiteProblem], workers: int, search_share: fl
     print(f"{os.cpu_count()} cores, load {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} at the start; workers {workers}, "
           f"order search: the last {100 * search_share:.0f} % of each budget; seeds from {seed}")
     header = (f"{'problem':<10} {'wall':>5} | {'bound':>7} | {'LPG':>7} {'gap':>7} | {'LPG+search':>10} {'gap':>7} | "
-              f"{'by order+search':>15} {'gap':>7} | aim | {'belt bound':>10} {'gap':>7}")
+              f"{'by order+search':>15} {'gap':>7} | aim | {'belt bound':>10} {'gap':>7} | "
+              f"{'walk bound':>10} {'gap':>7}")
     print(header)
     print("-" * len(header))
     details: List[Tuple[str, str]] = []
@@ -133,20 +139,25 @@ def print_suite(problems: Sequence[SuiteProblem], workers: int, search_share: fl
         plain, searched, by_order = row["plain"].metric, row["searched"].metric, row["by_order"]
         by_order_value = by_order.makespan if by_order is not None else None
         belt = row["belt_bound"].value_s if row["belt_bound"] is not None else None
+        walk = row["walk_bound"].value_s if row["walk_bound"] is not None else None
         best = min((v for v in (plain, searched, by_order_value) if v is not None), default=None)
         print(f"{problem.name:<10} {problem.wall_s:>4g}s | {_num(bound):>7} | {_num(plain):>7} {_gap(plain, reference):>7} "
               f"| {_num(searched):>10} {_gap(searched, reference):>7} | {_num(by_order_value):>15} "
-              f"{_gap(by_order_value, reference):>7} | {problem.aim} | {_num(belt):>10} {_gap(best, belt):>7}")
+              f"{_gap(by_order_value, reference):>7} | {problem.aim} | {_num(belt):>10} {_gap(best, belt):>7} "
+              f"| {_num(walk):>10} {_gap(best, walk):>7}")
         details.append((f"{problem.name} {problem.wall_s:g}s", _shares(row["plain"], row["searched"])))
         if row["bound"] is not None:
             details.append(("", f"bound {row['bound'].describe()}"
                                 + (f"; optimum {problem.optimum_s:g} (gaps against it)" if problem.optimum_s else "")))
         if row["belt_bound"] is not None:
             details.append(("", f"belt bound {row['belt_bound'].describe()}"))
+        if row["walk_bound"] is not None:
+            details.append(("", f"walk bound {row['walk_bound'].describe()}"))
         if row["by_order_start"] is not None:
             details.append(("", f"by order: constructed {row['by_order_start']:.2f}"))
-    print("gaps: against the optimum where known, else the bound (issue 14's aims); the last gap: the best of the "
-          "three against the belt-aware bound (belt_bound.py). LPG+search gain, by technique:")
+    print("gaps: against the optimum where known, else the bound (issue 14's aims); the last two: the best of the "
+          "three against the belt-aware bound (belt_bound.py) and the walk-aware one (walk_bound.py). "
+          "LPG+search gain, by technique:")
     for name, text in details:
         print(f"  {name:<14} {text}")
     return 0

@@ -1,0 +1,76 @@
+"""The walk-aware lower bound of the cell model (planner.walk_bound)."""
+import os
+
+import pytest
+
+from agile_cell.planning.pddl.parser import load_domain, load_problem, parse_problem
+from agile_cell.planning.plan import parse_plan_text
+from agile_cell.planning.planner.belt_bound import belt_aware_bound
+from agile_cell.planning.planner.bound import lower_bound
+from agile_cell.planning.planner.generate import cell_problem_text
+from agile_cell.planning.planner.order_search import constructive_plan, improve_order
+from agile_cell.planning.planner.repair import make_validator
+from agile_cell.planning.planner.walk_bound import walk_aware_bound
+
+from planner_files import CELL_DOMAIN, CELL_PLAN, CELL_PROBLEM, PAPER, PICK_S, PLACE_S
+
+MOVE_S = 1.27325  # one station along the rail
+
+
+@pytest.fixture(scope="module")
+def domain():
+    return load_domain(CELL_DOMAIN)
+
+
+def searched_plan(domain, problem, evaluations=300):
+    validate = make_validator(domain, problem)
+    plan = improve_order(constructive_plan(domain, problem), domain, problem, validate, time_budget_s=600.0,
+                         seed=1, max_evaluations=evaluations).plan
+    assert validate(plan).valid
+    return plan
+
+
+def test_default_problem_counts_the_move_no_belt_move_hides(domain):
+    """The default trial: four belt moves before the last place, each beside one pick, and four moves
+    of the arm, one of which (to the first place) no belt move can hide."""
+    problem = load_problem(CELL_PROBLEM, domain)
+    walk, belt = walk_aware_bound(problem), belt_aware_bound(problem)
+    assert walk.value_s == pytest.approx(91.91, abs=0.01) and walk.value_s > belt.value_s + MOVE_S - 0.01
+    assert walk.picks_s == pytest.approx(12 * PICK_S) and walk.places_s == pytest.approx(12 * PLACE_S)
+    assert walk.moves_s == pytest.approx(4 * MOVE_S) and walk.tail_s == pytest.approx(belt.tail_s)
+    assert walk.value_s == pytest.approx(walk.picks_s + walk.places_s + walk.moves_s + walk.belt_wait_s + walk.tail_s)
+    assert "walk-aware" in walk.describe()
+    plan = parse_plan_text(open(CELL_PLAN).read())
+    assert make_validator(domain, problem)(plan).valid and walk.value_s <= plan.makespan
+    assert walk.value_s <= searched_plan(domain, problem).makespan
+    # so no plan of it comes within 3 % of the bound issue 14 defines
+    assert walk.value_s > 1.03 * lower_bound(domain, problem).value_s
+
+
+@pytest.mark.parametrize("parts,boxes,bins,types", [(2, 1, 3, 1), (4, 2, 3, 1), (6, 1, 5, 1), (6, 2, 3, 2),
+                                                    (8, 2, 4, 2)])
+def test_the_bound_lies_between_the_belt_bound_and_searched_plans(domain, parts, boxes, bins, types):
+    problem = parse_problem(cell_problem_text(parts, boxes, bins=bins, types=types), domain)
+    walk = walk_aware_bound(problem)
+    assert walk is not None
+    assert belt_aware_bound(problem).value_s - 1e-9 <= walk.value_s <= searched_plan(domain, problem).makespan
+
+
+@pytest.mark.parametrize("parts", [2, 3])
+def test_on_one_box_the_bound_is_the_best_plan_but_the_dispatch_separations(domain, parts):
+    problem = parse_problem(cell_problem_text(parts, 1, bins=3), domain)
+    plan = searched_plan(domain, problem)
+    assert 0.0 <= plan.makespan - walk_aware_bound(problem).value_s < 0.05
+
+
+def test_problems_it_does_not_cover_get_none(domain):
+    text = open(CELL_PROBLEM).read()
+    held = parse_problem(text.replace("(gripper_free ur10)", "(holding ur10 disk_part)"), domain)
+    assert walk_aware_bound(held) is None
+    backwards = parse_problem(text.replace("(belt_can_move belt_offset_0 belt_offset_1)",
+                                           "(belt_can_move belt_offset_1 belt_offset_0)"), domain)
+    assert walk_aware_bound(backwards) is None
+    paper_domain = load_domain(os.path.join(PAPER, "domain.pddl"))
+    assert walk_aware_bound(load_problem(os.path.join(PAPER, "problem.pddl"), paper_domain)) is None
+    assert walk_aware_bound(parse_problem(cell_problem_text(24, 4), domain)) is None  # too many states
+    assert walk_aware_bound(load_problem(CELL_PROBLEM, domain), max_states=100) is None
