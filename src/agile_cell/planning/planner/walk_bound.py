@@ -40,7 +40,7 @@ from agile_cell.planning.planner.bound import MakespanBound, _closure, _facts, _
 
 INF = float("inf")
 #: no bound (None) when the states could number more than this (stations x offsets x the fill and
-#: take counts; the default trial's problem: 1.8 million, of which at most 13,000 are reached in one
+#: take counts; the default trial's problem: 1.8 million, of which under 10,000 are reached in one
 #: layer, 0.5 s) or a layer reaches more than ``max_states`` of them
 MAX_STATE_SPACE = 3_000_000
 MAX_STATES = 200_000
