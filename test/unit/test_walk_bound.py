@@ -8,9 +8,9 @@ from agile_cell.planning.plan import parse_plan_text
 from agile_cell.planning.planner.belt_bound import belt_aware_bound
 from agile_cell.planning.planner.bound import lower_bound
 from agile_cell.planning.planner.generate import cell_problem_text
-from agile_cell.planning.planner.order_search import constructive_plan, improve_order
+from agile_cell.planning.planner.order_search import constructive_plan, improve_from_both, improve_order, walk_plan
 from agile_cell.planning.planner.repair import make_validator
-from agile_cell.planning.planner.walk_bound import walk_aware_bound
+from agile_cell.planning.planner.walk_bound import walk_aware_bound, walk_aware_path
 
 from planner_files import CELL_DOMAIN, CELL_PLAN, CELL_PROBLEM, PAPER, PICK_S, PLACE_S
 
@@ -74,3 +74,28 @@ def test_problems_it_does_not_cover_get_none(domain):
     assert walk_aware_bound(load_problem(os.path.join(PAPER, "problem.pddl"), paper_domain)) is None
     assert walk_aware_bound(parse_problem(cell_problem_text(24, 4), domain)) is None  # too many states
     assert walk_aware_bound(load_problem(CELL_PROBLEM, domain), max_states=100) is None
+
+
+def test_its_path_is_a_plan_of_the_default_problem_at_the_bound_but_the_separations(domain):
+    problem = load_problem(CELL_PROBLEM, domain)
+    plan = walk_plan(domain, problem)
+    assert make_validator(domain, problem)(plan).valid and plan.source == "walk-aware path"
+    assert 0.0 <= plan.makespan - walk_aware_bound(problem).value_s < 0.05
+
+
+def test_an_upper_bound_prunes_but_keeps_the_value_a_deadline_gives_up(domain):
+    problem = load_problem(CELL_PROBLEM, domain)
+    exact = walk_aware_bound(problem).value_s
+    assert walk_aware_path(problem, upper_s=100.3)[0].value_s == pytest.approx(exact)
+    assert walk_aware_path(problem, deadline_s=0.0, clock=lambda: 1.0) is None
+
+
+def test_the_order_search_starts_from_the_path_when_it_is_found_in_time(domain):
+    """LPG-td's 100.3 s plan of the default problem, 1.5 s of the demo's search (a clock that moves
+    1 ms a reading, so the path is found within its share whatever the machine's load)."""
+    problem = load_problem(CELL_PROBLEM, domain)
+    validate = make_validator(domain, problem)
+    ticks = iter(range(10 ** 9))
+    plan = improve_from_both(parse_plan_text(open(CELL_PLAN).read()), domain, problem, validate, 1.5,
+                             clock=lambda: next(ticks) * 1e-3)
+    assert validate(plan).valid and plan.makespan < walk_aware_bound(problem).value_s + 0.05

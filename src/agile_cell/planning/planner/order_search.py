@@ -33,6 +33,7 @@ from agile_cell.planning.planner.list_schedule import InterferenceScheduler, arm
 from agile_cell.planning.planner.paper_order import PaperDecoder, is_paper_domain
 from agile_cell.planning.planner.paper_order import constructive_tokens as paper_constructive_tokens
 from agile_cell.planning.planner.repair import DEFAULT_SEPARATION_S
+from agile_cell.planning.planner.walk_bound import walk_aware_path
 
 Token = Tuple[str, Tuple[str, ...]]  # (action name, the arguments that are not derived)
 Ground = Tuple[str, Tuple[str, ...]]
@@ -296,6 +297,53 @@ def constructive_tokens(decoder: CellDecoder) -> Optional[List[Token]]:
     return tokens
 
 
+def walk_tokens(decoder: CellDecoder, deadline_s: Optional[float] = None, clock: Callable[[], float] = time.monotonic,
+                upper_s: Optional[float] = None) -> Optional[List[Token]]:
+    """The places of ``walk_bound``'s best path as tokens (each pick a part of the slot's type from the
+    path's bin, each place a goal slot of the box, a belt move before a place at another offset);
+    None where the bound is not computed (or ``clock()`` passes ``deadline_s``; ``upper_s``: see
+    ``walk_aware_path``)."""
+    problem = decoder.problem
+    found = walk_aware_path(problem, deadline_s=deadline_s, clock=clock, upper_s=upper_s)
+    if found is None:
+        return None
+    slot_type = dict(_facts(problem, "slot_type"))
+    goal_slots = {a.args[0] for a in problem.goal_atoms() if a.predicate == "filled"}
+    empty = {s for (s,) in _facts(problem, "slot_empty")}
+    open_slots: Dict[Tuple[str, str], List[str]] = {}
+    for slot, box in _facts(problem, "slot_of"):
+        if slot in goal_slots and slot in empty and slot in slot_type:
+            open_slots.setdefault((box, slot_type[slot]), []).append(slot)
+    unused = dict(decoder.part_bin)
+    tokens: List[Token] = []
+    offset = next(iter(_facts(problem, "belt_at")), (None,))[0]
+    for step in found[1]:
+        parts = [p for p, b in unused.items() if b == step.bin_name and decoder.part_type.get(p) == step.kind]
+        slots = open_slots.get((step.box, step.kind), [])
+        if not parts or not slots:
+            return None
+        if step.offset != offset:
+            offset = step.offset
+            tokens.append(("shippingbox_move", (offset,)))
+        part = min(parts)
+        del unused[part]
+        tokens.append(("ur_pick", (part, step.kind, step.bin_name)))
+        tokens.append(("ur_place", (step.kind, slots.pop(0), step.box)))
+    return tokens
+
+
+def walk_plan(domain: Domain, problem: Problem, deadline_s: Optional[float] = None,
+              clock: Callable[[], float] = time.monotonic, upper_s: Optional[float] = None) -> Optional[Plan]:
+    """:func:`walk_tokens` decoded and list-scheduled (the cell model); None where they do not apply.
+    On the default trial's problem it is a 91.94 s plan, 0.03 % over the bound (the separations)."""
+    decoder = make_decoder(domain, problem)
+    if not isinstance(decoder, CellDecoder):
+        return None
+    tokens = walk_tokens(decoder, deadline_s, clock, upper_s)
+    result = decoder.evaluate(tokens) if tokens is not None else None
+    return decoder.to_plan(result[1], result[2], "walk-aware path") if result is not None else None
+
+
 def has_order_search(domain: Domain) -> bool:
     """True for the domains the order search knows: the cell's and the seed paper's."""
     return is_cell_domain(domain) or is_paper_domain(domain)
@@ -427,22 +475,34 @@ def improve_order(plan: Plan, domain: Domain, problem: Problem, validate: Valida
 
 #: Share of :func:`improve_from_both`'s budget spent on the search from the constructive plan.
 CONSTRUCTIVE_SHARE = 0.6
+#: and the share within which ``walk_bound``'s path must be found to be a start (else it is given up)
+WALK_SHARE = 0.5
 
 
 def improve_from_both(plan: Plan, domain: Domain, problem: Problem, validate: Validator, time_budget_s: float,
                       seed: int = 0, clock: Callable[[], float] = time.monotonic) -> Plan:
-    """The order search from two starts: ``CONSTRUCTIVE_SHARE`` of the budget from
+    """The order search from two starts: ``CONSTRUCTIVE_SHARE`` of the budget from the shorter of
     :func:`constructive_plan` (a different basin from a planner's plan: on the default trial's problem
-    1 s of it reaches 92-96 s where LPG-td's 100 s plan searched as long reaches 96), the rest from the
-    shorter of that result and ``plan``. Returns the shortest valid plan (``plan`` if nothing is shorter)."""
+    1 s of search from it reaches 92-96 s where LPG-td's 100 s plan searched as long reaches 96) and
+    :func:`walk_plan` (the cell model, if ``walk_bound`` finds its path within ``WALK_SHARE`` of the
+    budget, below ``plan``: on the default trial's problem a 91.94 s plan, 0.03 % over the bound, in
+    0.6 s after a 96 s plan), the rest from the shorter of that result and ``plan``. Returns the
+    shortest valid plan (``plan`` if nothing is shorter)."""
     started = clock()
-    start = constructive_plan(domain, problem)
+    share_end = started + CONSTRUCTIVE_SHARE * time_budget_s
+    walk = walk_plan(domain, problem, deadline_s=started + WALK_SHARE * time_budget_s, clock=clock,
+                     upper_s=plan.makespan)
+    starts = [constructive_plan(domain, problem), walk]
+    valid = [s for s in starts if s is not None and getattr(validate(s), "valid", False)]
     best = plan
-    if start is not None and getattr(validate(start), "valid", False):
-        searched = improve_order(start, domain, problem, validate, CONSTRUCTIVE_SHARE * time_budget_s,
-                                 seed=seed, clock=clock).plan
-        if searched.makespan < best.makespan - 1e-6:
-            best = searched
+    if valid:
+        start = min(valid, key=lambda s: s.makespan)
+        if start.makespan < best.makespan - 1e-6:
+            best = start
+        if share_end > clock():
+            searched = improve_order(start, domain, problem, validate, share_end - clock(), seed=seed, clock=clock).plan
+            if searched.makespan < best.makespan - 1e-6:
+                best = searched
     rest_s = time_budget_s - (clock() - started)
     if rest_s > 0:
         best = improve_order(best, domain, problem, validate, rest_s, seed=seed + 1, clock=clock).plan

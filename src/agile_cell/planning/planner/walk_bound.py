@@ -17,22 +17,34 @@ or strays these facts of the domain hold:
   and on to the next place's station (move durations closed under shortest paths) and the pick;
 * a place needs ``belt_at`` over all and a belt move deletes it at start: the belt's moves from
   one place's offset to the next one's (the cheapest sequence of moves, toward the drone only)
-  lie in the same interval.
+  lie in the same interval;
+* a goal box that can ship at one offset only ships while the belt rests there (``ship_box`` needs
+  ``belt_at`` over all; flights exclude each other): the belt leaves that offset no earlier than
+  its arrival (at least the end of the place before plus the travel) plus the flights, and never
+  passes it without that rest.
 
 So the end of the last goal place is at least the sum over the places of
-``max(walk + pick, belt travel) + place``, minimised over every order of the places, the box,
-offset and station of each and the bin of each pick: a shortest path over the states (arm
-station, belt offset, slots filled per box and part type, parts taken per bin and part type),
-one layer per place. After the last place (into ``x`` at ``o``) ``belt_bound``'s tail is added
-(``x``'s check, the belt to the drone and the flights). The bound is ``None`` for other models,
-for problems with held parts or strays, belt moves away from the drone, or when a layer would
-hold more than ``max_states`` states (the larger generated problems). Checks, the drone's
-exclusion of belt moves while it collects and the belt's end limit are left out (which only
-makes the bound lower), as are the dispatcher's separations between actions. Pure Python.
+``max(walk + pick, belt wait and travel) + place``, minimised over every order of the places, the
+box, offset and station of each and the bin of each pick: a shortest path over the states (arm
+station, belt offset, slots filled per box and part type, parts taken per bin and part type), one
+layer per place, each state keeping the paths no other beats in both the end of the last place and
+the earliest time the belt may leave. After the last place (into ``x`` at ``o``) ``belt_bound``'s
+tail is added (``x``'s check, the belt to the drone and the flights), and no earlier than the belt
+may leave ``o`` (less the check) when another box's flight holds it there. The bound is ``None``
+for other models, for problems with held parts or strays, belt moves away from the drone, or when
+the states could be too many (the larger generated problems). Checks other than the last box's,
+the belt's end limit and the dispatcher's separations between actions are left out (which only
+makes the bound lower).
+
+The best path is also a plan: ``order_search.walk_plan`` decodes its places (on the default trial's
+problem a valid 91.94 s plan, the bound plus the separations) and the planner interface's order
+search starts from it when it is found in time. Pure Python.
 """
 from __future__ import annotations
 
-from typing import Dict, List, Optional, Tuple
+import time
+from dataclasses import dataclass
+from typing import Callable, Dict, List, Optional, Tuple
 
 from agile_cell.planning.pddl.model import Problem
 from agile_cell.planning.planner.belt_bound import _belt_moves, _tail_after
@@ -46,10 +58,31 @@ MAX_STATE_SPACE = 3_000_000
 MAX_STATES = 200_000
 
 
-def walk_aware_bound(problem: Problem, max_states: int = MAX_STATES) -> Optional[MakespanBound]:
-    """The bound of the module docstring, split as on its best path: picks, places, moves, the belt
-    waits (``belt_wait_s``: belt travel between two places beyond the arm's walk and pick) and the
-    tail after the last place."""
+@dataclass(frozen=True)
+class WalkStep:
+    """One place of the bound's best path: into ``box`` (a slot of ``kind``) at belt ``offset`` from
+    ``station``, the part picked from ``bin_name`` before it."""
+    box: str
+    kind: str
+    offset: str
+    station: str
+    bin_name: str
+
+
+_State = Tuple[str, str, Tuple[int, ...], Tuple[int, ...]]  # arm station, belt offset, fills, parts taken
+#: end of the last place; the earliest the belt may leave its offset (0: any time); places, picks,
+#: moves up to it; (the state before it, the path's index there) and its place (``WalkStep``'s fields)
+_Path = Tuple[float, float, float, float, float, Optional[Tuple[_State, int]], Optional[tuple]]
+
+
+def walk_aware_path(problem: Problem, max_states: int = MAX_STATES, deadline_s: Optional[float] = None,
+                    clock: Callable[[], float] = time.monotonic, upper_s: Optional[float] = None
+                    ) -> Optional[Tuple[MakespanBound, List[WalkStep]]]:
+    """The bound and its best path's places in order (a plan to build on: ``order_search``), or None
+    where the bound is not computed or ``clock()`` passes ``deadline_s`` first. ``upper_s`` (a known
+    plan's makespan): paths that cannot end below it are not followed (faster; the default trial's
+    problem: 1.1-1.4 s without, 0.6 s with an upper of 96.4, 0.34 s with 91.95); the result is then
+    the bound only if it lies below ``upper_s``."""
     if _facts(problem, "holding") or _facts(problem, "stray_in"):
         return None
     moves = _belt_moves(problem)
@@ -61,7 +94,15 @@ def walk_aware_bound(problem: Problem, max_states: int = MAX_STATES) -> Optional
     model = _Model(problem, moves, arm_at[0][1], belt_at[0][0], open_slots)
     if not model.feasible or model.state_space() > MAX_STATE_SPACE:
         return None
-    return model.solve(max_states)
+    return model.solve(max_states, deadline_s, clock, upper_s)
+
+
+def walk_aware_bound(problem: Problem, max_states: int = MAX_STATES) -> Optional[MakespanBound]:
+    """The bound of the module docstring, split as on its best path: picks, places, moves, the belt
+    waits (``belt_wait_s``: belt travel between two places beyond the arm's walk and pick) and the
+    tail after the last place."""
+    found = walk_aware_path(problem, max_states)
+    return found[0] if found is not None else None
 
 
 class _Model:
@@ -120,6 +161,23 @@ class _Model:
             ship_offsets.setdefault(x, []).append(o)
         check = _value(problem, "check_duration") or 0.0
         ship = _value(problem, "ship_duration") or 0.0
+        self.check_s = check
+        # a goal box that ships at one offset only: the belt rests there for its flight (ship_box
+        # needs belt_at over all, flights exclude each other), so it may not pass that offset
+        self.must_ship: Dict[str, List[str]] = {}
+        for x in sorted(goal_boxes):
+            if len(set(ship_offsets.get(x, []))) == 1:
+                self.must_ship.setdefault(ship_offsets[x][0], []).append(x)
+        value = {ref.args[0]: v for ref, v in problem.init_fluents.items() if ref.name == "offset_value" and ref.args}
+        self.dwell = {o: ship * len(boxes) for o, boxes in self.must_ship.items()}
+        #: travel[(a, b)]: the belt from a to b, resting at every offset between them where a box must ship
+        self.travel: Dict[Tuple[str, str], float] = {}
+        for a in offsets:
+            for c in offsets:
+                stops = sorted((o for o in self.dwell if value.get(a, 0.0) < value.get(o, 0.0) < value.get(c, 0.0)),
+                               key=lambda o: value.get(o, 0.0))
+                legs = list(zip([a] + stops, stops + [c]))
+                self.travel[(a, c)] = sum(self.belt[leg] for leg in legs) + sum(self.dwell[o] for o in stops)
         self.tail = {(x, o): _tail_after(x, o, goal_boxes, ship_offsets,
                                          {b: self.belt[(o, b)] for b in offsets if self.belt[(o, b)] < INF},
                                          check, ship)
@@ -134,49 +192,95 @@ class _Model:
             size *= n + 1
         return size
 
-    def solve(self, max_states: int) -> Optional[MakespanBound]:
-        """The shortest path, layer by layer; None past ``max_states`` or if no path fills the goal."""
-        State = Tuple[str, str, Tuple[int, ...], Tuple[int, ...]]
+    def solve(self, max_states: int, deadline_s: Optional[float] = None, clock: Callable[[], float] = time.monotonic,
+              upper_s: Optional[float] = None) -> Optional[Tuple[MakespanBound, List[WalkStep]]]:
+        """The shortest path, layer by layer, and its places; None past ``max_states`` or
+        ``deadline_s``, or if no path fills the goal. Each state keeps its paths that no other beats in
+        both the end of the last place and the earliest time the belt may leave (a flight there)."""
         sources_of = {kind: [(j, b) for j, (b, k) in enumerate(self.sources) if k == kind] for _, kind in self.keys}
-        Path = Tuple[float, float, float, float]  # end of the last place; places, picks, moves in it
-        layer: Dict[State, Path] = {
-            (self.start[0], self.start[1], (0,) * len(self.keys), (0,) * len(self.sources)): (0.0, 0.0, 0.0, 0.0)}
-        best: Optional[Tuple[float, float, Path]] = None  # (total, tail, path)
+        start: _State = (self.start[0], self.start[1], (0,) * len(self.keys), (0,) * len(self.sources))
+        first: _Path = (0.0, self.dwell.get(self.start[1], 0.0), 0.0, 0.0, 0.0, None, None)
+        layers: List[Dict[_State, List[_Path]]] = [{start: [first]}]
+        best: Optional[Tuple[float, float, _Path]] = None  # (total, tail, the path's last place)
+        unit_s = min((w[1] for walks in self.walk.values() for w in walks.values()), default=0.0) + \
+            min((d for options in self.places.values() for _, _, d in options), default=0.0)
+        least_tail_s = min(self.tail.values(), default=0.0)
+        taken: Dict[Tuple[Tuple[int, ...], int], Tuple[int, ...]] = {}  # (used, j) -> used with one more from j
         for depth in range(self.count):
             last = depth == self.count - 1
-            following: Dict[State, Path] = {}
-            for (station, offset, fills, used), (end_s, places_s, picks_s, moves_s) in layer.items():
-                for i, (box, kind) in enumerate(self.keys):
-                    if fills[i] >= self.demand[i]:
-                        continue
-                    next_fills = fills[:i] + (fills[i] + 1,) + fills[i + 1:]
-                    for to_offset, to_station, place_s in self.places.get(box, ()):
-                        belt_s = self.belt[(offset, to_offset)]
-                        if belt_s == INF:
-                            continue
-                        walks = self.walk[(station, to_station)]
-                        for j, bin_name in sources_of[kind]:
-                            if used[j] >= self.supply[j]:
-                                continue
-                            walk_s, pick_s = walks[bin_name]
-                            if walk_s == INF:
-                                continue
-                            end = end_s + (walk_s if walk_s > belt_s else belt_s) + place_s
-                            path = (end, places_s + place_s, picks_s + pick_s, moves_s + walk_s - pick_s)
-                            if last:
-                                tail_s = self.tail[(box, to_offset)]
-                                if best is None or end + tail_s < best[0]:
-                                    best = (end + tail_s, tail_s, path)
-                                continue
-                            key = (to_station, to_offset, next_fills, used[:j] + (used[j] + 1,) + used[j + 1:])
-                            known = following.get(key)
-                            if known is None or end < known[0]:
-                                following[key] = path
-                if len(following) > max_states:
+            # a place ending after this cannot lead below upper_s (each later place needs a pick and a place)
+            cutoff = INF if upper_s is None else upper_s - least_tail_s - (self.count - depth - 1) * unit_s
+            following: Dict[_State, List[_Path]] = {}
+            for count, (state, paths) in enumerate(layers[-1].items()):
+                if deadline_s is not None and count % 256 == 0 and clock() > deadline_s:
                     return None
-            layer = following
+                station, offset, fills, used = state
+                for index, (end_s, leave_s, places_s, picks_s, moves_s, _, _) in enumerate(paths):
+                    for i, (box, kind) in enumerate(self.keys):
+                        if fills[i] >= self.demand[i]:
+                            continue
+                        next_fills = fills[:i] + (fills[i] + 1,) + fills[i + 1:]
+                        for to_offset, to_station, place_s in self.places.get(box, ()):
+                            if to_offset == offset:
+                                belt_s, next_leave = 0.0, leave_s
+                            else:
+                                travel_s = self.travel[(offset, to_offset)]
+                                if travel_s == INF:
+                                    continue
+                                belt_s = max(0.0, leave_s - end_s) + travel_s
+                                next_leave = end_s + belt_s + self.dwell[to_offset] if to_offset in self.dwell else 0.0
+                            walks = self.walk[(station, to_station)]
+                            for j, bin_name in sources_of[kind]:
+                                if used[j] >= self.supply[j]:
+                                    continue
+                                walk_s, pick_s = walks[bin_name]
+                                if walk_s == INF:
+                                    continue
+                                end = end_s + (walk_s if walk_s > belt_s else belt_s) + place_s
+                                if end >= cutoff:
+                                    continue
+                                path = (end, next_leave, places_s + place_s, picks_s + pick_s,
+                                        moves_s + walk_s - pick_s, (state, index),
+                                        (box, kind, to_offset, to_station, bin_name))
+                                if last:
+                                    tail_s = self.tail[(box, to_offset)]
+                                    total = end + tail_s
+                                    if box not in self.must_ship.get(to_offset, ()):  # another box's flight first
+                                        total = max(total, next_leave + tail_s - self.check_s)
+                                    if best is None or total < best[0]:
+                                        best = (total, tail_s, path)
+                                    continue
+                                next_used = taken.get((used, j))
+                                if next_used is None:
+                                    next_used = taken[(used, j)] = used[:j] + (used[j] + 1,) + used[j + 1:]
+                                key = (to_station, to_offset, next_fills, next_used)
+                                known = following.get(key)
+                                if known is None:
+                                    following[key] = [path]
+                                elif len(known) > 1 or known[0][0] > end or known[0][1] > next_leave:
+                                    _keep(known, path)
+                    if len(following) > max_states:
+                        return None
+            layers.append(following)
         if best is None or best[0] == INF:
             return None
-        total, tail_s, (end_s, places_s, picks_s, moves_s) = best
-        return MakespanBound(total, picks_s, places_s, moves_s, tail_s, "cell, walk-aware",
-                             belt_wait_s=end_s - places_s - picks_s - moves_s)
+        total, tail_s, (end_s, _, places_s, picks_s, moves_s, parent, step) = best
+        steps = [WalkStep(*step)]
+        for layer in reversed(layers[1:-1]):
+            state, index = parent
+            _, _, _, _, _, parent, step = layer[state][index]
+            steps.append(WalkStep(*step))
+        bound = MakespanBound(total, picks_s, places_s, moves_s, tail_s, "cell, walk-aware",
+                              belt_wait_s=total - tail_s - places_s - picks_s - moves_s)
+        return bound, steps[::-1]
+
+
+def _keep(paths: List[_Path], path: _Path) -> None:
+    """Add ``path`` unless one of ``paths`` ends no later and lets the belt go no later; drop the ones
+    it beats so."""
+    end, leave = path[0], path[1]
+    for other in paths:
+        if other[0] <= end and other[1] <= leave:
+            return
+    paths[:] = [p for p in paths if not (end <= p[0] and leave <= p[1])]
+    paths.append(path)
