@@ -99,3 +99,10 @@ def test_the_order_search_starts_from_the_path_when_it_is_found_in_time(domain):
     plan = improve_from_both(parse_plan_text(open(CELL_PLAN).read()), domain, problem, validate, 1.5,
                              clock=lambda: next(ticks) * 1e-3)
     assert validate(plan).valid and plan.makespan < walk_aware_bound(problem).value_s + 0.05
+
+
+def test_a_beam_of_500_states_finds_the_same_plan_of_the_default_problem(domain):
+    problem = load_problem(CELL_PROBLEM, domain)
+    beamed, exact = walk_plan(domain, problem, beam=500), walk_plan(domain, problem)
+    assert make_validator(domain, problem)(beamed).valid
+    assert beamed.makespan == pytest.approx(exact.makespan, abs=1e-6)

@@ -298,13 +298,13 @@ def constructive_tokens(decoder: CellDecoder) -> Optional[List[Token]]:
 
 
 def walk_tokens(decoder: CellDecoder, deadline_s: Optional[float] = None, clock: Callable[[], float] = time.monotonic,
-                upper_s: Optional[float] = None) -> Optional[List[Token]]:
+                upper_s: Optional[float] = None, beam: Optional[int] = None) -> Optional[List[Token]]:
     """The places of ``walk_bound``'s best path as tokens (each pick a part of the slot's type from the
     path's bin, each place a goal slot of the box, a belt move before a place at another offset);
     None where the bound is not computed (or ``clock()`` passes ``deadline_s``; ``upper_s``: see
     ``walk_aware_path``)."""
     problem = decoder.problem
-    found = walk_aware_path(problem, deadline_s=deadline_s, clock=clock, upper_s=upper_s)
+    found = walk_aware_path(problem, deadline_s=deadline_s, clock=clock, upper_s=upper_s, beam=beam)
     if found is None:
         return None
     slot_type = dict(_facts(problem, "slot_type"))
@@ -333,13 +333,14 @@ def walk_tokens(decoder: CellDecoder, deadline_s: Optional[float] = None, clock:
 
 
 def walk_plan(domain: Domain, problem: Problem, deadline_s: Optional[float] = None,
-              clock: Callable[[], float] = time.monotonic, upper_s: Optional[float] = None) -> Optional[Plan]:
+              clock: Callable[[], float] = time.monotonic, upper_s: Optional[float] = None,
+              beam: Optional[int] = None) -> Optional[Plan]:
     """:func:`walk_tokens` decoded and list-scheduled (the cell model); None where they do not apply.
     On the default trial's problem it is a 91.94 s plan, 0.03 % over the bound (the separations)."""
     decoder = make_decoder(domain, problem)
     if not isinstance(decoder, CellDecoder):
         return None
-    tokens = walk_tokens(decoder, deadline_s, clock, upper_s)
+    tokens = walk_tokens(decoder, deadline_s, clock, upper_s, beam)
     result = decoder.evaluate(tokens) if tokens is not None else None
     return decoder.to_plan(result[1], result[2], "walk-aware path") if result is not None else None
 
@@ -477,6 +478,9 @@ def improve_order(plan: Plan, domain: Domain, problem: Problem, validate: Valida
 CONSTRUCTIVE_SHARE = 0.6
 #: and the share within which ``walk_bound``'s path must be found to be a start (else it is given up)
 WALK_SHARE = 0.5
+#: states kept per layer of ``walk_bound``'s path when it is only a start (its best 500: on the
+#: default trial's problem the exact path's 91.94 s plan in 0.1 s instead of 0.6 s; 200 gave 92.24)
+WALK_BEAM = 500
 
 
 def improve_from_both(plan: Plan, domain: Domain, problem: Problem, validate: Validator, time_budget_s: float,
@@ -484,14 +488,14 @@ def improve_from_both(plan: Plan, domain: Domain, problem: Problem, validate: Va
     """The order search from two starts: ``CONSTRUCTIVE_SHARE`` of the budget from the shorter of
     :func:`constructive_plan` (a different basin from a planner's plan: on the default trial's problem
     1 s of search from it reaches 92-96 s where LPG-td's 100 s plan searched as long reaches 96) and
-    :func:`walk_plan` (the cell model, if ``walk_bound`` finds its path within ``WALK_SHARE`` of the
-    budget, below ``plan``: on the default trial's problem a 91.94 s plan, 0.03 % over the bound, in
-    0.6 s after a 96 s plan), the rest from the shorter of that result and ``plan``. Returns the
-    shortest valid plan (``plan`` if nothing is shorter)."""
+    :func:`walk_plan` (the cell model: ``walk_bound``'s path, the best ``WALK_BEAM`` states a layer,
+    if found within ``WALK_SHARE`` of the budget; on the default trial's problem a 91.94 s plan,
+    0.03 % over the bound, in 0.1 s), the rest from the shorter of that result and ``plan``. Returns
+    the shortest valid plan (``plan`` if nothing is shorter)."""
     started = clock()
     share_end = started + CONSTRUCTIVE_SHARE * time_budget_s
     walk = walk_plan(domain, problem, deadline_s=started + WALK_SHARE * time_budget_s, clock=clock,
-                     upper_s=plan.makespan)
+                     upper_s=plan.makespan, beam=WALK_BEAM)
     starts = [constructive_plan(domain, problem), walk]
     valid = [s for s in starts if s is not None and getattr(validate(s), "valid", False)]
     best = plan
