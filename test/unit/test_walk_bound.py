@@ -90,14 +90,14 @@ def test_an_upper_bound_prunes_but_keeps_the_value_a_deadline_gives_up(domain):
     assert walk_aware_path(problem, deadline_s=0.0, clock=lambda: 1.0) is None
 
 
-def test_the_order_search_starts_from_the_path_when_it_is_found_in_time(domain):
+def test_the_order_search_can_start_from_the_path_when_it_is_found_in_time(domain):
     """LPG-td's 100.3 s plan of the default problem, 1.5 s of the demo's search (a clock that moves
     1 ms a reading, so the path is found within its share whatever the machine's load)."""
     problem = load_problem(CELL_PROBLEM, domain)
     validate = make_validator(domain, problem)
     ticks = iter(range(10 ** 9))
     plan = improve_from_both(parse_plan_text(open(CELL_PLAN).read()), domain, problem, validate, 1.5,
-                             clock=lambda: next(ticks) * 1e-3)
+                             clock=lambda: next(ticks) * 1e-3, walk_share=0.5)
     assert validate(plan).valid and plan.makespan < walk_aware_bound(problem).value_s + 0.05
 
 

@@ -476,26 +476,29 @@ def improve_order(plan: Plan, domain: Domain, problem: Problem, validate: Valida
 
 #: Share of :func:`improve_from_both`'s budget spent on the search from the constructive plan.
 CONSTRUCTIVE_SHARE = 0.6
-#: and the share within which ``walk_bound``'s path must be found to be a start (else it is given up)
-WALK_SHARE = 0.5
 #: states kept per layer of ``walk_bound``'s path when it is only a start (its best 500: on the
 #: default trial's problem the exact path's 91.94 s plan in 0.1 s instead of 0.6 s; 200 gave 92.24)
 WALK_BEAM = 500
 
 
 def improve_from_both(plan: Plan, domain: Domain, problem: Problem, validate: Validator, time_budget_s: float,
-                      seed: int = 0, clock: Callable[[], float] = time.monotonic) -> Plan:
-    """The order search from two starts: ``CONSTRUCTIVE_SHARE`` of the budget from the shorter of
+                      seed: int = 0, clock: Callable[[], float] = time.monotonic, walk_share: float = 0.0) -> Plan:
+    """The order search from two starts: ``CONSTRUCTIVE_SHARE`` of the budget from
     :func:`constructive_plan` (a different basin from a planner's plan: on the default trial's problem
-    1 s of search from it reaches 92-96 s where LPG-td's 100 s plan searched as long reaches 96) and
-    :func:`walk_plan` (the cell model: ``walk_bound``'s path, the best ``WALK_BEAM`` states a layer,
-    if found within ``WALK_SHARE`` of the budget; on the default trial's problem a 91.94 s plan,
-    0.03 % over the bound, in 0.1 s), the rest from the shorter of that result and ``plan``. Returns
-    the shortest valid plan (``plan`` if nothing is shorter)."""
+    1 s of search from it reaches 92-96 s where LPG-td's 100 s plan searched as long reaches 96), the
+    rest from the shorter of that result and ``plan``. Returns the shortest valid plan (``plan`` if
+    nothing is shorter).
+
+    ``walk_share`` > 0 (the cell model): the first start is the shorter of that and :func:`walk_plan`
+    (``walk_bound``'s path, the best ``WALK_BEAM`` states a layer) if the path is found within that
+    share of the budget: on the default trial's problem a 91.94 s plan, 0.03 % over the bound, in
+    0.1 s. Off by default: the shortest plan is not the most agile one. In ``order_update`` (the
+    order changes at 27 s) the trial then took 138.5-140.1 s in three runs, against 104.8-110.0 s in
+    two from the usual start (plans of 93.9 s), since the replan had to move the belt back."""
     started = clock()
     share_end = started + CONSTRUCTIVE_SHARE * time_budget_s
-    walk = walk_plan(domain, problem, deadline_s=started + WALK_SHARE * time_budget_s, clock=clock,
-                     upper_s=plan.makespan, beam=WALK_BEAM)
+    walk = walk_plan(domain, problem, deadline_s=started + walk_share * time_budget_s, clock=clock,
+                     upper_s=plan.makespan, beam=WALK_BEAM) if walk_share > 0 else None
     starts = [constructive_plan(domain, problem), walk]
     valid = [s for s in starts if s is not None and getattr(validate(s), "valid", False)]
     best = plan

@@ -37,9 +37,9 @@ the belt's end limit and the dispatcher's separations between actions are left o
 makes the bound lower).
 
 The best path is also a plan: ``order_search.walk_plan`` decodes its places (on the default trial's
-problem a valid 91.94 s plan, the bound plus the separations) and the planner interface's order
-search starts from it (a beam of the best states per layer: the same path there in 0.1 s) when it
-is found in time. Pure Python.
+problem a valid 91.94 s plan, the bound plus the separations), a start the order search can take
+(``improve_from_both``'s ``walk_share``; a beam of the best states per layer: the same path there
+in 0.1 s). Pure Python.
 """
 from __future__ import annotations
 
