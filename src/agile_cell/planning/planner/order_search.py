@@ -492,9 +492,9 @@ def improve_from_both(plan: Plan, domain: Domain, problem: Problem, validate: Va
     ``walk_share`` > 0 (the cell model): the first start is the shorter of that and :func:`walk_plan`
     (``walk_bound``'s path, the best ``WALK_BEAM`` states a layer) if the path is found within that
     share of the budget: on the default trial's problem a 91.94 s plan, 0.03 % over the bound, in
-    0.1 s. Off by default: the shortest plan is not the most agile one. In ``order_update`` (the
-    order changes at 27 s) the trial then took 138.5-140.1 s in three runs, against 104.8-110.0 s in
-    two from the usual start (plans of 93.9 s), since the replan had to move the belt back."""
+    0.1 s. Off by default until more runs show it does not cost agility: in ``order_update`` (the
+    order changes at 27 s) the trial took 138.5-140.1 s in three runs with it, 104.8-140.5 s in
+    three without (the replan moved the belt back in the slow runs)"""
     started = clock()
     share_end = started + CONSTRUCTIVE_SHARE * time_budget_s
     walk = walk_plan(domain, problem, deadline_s=started + walk_share * time_budget_s, clock=clock,
