@@ -30,17 +30,11 @@ fi
 echo "IPC data: ${AGILE_CELL_IPC_DATA:-absent (the IPC tests skip, saying so)}"
 status=0
 
-unit_lane=""
 if [ "${1:-}" != "--rostest-only" ]; then
-  echo "==================== pytest (unit, no ROS master), in a lane beside the two below ===================="
-  # A lane of its own, beside the two rostest lanes: the rostests leave ~9 % of the 2 cores idle
-  # (start-ups, waits), which the unit tests fill (2026-12-22: rostests 224 s after 50 s of unit
-  # tests; all at once 251 s). At nice 5, so the end-to-end lane, whose arm actions' motion
-  # searches have CPU-time budgets, keeps most of its share. AGILE_CELL_TEST_WORKERS: pytest-xdist
-  # workers (default 1; 0 runs them in the pytest process). Their output is printed at the end.
-  nice -n 5 python -m pytest -q -p no:cacheprovider -n "${AGILE_CELL_TEST_WORKERS:-1}" test/unit \
-    --junitxml="$RESULTS/pytest.xml" > "$RESULTS/pytest.log" 2>&1 &
-  unit_lane=$!
+  echo "==================== pytest (unit, no ROS master) ===================="
+  # one pytest worker per core (pytest-xdist); AGILE_CELL_TEST_WORKERS=0 runs them in this process
+  python -m pytest -q -p no:cacheprovider -n "${AGILE_CELL_TEST_WORKERS:-auto}" test/unit \
+    --junitxml="$RESULTS/pytest.xml" || status=1
 fi
 
 echo "==================== rostest (ROS wiring) ===================="
@@ -85,11 +79,6 @@ else
   run_lane "${heavy[@]}" & heavy_lane=$!
   run_lane "${light[@]}" & light_lane=$!
   wait "$heavy_lane" "$light_lane"
-fi
-if [ -n "$unit_lane" ]; then
-  wait "$unit_lane" || status=1
-  echo "==================== pytest (unit, no ROS master) ===================="
-  cat "$RESULTS/pytest.log"
 fi
 passed=(); failed=()
 for name in "${all[@]}"; do
