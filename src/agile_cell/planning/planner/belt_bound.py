@@ -24,7 +24,7 @@ It is ``None`` for other models, and for problems with held parts or strays. Pur
 """
 from __future__ import annotations
 
-from typing import Dict, List, Optional, Tuple
+from typing import Dict, List, Optional, Set, Tuple
 
 from agile_cell.planning.pddl.model import Problem
 from agile_cell.planning.planner.bound import (MakespanBound, _closure, _facts, _value, cell_demand, cell_lower_bound,
@@ -79,13 +79,7 @@ def belt_aware_bound(problem: Problem) -> Optional[MakespanBound]:
         prefix.append(prefix[-1] + duration)
     travel = _travel_by_moves(start, moves, len(offsets))
     boxes = {slot_box[s] for s in open_slots if s in slot_box}
-    shipped = {a[0] for a in _facts(problem, "shipped")}
-    goal_boxes = {a.args[0] for a in problem.goal_atoms() if a.predicate == "shipped"} - shipped
-    ship_offsets: Dict[str, List[str]] = {}
-    for x, o in _facts(problem, "can_ship"):
-        ship_offsets.setdefault(x, []).append(o)
-    check = _value(problem, "check_duration") or 0.0
-    ship = _value(problem, "ship_duration") or 0.0
+    goal_boxes, ship_offsets, check, ship = shipping_facts(problem)
     picks_moves = base.picks_s + base.moves_s
     best: Optional[Tuple[float, float, float]] = None  # (arm work after places, tail, total)
     for _, x, o in sorted(set(_facts(problem, "can_place"))):
@@ -103,6 +97,16 @@ def belt_aware_bound(problem: Problem) -> Optional[MakespanBound]:
     value = base.places_s + arm + tail
     return MakespanBound(value, base.picks_s, base.places_s, base.moves_s, tail, "cell, belt-aware",
                          belt_wait_s=arm - picks_moves)
+
+
+def shipping_facts(problem: Problem) -> Tuple[Set[str], Dict[str, List[str]], float, float]:
+    """The goal's boxes not yet shipped, each box's ship offsets, the check and the flight duration."""
+    shipped = {a[0] for a in _facts(problem, "shipped")}
+    goal_boxes = {a.args[0] for a in problem.goal_atoms() if a.predicate == "shipped"} - shipped
+    ship_offsets: Dict[str, List[str]] = {}
+    for x, o in _facts(problem, "can_ship"):
+        ship_offsets.setdefault(x, []).append(o)
+    return goal_boxes, ship_offsets, _value(problem, "check_duration") or 0.0, _value(problem, "ship_duration") or 0.0
 
 
 def _tail_after(x: str, o: str, goal_boxes, ship_offsets: Dict[str, List[str]], reach: Dict[str, float],

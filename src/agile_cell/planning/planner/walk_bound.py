@@ -48,7 +48,7 @@ from dataclasses import dataclass
 from typing import Callable, Dict, List, Optional, Tuple
 
 from agile_cell.planning.pddl.model import Problem
-from agile_cell.planning.planner.belt_bound import _belt_moves, _tail_after
+from agile_cell.planning.planner.belt_bound import _belt_moves, _tail_after, shipping_facts
 from agile_cell.planning.planner.bound import MakespanBound, _closure, _facts, _value, cell_open_slots
 
 INF = float("inf")
@@ -156,13 +156,7 @@ class _Model:
             duration = _value(problem, "place_duration", s, x, o)
             if duration is not None and o in offsets:
                 self.places.setdefault(x, []).append((o, s, duration))
-        shipped = {a[0] for a in _facts(problem, "shipped")}
-        goal_boxes = {a.args[0] for a in problem.goal_atoms() if a.predicate == "shipped"} - shipped
-        ship_offsets: Dict[str, List[str]] = {}
-        for x, o in _facts(problem, "can_ship"):
-            ship_offsets.setdefault(x, []).append(o)
-        check = _value(problem, "check_duration") or 0.0
-        ship = _value(problem, "ship_duration") or 0.0
+        goal_boxes, ship_offsets, check, ship = shipping_facts(problem)
         self.check_s = check
         # a goal box that ships at one offset only: the belt rests there for its flight (ship_box
         # needs belt_at over all, flights exclude each other), so it may not pass that offset
