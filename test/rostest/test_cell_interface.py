@@ -190,12 +190,18 @@ class TestCellInterface(unittest.TestCase):
         self.assertFalse(again.success)
         self.assertEqual(again.message, "cannot start if not in 'init' state")
         self.assertTrue(wait_for(lambda: len(self.orders.all) >= 2, TIMEOUT_S), [o.order_id for o in self.orders.all])
-        # (a latched topic re-sends its last message if rospy reconnects: compare distinct ids)
+        # (a reconnection is sent the orders again: compare distinct ids)
         order_ids = [o.order_id for o in self.orders.all]
         self.assertEqual(sorted(set(order_ids), key=order_ids.index), ["order_0", "order_1"])
         shipment = self.orders.all[0].shipments[0]
         self.assertEqual(shipment.shipment_type, "order_0_shipment_0")
         self.assertEqual(len(shipment.products), 6)
+        # a client that subscribes after both announcements gets both, in order (a latch keeps the last only)
+        late = subprocess.run(["rostopic", "echo", "-n", "2", "/ariac/orders/order_id"], stdout=subprocess.PIPE,
+                              stderr=subprocess.STDOUT, universal_newlines=True, timeout=TIMEOUT_S)
+        self.assertEqual(late.returncode, 0, late.stdout)
+        self.assertLess(late.stdout.find("order_0"), late.stdout.find("order_1"), late.stdout)
+        self.assertGreaterEqual(late.stdout.find("order_0"), 0, late.stdout)
         self.assertTrue(wait_for(lambda: self.conveyor_state.message.enabled, TIMEOUT_S), self.conveyor_state.message)
 
     # ---- 4: belt, beams, drone ------------------------------------------------------------------------

@@ -129,7 +129,9 @@ class CellNode:
           remap ``/clock`` to it (fewer messages: see :mod:`agile_cell.gear.publishers`).
         * **/ariac/competition_state** (std_msgs/String, 10 Hz + on change): init, ready, go,
           end_game, done.
-        * **/ariac/orders** (osrf_gear/Order, latched): each announced order or update.
+        * **/ariac/orders** (osrf_gear/Order): each announced order or update; a subscriber
+          that connects later is sent every one announced before, in order (GEAR's latch keeps
+          only the last: see :mod:`agile_cell.gear.order_topic`).
         * **/ariac/joint_states** (sensor_msgs/JointState, 50 Hz): rail + UR10 joints and
           ARIAC's dummy ``vacuum_gripper_joint``.
         * **/ariac/gripper/state** (osrf_gear/VacuumGripperState, 500 Hz + on change);

@@ -17,7 +17,8 @@ sim time (rates below), plus some topics at once when their value changes:
 ``/ariac/competition_state``,          10 Hz and on change
 ``/ariac/drone/state``,
 ``/ariac/conveyor/state``
-``/ariac/orders`` (latched)            when an order or update is announced
+``/ariac/orders``                      when an order or update is announced; a new subscriber
+                                       gets every one announced before (see ``order_topic``)
 ``/ariac/shipping_boxes``,             10 Hz, development mode only
 ``/ariac/current_score``
 ``/ariac/cell/markers`` (latched)      5 Hz while subscribed: bins, belt, boxes, parts for RViz
@@ -58,6 +59,7 @@ from visualization_msgs.msg import MarkerArray
 
 from agile_cell.gear import conversions, markers
 from agile_cell.gear.config import CellNodeConfig
+from agile_cell.gear.order_topic import OrderTopic
 from agile_cell.gear.timing import PeriodicSchedule
 from osrf_gear.msg import (
     ConveyorBeltState, LogicalCameraImage, Order, Proximity, ShippingBoxContents, VacuumGripperState)
@@ -72,12 +74,13 @@ MARKERS_PERIOD_S = 0.2                # 5 Hz sim time (RViz markers)
 Images = Dict[str, Tuple[CameraImage, bool]]     # sensor name -> (image, anonymous models)
 
 
-def sync_publisher(name: str, data_class: type, latch: bool = False) -> rospy.Publisher:
+def sync_publisher(name: str, data_class: type, latch: bool = False,
+                   listener: Optional[rospy.SubscribeListener] = None) -> rospy.Publisher:
     """A rospy publisher without a queue: :meth:`publish` writes to the subscribers' sockets in
     the calling thread (rospy's ``queue_size=None``; its warning about it is not printed)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", SyntaxWarning)
-        return rospy.Publisher(name, data_class, queue_size=None, latch=latch)
+        return rospy.Publisher(name, data_class, queue_size=None, latch=latch, subscriber_listener=listener)
 
 
 class CellPublishers:
@@ -92,7 +95,7 @@ class CellPublishers:
         self.clock = sync_publisher("/clock", Clock)
         self.coarse_clock = sync_publisher("~clock_coarse", Clock)
         self.competition_state = sync_publisher("/ariac/competition_state", String)
-        self.orders = sync_publisher("/ariac/orders", Order, latch=True)
+        self.orders = OrderTopic(lambda listener: sync_publisher("/ariac/orders", Order, listener=listener))
         self.joint_states = sync_publisher("/ariac/joint_states", JointState)
         self.gripper_state = sync_publisher("/ariac/gripper/state", VacuumGripperState)
         self.gripper_changes = sync_publisher("~gripper_state_changes", VacuumGripperState, latch=True)

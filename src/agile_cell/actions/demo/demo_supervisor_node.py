@@ -154,6 +154,8 @@ class DemoSupervisorNode:
     def _on_order(self, msg: Order) -> None:
         spec = order_spec_of(msg)
         with self._lock:
+            if any(seen.order_id == spec.order_id for seen in self._orders):
+                return          # sent again to a connection made as it was announced (ids are unique)
             self._orders.append(spec)
             self._replans.on_order(rospy.get_rostime().to_sec())
         self.say(f"order {spec.order_id}: " + "; ".join(

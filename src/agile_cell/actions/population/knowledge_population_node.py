@@ -84,7 +84,8 @@ class KnowledgePopulationNode:
     **action_dispatch** / **action_feedback** (a box a running action works on is not compared).
 
     ROS Services:
-        * **~resense** (std_srvs/Trigger): advertised once the KB is filled; re-senses the dynamic
+        * **~resense** (std_srvs/Trigger): advertised once the KB is filled and /ariac/orders is
+          connected (so a start after it misses no order); re-senses the dynamic
           facts (arm_at, gripper_free/holding, in_bin, belt_at, belt_idle, slot_empty/filled,
           box_on_belt/shipped, drone_ready, unfilled, belt_max_offset).
 
@@ -158,6 +159,9 @@ class KnowledgePopulationNode:
             rospy.logerr("%s: cannot fill the knowledge base: %s", rospy.get_name(), error)
             return False
         self._orders_sub = rospy.Subscriber("/ariac/orders", Order, self._on_order, queue_size=100)
+        deadline = time.monotonic() + timeout_s        # connected before ~resense: the start waits for it
+        while self._orders_sub.get_num_connections() == 0 and time.monotonic() < deadline and not rospy.is_shutdown():
+            time.sleep(0.05)
         self._resense_srv = rospy.Service("~resense", Trigger, self._on_resense)
         if self.watch is not None:
             self._watch_timer = rospy.Timer(rospy.Duration(self.config.watch_period_s), self._on_watch)
@@ -512,9 +516,11 @@ class KnowledgePopulationNode:
 
     def _on_order(self, msg: Order) -> None:
         spec = order_spec_of(msg)
-        rospy.loginfo("%s: order %s: %s", rospy.get_name(), spec.order_id, "; ".join(
-            f"{s.shipment_type}: {len(s.products)} products" for s in spec.shipments))
         with self._lock:
+            if any(seen.order_id == spec.order_id for seen in self.orders_seen):
+                return          # sent again to a connection made as it was announced (ids are unique)
+            rospy.loginfo("%s: order %s: %s", rospy.get_name(), spec.order_id, "; ".join(
+                f"{s.shipment_type}: {len(s.products)} products" for s in spec.shipments))
             self._pending.append(spec)
             self.orders_seen.append(spec)
             if self._batch_timer is None:
