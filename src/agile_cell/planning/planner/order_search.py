@@ -492,9 +492,9 @@ def improve_from_both(plan: Plan, domain: Domain, problem: Problem, validate: Va
     ``walk_share`` > 0 (the cell model): the first start is the shorter of that and :func:`walk_plan`
     (``walk_bound``'s path, the best ``WALK_BEAM`` states a layer) if the path is found within that
     share of the budget: on the default trial's problem a 91.94 s plan, 0.03 % over the bound, in
-    0.1 s. Off by default until more runs show it does not cost agility: in ``order_update`` (the
-    order changes at 27 s) the trial took 138.5-140.1 s in three runs with it, 104.8-140.5 s in
-    three without (the replan moved the belt back in the slow runs)"""
+    0.1 s. Off by default: ``order_update`` (order_0 replaced at 25 s) took 127.9-140.4 s in six
+    runs with it, 103.5-110.0 s in five of seven without; its plan fills order_0's box first, and the
+    update takes those parts out again (this trial's update, not a rule)."""
     started = clock()
     share_end = started + CONSTRUCTIVE_SHARE * time_budget_s
     walk = walk_plan(domain, problem, deadline_s=started + walk_share * time_budget_s, clock=clock,
