@@ -24,26 +24,26 @@ options:
 models_over_bins:
   bin1:   # disk_part_1 (the spare for the faulty disk)
     extra_models:
-      disk_spare: {type: disk_part, pose: {xyz: [0.25, 0.31, 0], rpy: [0, 0, 0.3]}}
+      disk_spare: {type: disk_part, pose: {xyz: [0.125, 0.175, 0], rpy: [0, 0, 0.3]}}
   bin2:   # gear_part_1
     extra_models:
-      gear_minus_y_wall: {type: gear_part, pose: {xyz: [0.3, 0.06, 0], rpy: [0, 0, 1.3]}}
+      gear_minus_y_wall: {type: gear_part, pose: {xyz: [0.175, -0.075, 0], rpy: [0, 0, 1.3]}}
   bin3:   # disk_part_2 (faulty), disk_part_3, piston_rod_part_1
     extra_models:
-      disk_far_wall: {type: disk_part, pose: {xyz: [0.09, 0.30, 0], rpy: [0, 0, 0.4]}}
-      disk_plus_y_wall: {type: disk_part, pose: {xyz: [0.30, 0.535, 0], rpy: [0, 0, 1.9]}}
-      rod_near_corner: {type: piston_rod_part, pose: {xyz: [0.40, 0.11, 0], rpy: [0, 0, 2.2]}}
+      disk_far_wall: {type: disk_part, pose: {xyz: [-0.035, 0.165, 0], rpy: [0, 0, 0.4]}}
+      disk_plus_y_wall: {type: disk_part, pose: {xyz: [0.175, 0.4, 0], rpy: [0, 0, 1.9]}}
+      rod_near_corner: {type: piston_rod_part, pose: {xyz: [0.275, -0.025, 0], rpy: [0, 0, 2.2]}}
   bin4:   # gasket_part_1, pulley_part_1
     extra_models:
-      gasket_minus_y_wall: {type: gasket_part, pose: {xyz: [0.25, 0.085, 0], rpy: [0, 0, 2.7]}}
-      pulley_plus_y_wall: {type: pulley_part, pose: {xyz: [0.2, 0.47, 0], rpy: [0, 0, 0.9]}}
+      gasket_minus_y_wall: {type: gasket_part, pose: {xyz: [0.125, -0.05, 0], rpy: [0, 0, 2.7]}}
+      pulley_plus_y_wall: {type: pulley_part, pose: {xyz: [0.075, 0.335, 0], rpy: [0, 0, 0.9]}}
   bin5:   # gear_part_2..6 (gear_part_3 is out of reach)
     extra_models:
-      gear_plus_y_wall: {type: gear_part, pose: {xyz: [0.25, 0.555, 0], rpy: [0, 0, -0.8]}}
-      gear_plus_x_plus_y: {type: gear_part, pose: {xyz: [0.44, 0.56, 0], rpy: [0, 0, 2.3]}}
-      gear_far_wall: {type: gear_part, pose: {xyz: [0.065, 0.30, 0], rpy: [0, 0, 1.1]}}
-      gear_minus_y_corner: {type: gear_part, pose: {xyz: [0.435, 0.065, 0], rpy: [0, 0, 0.4]}}
-      gear_far_minus_y: {type: gear_part, pose: {xyz: [0.07, 0.07, 0], rpy: [0, 0, 2.9]}}
+      gear_plus_y_wall: {type: gear_part, pose: {xyz: [0.125, 0.42, 0], rpy: [0, 0, -0.8]}}
+      gear_plus_x_plus_y: {type: gear_part, pose: {xyz: [0.315, 0.425, 0], rpy: [0, 0, 2.3]}}
+      gear_far_wall: {type: gear_part, pose: {xyz: [-0.06, 0.165, 0], rpy: [0, 0, 1.1]}}
+      gear_minus_y_corner: {type: gear_part, pose: {xyz: [0.31, -0.07, 0], rpy: [0, 0, 0.4]}}
+      gear_far_minus_y: {type: gear_part, pose: {xyz: [-0.055, -0.065, 0], rpy: [0, 0, 2.9]}}
 
 shipping_boxes:
   - {name: shipping_box_0, position: bin3}

@@ -9,23 +9,23 @@ options:
 models_over_bins:
   bin1:   # gear_part_1..3
     models:
-      gear_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+      gear_part: {xyz_start: [0.125, -0.005, 0.0], xyz_end: [0.125, 0.355, 0.0], rpy: [0, 0, 0],
                   num_models_x: 1, num_models_y: 3}
   bin2:   # disk_part_1..3
     models:
-      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+      disk_part: {xyz_start: [0.125, -0.005, 0.0], xyz_end: [0.125, 0.355, 0.0], rpy: [0, 0, 0],
                   num_models_x: 1, num_models_y: 3}
   bin3:   # piston_rod_part_1..2
     models:
-      piston_rod_part: {xyz_start: [0.25, 0.17, 0.0], xyz_end: [0.25, 0.45, 0.0], rpy: [0, 0, 0],
+      piston_rod_part: {xyz_start: [0.125, 0.035, 0.0], xyz_end: [0.125, 0.315, 0.0], rpy: [0, 0, 0],
                         num_models_x: 1, num_models_y: 2}
   bin4:   # gasket_part_1..2
     models:
-      gasket_part: {xyz_start: [0.25, 0.17, 0.0], xyz_end: [0.25, 0.45, 0.0], rpy: [0, 0, 0],
+      gasket_part: {xyz_start: [0.125, 0.035, 0.0], xyz_end: [0.125, 0.315, 0.0], rpy: [0, 0, 0],
                     num_models_x: 1, num_models_y: 2}
   bin5:   # pulley_part_1..2 (0.225 m wide: one at each end of the bin)
     models:
-      pulley_part: {xyz_start: [0.25, 0.16, 0.0], xyz_end: [0.25, 0.46, 0.0], rpy: [0, 0, 0],
+      pulley_part: {xyz_start: [0.125, 0.025, 0.0], xyz_end: [0.125, 0.325, 0.0], rpy: [0, 0, 0],
                     num_models_x: 1, num_models_y: 2}
 
 shipping_boxes:

@@ -10,27 +10,27 @@ options:
 models_over_bins:
   bin1:
     models:
-      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+      disk_part: {xyz_start: [0.125, -0.005, 0.0], xyz_end: [0.125, 0.355, 0.0], rpy: [0, 0, 0],
                   num_models_x: 1, num_models_y: 3}
   bin2:
     models:
-      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+      disk_part: {xyz_start: [0.125, -0.005, 0.0], xyz_end: [0.125, 0.355, 0.0], rpy: [0, 0, 0],
                   num_models_x: 1, num_models_y: 3}
   bin3:
     # The two end places of the row (disk_part_7, disk_part_8) ...
     models:
-      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+      disk_part: {xyz_start: [0.125, -0.005, 0.0], xyz_end: [0.125, 0.355, 0.0], rpy: [0, 0, 0],
                   num_models_x: 1, num_models_y: 2}
-    # ... and the middle one (disk_part_9), moved from its usual (0.25, 0.31) to (0.28, 0.27).
+    # ... and the middle one (disk_part_9), moved from its usual (0.125, 0.175) to (0.155, 0.135).
     extra_models:
-      displaced_disk: {type: disk_part, pose: {xyz: [0.28, 0.27, 0.0], rpy: [0, 0, 0]}}
+      displaced_disk: {type: disk_part, pose: {xyz: [0.155, 0.135, 0.0], rpy: [0, 0, 0]}}
   bin4:
     models:
-      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+      disk_part: {xyz_start: [0.125, -0.005, 0.0], xyz_end: [0.125, 0.355, 0.0], rpy: [0, 0, 0],
                   num_models_x: 1, num_models_y: 3}
   bin5:
     models:
-      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+      disk_part: {xyz_start: [0.125, -0.005, 0.0], xyz_end: [0.125, 0.355, 0.0], rpy: [0, 0, 0],
                   num_models_x: 1, num_models_y: 3}
 
 shipping_boxes:

@@ -10,28 +10,28 @@ options:
   insert_models_over_bins: true
 
 # Each bin: a 1 x 3 row of disks along the belt (y), 0.18 m apart, across the middle of the
-# bin floor (x = 0.25 m from the corner = the bin centre line). Names: disk_part_1..3 in bin1,
+# bin floor (x = 0.125 m from the grid origin = the bin centre line). Names: disk_part_1..3 in bin1,
 # disk_part_4..6 in bin2, ... disk_part_13..15 in bin5.
 models_over_bins:
   bin1:
     models:
-      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+      disk_part: {xyz_start: [0.125, -0.005, 0.0], xyz_end: [0.125, 0.355, 0.0], rpy: [0, 0, 0],
                   num_models_x: 1, num_models_y: 3}
   bin2:
     models:
-      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+      disk_part: {xyz_start: [0.125, -0.005, 0.0], xyz_end: [0.125, 0.355, 0.0], rpy: [0, 0, 0],
                   num_models_x: 1, num_models_y: 3}
   bin3:
     models:
-      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+      disk_part: {xyz_start: [0.125, -0.005, 0.0], xyz_end: [0.125, 0.355, 0.0], rpy: [0, 0, 0],
                   num_models_x: 1, num_models_y: 3}
   bin4:
     models:
-      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+      disk_part: {xyz_start: [0.125, -0.005, 0.0], xyz_end: [0.125, 0.355, 0.0], rpy: [0, 0, 0],
                   num_models_x: 1, num_models_y: 3}
   bin5:
     models:
-      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+      disk_part: {xyz_start: [0.125, -0.005, 0.0], xyz_end: [0.125, 0.355, 0.0], rpy: [0, 0, 0],
                   num_models_x: 1, num_models_y: 3}
 
 # Extension: boxes and their starting logical belt positions (this is also the default).

@@ -20,7 +20,7 @@ def test_moves_are_parsed_sorted_by_time_in_the_bin_frame():
     trial = load_trial_text(default_text() + """
 part_moves:
   - {time: 12, part: disk_part_8, to: away}
-  - {time: 5, part: disk_part_14, to: {bin: bin1, xyz: [0.25, 0.31, 0]}}
+  - {time: 5, part: disk_part_14, to: {bin: bin1, xyz: [0.125, 0.175, 0]}}
 """)
     first, second = trial.part_moves
     assert (first.time_s, first.part, first.bin) == (5.0, "disk_part_14", "bin1")
@@ -58,7 +58,7 @@ def test_the_cell_moves_the_part_at_its_time_and_the_cameras_see_it():
     trial = load_trial_text(default_text() + """
 part_moves:
   - {time: 0.2, part: disk_part_8, to: away}
-  - {time: 0.2, part: disk_part_14, to: {bin: bin1, xyz: [0.40, 0.31, 0]}}
+  - {time: 0.2, part: disk_part_14, to: {bin: bin1, xyz: [0.275, 0.175, 0]}}
 """)
     cell = Cell(trial, settle_s=0.3)
     try:

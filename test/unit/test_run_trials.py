@@ -94,11 +94,11 @@ options: {insert_models_over_bins: true}
 models_over_bins:
   bin1:
     models:
-      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+      disk_part: {xyz_start: [0.125, -0.005, 0.0], xyz_end: [0.125, 0.355, 0.0], rpy: [0, 0, 0],
                   num_models_x: 1, num_models_y: 3}
   bin2:
     models:
-      disk_part: {xyz_start: [0.25, 0.13, 0.0], xyz_end: [0.25, 0.49, 0.0], rpy: [0, 0, 0],
+      disk_part: {xyz_start: [0.125, -0.005, 0.0], xyz_end: [0.125, 0.355, 0.0], rpy: [0, 0, 0],
                   num_models_x: 1, num_models_y: 3}
 orders:
   order_0:

@@ -17,7 +17,7 @@ REPO_ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 TRIALS_DIR = os.path.join(REPO_ROOT, "config", "trials")
 TRIAL_FILES = sorted(glob.glob(os.path.join(TRIALS_DIR, "*.yaml")))
 
-GRID_ROW = ("{xyz_start: [0.25, 0.13, 0], xyz_end: [0.25, 0.49, 0], rpy: [0, 0, 0], "
+GRID_ROW = ("{xyz_start: [0.125, -0.005, 0], xyz_end: [0.125, 0.355, 0], rpy: [0, 0, 0], "
             "num_models_x: 1, num_models_y: 3}")
 MINIMAL = textwrap.dedent(f"""\
     options: {{insert_models_over_bins: true}}
@@ -102,7 +102,7 @@ def test_minimal_trial_defaults_and_pose_expressions():
     assert product.quat_xyzw == pytest.approx((0.0, 0.0, math.sin(math.pi / 4), math.cos(math.pi / 4)))
 
 
-def test_grid_expands_like_ariac_from_the_bin_corner():
+def test_grid_expands_like_ariac_from_gears_grid_origin():
     trial = load(MINIMAL)
     assert trial.bin_parts == (
         PartPlacement("disk_part_1", "disk_part", "bin1", (0.0, -0.18, 0.0), (0.0, 0.0, 0.0)),
@@ -111,21 +111,43 @@ def test_grid_expands_like_ariac_from_the_bin_corner():
     assert trial.bin_parts[0].scoped_name == "bin1|disk_part_1"
 
 
+def test_ariac_trial_files_grids_lie_where_gear_puts_them_inside_the_bin():
+    """GEAR 2018's qual1a and sample grids (their numbers): from GEAR's grid origin, 0.125 m and
+    0.175 m from the floor centre, they lie across the middle of the bin, clear of its walls."""
+    trial = load("""\
+        options: {insert_models_over_bins: true}
+        models_over_bins:
+          bin1:
+            models:
+              gear_part: {xyz_start: [0.0, 0.0, 0.0], xyz_end: [0.3, 0.37, 0.0], rpy: [0, 0, 0],
+                          num_models_x: 3, num_models_y: 5}
+          bin2:
+            models:
+              piston_rod_part: {xyz_start: [0.0, 0.0, 0.0], xyz_end: [0.25, 0.35, 0.0], rpy: [0, 0, 0],
+                                num_models_x: 2, num_models_y: 2}
+        """)
+    assert trial.warnings == ()
+    first = trial.bin_parts[0]
+    assert (first.name, first.xyz_in_bin) == ("gear_part_1", (-0.125, -0.175, 0.0))
+    rods = [p.xyz_in_bin[:2] for p in trial.bin_parts if p.type == "piston_rod_part"]
+    assert rods == [(-0.125, -0.175), (-0.125, 0.175), (0.125, -0.175), (0.125, 0.175)]
+
+
 def test_names_count_per_type_in_bin_order_grid_x_major_then_extras():
     trial = load("""\
         options: {insert_models_over_bins: true}
         models_over_bins:
           bin2:
             models:
-              gear_part: {xyz_start: [0.1, 0.1, 0], xyz_end: [0.3, 0.3, 0], rpy: [0, 0, 0],
+              gear_part: {xyz_start: [-0.025, -0.035, 0], xyz_end: [0.175, 0.165, 0], rpy: [0, 0, 0],
                           num_models_x: 2, num_models_y: 2}
             extra_models:
-              lone: {type: disk_part, pose: {xyz: [0.4, 0.5, 0]}}
+              lone: {type: disk_part, pose: {xyz: [0.275, 0.365, 0]}}
           bin1:
             models:
-              gear_part: {xyz_start: [0.25, 0.31, 0], xyz_end: [0.25, 0.31, 0], rpy: [0, 0, 0],
+              gear_part: {xyz_start: [0.125, 0.175, 0], xyz_end: [0.125, 0.175, 0], rpy: [0, 0, 0],
                           num_models_x: 1, num_models_y: 1}
-              disk_part: {xyz_start: [0.25, 0.1, 0], xyz_end: [0.25, 0.1, 0], rpy: [0, 0, 0],
+              disk_part: {xyz_start: [0.125, -0.035, 0], xyz_end: [0.125, -0.035, 0], rpy: [0, 0, 0],
                           num_models_x: 1, num_models_y: 1}
         """)
     names = [(p.bin, p.name, p.xyz_in_bin[:2]) for p in trial.bin_parts]
@@ -282,10 +304,10 @@ ORDER_HEAD = ("orders:\n"
     ("orders: {order_7_update_0: {announcement_condition: time, announcement_condition_value: 1,"
      " products: {p: {type: gear_part, pose: {}}}}}\n", "orders.order_7_update_0"),
     ("models_over_bins: {bin9: {models: {}}}\n", "models_over_bins.bin9"),
-    ("models_over_bins: {bin1: {models: {disk_part: {xyz_start: [0.25, 0.13, 0], xyz_end: [0.25, 0.49, 0],"
+    ("models_over_bins: {bin1: {models: {disk_part: {xyz_start: [0.125, -0.005, 0], xyz_end: [0.125, 0.355, 0],"
      " rpy: [0, 0, 0], num_models_x: -1, num_models_y: 3}}}}\n",
      "models_over_bins.bin1.models.disk_part.num_models_x"),
-    ("models_over_bins: {bin1: {models: {disk_part: {xyz_start: [0.25, 0.13, 0], xyz_end: [0.25, 0.49, 0],"
+    ("models_over_bins: {bin1: {models: {disk_part: {xyz_start: [0.125, -0.005, 0], xyz_end: [0.125, 0.355, 0],"
      " rpy: [0, 0, 0], num_models_y: 3}}}}\n", "models_over_bins.bin1.models.disk_part.num_models_x"),
     ("models_over_bins: {bin1: {xyz: [0, 0, 0], models: {}}}\n", "models_over_bins.bin1.xyz"),
     ("shipping_boxes: [{name: shipping_box_0, position: bin1}, {name: shipping_box_1, position: bin8}]\n",
@@ -316,11 +338,11 @@ def test_invalid_trials_raise_trial_error_with_the_dotted_key(text, key):
      "orders.order_0.products.p1.pose.xyz"),
     (ORDER_HEAD + "    products: {p1: {type: gear_part, pose: {}}, p2: {type: gear_part, pose: {}}}\n",
      "orders.order_0.products"),
-    ("models_over_bins: {bin1: {models: {disk_part: {xyz_start: [0.25, 0.13, 0], xyz_end: [0.25, 0.19, 0],"
+    ("models_over_bins: {bin1: {models: {disk_part: {xyz_start: [0.125, -0.005, 0], xyz_end: [0.125, 0.055, 0],"
      " rpy: [0, 0, 0], num_models_x: 1, num_models_y: 2}}}}\n", "models_over_bins.bin1"),
-    ("models_over_bins: {bin1: {models: {disk_part: {xyz_start: [0.02, 0.13, 0], xyz_end: [0.02, 0.13, 0],"
+    ("models_over_bins: {bin1: {models: {disk_part: {xyz_start: [-0.105, -0.005, 0], xyz_end: [-0.105, -0.005, 0],"
      " rpy: [0, 0, 0], num_models_x: 1, num_models_y: 1}}}}\n", "models_over_bins.bin1.models.disk_part"),
-    ("models_over_bins: {bin1: {extra_models: {x: {type: disk_part, pose: {xyz: [0.25, 0.7, 0]}}}}}\n",
+    ("models_over_bins: {bin1: {extra_models: {x: {type: disk_part, pose: {xyz: [0.125, 0.565, 0]}}}}}\n",
      "models_over_bins.bin1.extra_models.x"),
     (MINIMAL + "faulty_products: [disk_part_9]\n", "faulty_products[0]"),
 ])

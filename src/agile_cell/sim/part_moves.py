@@ -9,7 +9,7 @@ must notice from its sensors alone. Each move happens once, at its sim time, to 
       - {time: 12.0, part: disk_part_8, to: away}                        # off the cell, seen by no camera
       - {time: 20.0, part: disk_part_14, to: {bin: bin1, xyz: [0.1, 0.1, 0], rpy: [0, 0, 0]}}
 
-``xyz`` is from the bin's corner, as in ``models_over_bins`` (the bin's frame). Parsing only (no
+``xyz`` is from the bin's grid origin, as in ``models_over_bins`` (the bin's frame). Parsing only (no
 pybullet); :mod:`agile_cell.sim.part_mover` carries the moves out.
 """
 from __future__ import annotations
@@ -46,7 +46,7 @@ class _Parser(Protocol):
 def parse_part_moves(parser: _Parser, value: Any, bin_parts: Sequence[str], bins: Sequence[str],
                      to_bin_frame: Callable[[Vec3], Vec3]) -> Tuple[PartMove, ...]:
     """The ``part_moves`` list, checked with the trial parser's helpers (TrialError names the key);
-    ``to_bin_frame`` turns corner coordinates into the bin frame's."""
+    ``to_bin_frame`` turns grid coordinates into the bin frame's."""
     if value is None:
         return ()
     if not isinstance(value, list):

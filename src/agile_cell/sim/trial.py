@@ -26,11 +26,14 @@ Frames and conventions (metres, radians, rpy = fixed-axis X-Y-Z as in SDF):
 * Bin parts (``PartPlacement.xyz_in_bin``) are in the bin frame: origin at the centre of the
   bin floor (layout ``BIN_X_M``, ``BIN_Y_M[bin]``, ``BIN_Z_M``), x along world +x (toward the
   rail), y along world +y, z along the floor normal; the frame is pitched with the floor tilt,
-  which the cell applies. ``xyz_start``/``xyz_end``/extra-model ``xyz`` are given from the grid
-  origin, the floor corner at (-BIN_DEPTH_M/2, -BIN_WIDTH_M/2) (ARIAC's grid origin is the bin
-  corner too, but with its own constants); ``xyz_in_bin`` is re-expressed from the floor
-  centre. ``PartPlacement.rpy`` is relative to the bin frame (ARIAC replaces the pitch by the
-  tilt; here the tilt is implicit in the frame).
+  which the cell applies. ``xyz_start``/``xyz_end``/extra-model ``xyz`` are given from GEAR's
+  grid origin, ``BIN_GRID_ORIGIN_XY`` = (-0.125, -0.175) from the floor centre: GEAR's
+  ``gear.py`` takes the bin origin minus (bin_depth/2, bin_width/2) with its own constants
+  (0.25, 0.35), not the floor's size (0.5 x 0.62), so ARIAC's trial files put their grids where
+  GEAR puts them (qual1a's gears from (0, 0) to (0.3, 0.37) lie across the middle of the bin,
+  not against its -x and -y walls); ``xyz_in_bin`` is re-expressed from the floor centre.
+  ``PartPlacement.rpy`` is relative to the bin frame (ARIAC replaces the pitch by the tilt; here
+  the tilt is implicit in the frame).
 * Model names: ``<type>_<id>``, ids per type from 1 in bin order (bin1..bin5; in a bin, grid
   types in file order, grid x-major as ARIAC, then ``extra_models`` in file order). With
   ``random_seed`` the ids are drawn, unique across types, from ``range(0, 150)`` (30 per type),
@@ -67,7 +70,9 @@ BIN_WALL_MARGIN_M = 0.02                  # the bins' wall thickness
 BOX_WALL_MARGIN_M = 0.03
 BOX_INNER_HALF_X_M = SHIPPING_BOX_OUTER_M[0] / 2.0 - BOX_WALL_MARGIN_M   # 0.22
 BOX_INNER_HALF_Y_M = SHIPPING_BOX_OUTER_M[1] / 2.0 - BOX_WALL_MARGIN_M   # 0.32
-BIN_GRID_ORIGIN_XY: Tuple[float, float] = (-BIN_DEPTH_M / 2.0, -BIN_WIDTH_M / 2.0)
+GEAR_BIN_DEPTH_M = 0.25                   # GEAR 2018 gear.py's bin_depth and bin_width: the grid
+GEAR_BIN_WIDTH_M = 0.35                   # origin only (the floor is BIN_DEPTH_M x BIN_WIDTH_M)
+BIN_GRID_ORIGIN_XY: Tuple[float, float] = (-GEAR_BIN_DEPTH_M / 2.0, -GEAR_BIN_WIDTH_M / 2.0)
 RANDOM_ID_POOL_SIZE = 150
 RANDOM_IDS_PER_TYPE = 30
 
@@ -665,8 +670,8 @@ class _TrialParser:
         half_y = BIN_WIDTH_M / 2.0 - BIN_WALL_MARGIN_M
         past = outside_by_m(footprint(product_type, xyz[0], xyz[1], rpy[2]), half_x, half_y)
         if past > 1e-9:
-            corner_x, corner_y = xyz[0] - BIN_GRID_ORIGIN_XY[0], xyz[1] - BIN_GRID_ORIGIN_XY[1]
-            self.warn(key, f"{name} ({product_type}) at ({corner_x:g}, {corner_y:g}) from the bin corner "
+            grid_x, grid_y = xyz[0] - BIN_GRID_ORIGIN_XY[0], xyz[1] - BIN_GRID_ORIGIN_XY[1]
+            self.warn(key, f"{name} ({product_type}) at ({grid_x:g}, {grid_y:g}) from the grid origin "
                            f"reaches {past:.3f} m into the bin's wall")
 
     def check_no_overlap(self, items: Sequence[Tuple[str, str, Vec3, Vec3]], key: str, where: str) -> None:
@@ -799,10 +804,10 @@ class _TrialParser:
         return tuple(boxes)
 
 
-def _grid_to_bin(xyz_from_corner: Vec3) -> Vec3:
-    """Grid-origin (bin corner) coordinates to bin-frame (floor centre) ones, rounded to 1e-12 m."""
-    return (round(xyz_from_corner[0] + BIN_GRID_ORIGIN_XY[0], 12),
-            round(xyz_from_corner[1] + BIN_GRID_ORIGIN_XY[1], 12), xyz_from_corner[2])
+def _grid_to_bin(xyz_in_grid: Vec3) -> Vec3:
+    """Grid-origin (GEAR's) coordinates to bin-frame (floor centre) ones, rounded to 1e-12 m."""
+    return (round(xyz_in_grid[0] + BIN_GRID_ORIGIN_XY[0], 12),
+            round(xyz_in_grid[1] + BIN_GRID_ORIGIN_XY[1], 12), xyz_in_grid[2])
 
 
 def _join(prefix: str, name: Any) -> str:

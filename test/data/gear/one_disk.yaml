@@ -7,7 +7,7 @@ options:
 models_over_bins:
   bin4:
     models:
-      disk_part: {xyz_start: [0.25, 0.31, 0.0], xyz_end: [0.25, 0.31, 0.0], rpy: [0, 0, 0],
+      disk_part: {xyz_start: [0.125, 0.175, 0.0], xyz_end: [0.125, 0.175, 0.0], rpy: [0, 0, 0],
                   num_models_x: 1, num_models_y: 1}
 shipping_boxes:
   - {name: shipping_box_0, position: bin4}
