@@ -197,10 +197,15 @@ class CellActionsNode(ActionInterface):
         except (ActionsError, rospy.ROSException) as error:
             message = f"{type(error).__name__}: {error}"
             self.coordinator.request_halt(f"{action.signature()} failed: {message}")
-        if status is ActionStatus.SUCCEEDED and self.cancelled(action.action_id, action.plan_id):
+        completed = status is ActionStatus.SUCCEEDED        # the handler did what it was dispatched to do
+        if completed and self.cancelled(action.action_id, action.plan_id):
             status = ActionStatus.FAILED
             message = "cancelled after it completed"
         succeeded = status is ActionStatus.SUCCEEDED
+        if completed and (not succeeded or self.coordinator.halted()):
+            # reported failed, but done: the KB says so before the world is re-sensed (in a sensor
+            # blackout the re-sense cannot see the box it filled, and would leave the slot unknown)
+            self.apply_end_effects(action)
         allowed = self.coordinator.end(key, succeeded)
         if status in (ActionStatus.SUCCEEDED, ActionStatus.HALTED) and not allowed:
             # let the action whose failure caused the halt report first: the dispatcher and the

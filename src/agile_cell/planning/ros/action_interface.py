@@ -145,7 +145,8 @@ class ActionInterface:
        ``message``) and applies nothing more (at-start effects stay: whoever owns the sensors re-senses
        the world; a simulation may call ``restore_start_state``); when cancelled it applies nothing
        and publishes ACTION_FAILED with message ``cancelled`` (ROSPlan sends nothing: the dispatcher
-       uses it to know the action stopped).
+       uses it to know the action stopped). An ``execute`` whose action completed although it is
+       reported failed (a cancel that came too late to stop it) calls :meth:`apply_end_effects`.
 
     A dispatch whose parameters do not bind, or whose effects the KB rejects, gets ACTION_FAILED with
     the reason. ``execute`` raising an exception counts as a failure (logged with its traceback).
@@ -379,6 +380,24 @@ class ActionInterface:
         rospy.logerr("%s: execute(%s) returned %r, not an ActionOutcome or bool", rospy.get_name(),
                      action.signature(), result)
         return ActionOutcome.failed(f"execute returned {type(result).__name__}")
+
+    def apply_end_effects(self, action: DispatchedAction) -> bool:
+        """Apply ``action``'s at-end effects now, for an action that did what it was dispatched to do
+        but is reported failed (cancelled, or halted, after it completed): the KB then holds what the
+        world does even where no sensor can tell (a blackout). Call it from ``execute`` before the
+        world is re-sensed (re-sensing sets absolute values, such as counters, after it). True if
+        applied (failures are logged)."""
+        op = self._operators.get(action.name)
+        if op is None:
+            return False
+        try:
+            grounded = ground_operator(op, action.args)
+            self._apply_effects(action, grounded, "end", self._sensed_predicates(grounded))
+        except (GroundingError, KnowledgeBaseCallError) as error:
+            rospy.logwarn("%s: action %d %s completed, but its at-end effects were not applied: %s",
+                          rospy.get_name(), action.action_id, action.signature(), error)
+            return False
+        return True
 
     def _sensed_predicates(self, grounded: GroundOperator) -> Set[str]:
         predicates = set()
