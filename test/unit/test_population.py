@@ -9,7 +9,7 @@ import pytest
 from agile_cell.cell import naming
 from agile_cell.actions.cell_model import BeltModel, CellLayout, Durations
 from agile_cell.actions.errors import PopulationError
-from agile_cell.cell.poses import compose, invert, relative
+from agile_cell.cell.poses import compose, invert, relative, rotate_vector, rpy_to_quat, yaw_of_quat
 from agile_cell.actions.orders import OrderBook, OrderSpec, ProductSpec, ShipmentSpec
 from agile_cell.actions.parts import PartRegistry, PartSighting, nearest_sighting
 from agile_cell.actions.population.knowledge import (
@@ -451,3 +451,17 @@ def test_an_incomplete_sensed_state_names_each_missing_kind():
     complete = WorldState(station="station_bin1", gripper_attached=False, sensed_bins=frozenset(bins), offset=0,
                           belt_moving=False, boxes_on_belt=frozenset({"box_0"}))
     assert unsensed_kinds(complete, bins) == []
+
+
+def test_a_product_wanted_upside_down_gets_its_slot_right_side_up_with_its_yaw():
+    """No grasp turns a part over (the vacuum holds its top face): a flipped pulley, as GEAR's
+    qual2b orders it, is placed right side up instead of failing every place."""
+    book = OrderBook(["shipping_box_1"])
+    flipped, turned = rpy_to_quat(math.pi, 0.0, 0.3), rpy_to_quat(0.0, 0.0, 0.5)
+    order = OrderSpec("order_1", (ShipmentSpec("order_1_shipment_0", (
+        ProductSpec("pulley_part", (0.1, 0.15, 0.0), flipped), ProductSpec("gear_part", (0.0, 0.0, 0.0), turned))),))
+    added, _ = book.add_order(order)
+    assert rotate_vector(added[0].quat, (0.0, 0.0, 1.0))[2] == pytest.approx(1.0)
+    assert yaw_of_quat(added[0].quat) == pytest.approx(yaw_of_quat(flipped))
+    assert added[1].quat == turned
+    assert book.turned_upright == [added[0]]

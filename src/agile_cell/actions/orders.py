@@ -5,6 +5,12 @@ the box frame. Each shipment gets one box: shipments are assigned in announcemen
 the free box nearest the drone (the rightmost), because the drone takes boxes right to left.
 An order update (``<order>_update_<n>``) keeps its base order's shipment types and replaces
 the products of every shipment whose box has not been shipped.
+
+A product wanted upside down (ARIAC 2018's flipped products: its up axis below the horizontal,
+such as a pulley at roll pi) cannot be turned over by the vacuum gripper, which holds a part by
+its top face from above: its slot takes the same yaw right side up (:func:`upright`), so the
+product is placed and scores its presence and the all-products bonus; ARIAC's pose check fails
+on the flip (before, the cell tried every station and gave up, with the part stuck in the gripper).
 """
 from __future__ import annotations
 
@@ -12,7 +18,7 @@ from dataclasses import dataclass
 from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 
 from agile_cell.cell.naming import slot_name
-from agile_cell.cell.poses import Quat, Vec3, quat_to_rpy
+from agile_cell.cell.poses import Quat, Vec3, quat_to_rpy, rotate_vector, rpy_to_quat, yaw_of_quat
 
 
 @dataclass(frozen=True)
@@ -57,6 +63,20 @@ class Slot:
         return quat_to_rpy(self.quat)
 
 
+def upright(quat: Quat) -> Optional[Quat]:
+    """The orientation, right side up with the same yaw, of a product wanted upside down (its up
+    axis below the horizontal); None for one wanted right side up (or on its side)."""
+    if rotate_vector(quat, (0.0, 0.0, 1.0))[2] >= 0.0:
+        return None
+    return rpy_to_quat(0.0, 0.0, yaw_of_quat(quat))
+
+
+def upright_note(slot: Slot) -> str:
+    """The warning for a slot :func:`upright` turned over."""
+    return (f"{slot.name} wants its {slot.type} upside down; no grasp turns a part over: it is placed right side "
+            f"up (its presence scores, not its pose)")
+
+
 class OrderBook:
     """Shipments, their boxes and their slots, as orders arrive.
 
@@ -69,6 +89,7 @@ class OrderBook:
         self._box_of: Dict[str, str] = {}          # shipment type -> box
         self._slots: Dict[str, List[Slot]] = {}    # shipment type -> slots
         self.unassigned: List[str] = []            # shipment types without a free box
+        self.turned_upright: List[Slot] = []       # slots of products wanted upside down (upright)
 
     @property
     def box_of_shipment(self) -> Dict[str, str]:
@@ -123,9 +144,13 @@ class OrderBook:
             elif box in shipped:
                 continue
             removed += self._slots.pop(shipment.shipment_type, [])
-            slots = [Slot(slot_name(shipment.shipment_type, index), box, shipment.shipment_type,
-                          product.type, tuple(product.xyz), tuple(product.quat))
-                     for index, product in enumerate(shipment.products)]
+            slots = []
+            for index, product in enumerate(shipment.products):
+                turned = upright(tuple(product.quat))
+                slots.append(Slot(slot_name(shipment.shipment_type, index), box, shipment.shipment_type,
+                                  product.type, tuple(product.xyz), turned or tuple(product.quat)))
+                if turned is not None:
+                    self.turned_upright.append(slots[-1])
             self._slots[shipment.shipment_type] = slots
             added += slots
         return added, removed

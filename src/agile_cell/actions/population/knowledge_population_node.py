@@ -19,7 +19,7 @@ from agile_cell.actions.errors import ActionsError, PopulationError
 from agile_cell.actions.messages import cell_model_msg, order_spec_of
 from agile_cell.actions.kinematics_cache import kinematic_facts
 from agile_cell.actions.model_source import NOMINAL_PART, build_cell_model, pick_problem
-from agile_cell.actions.orders import OrderBook, OrderSpec, Slot
+from agile_cell.actions.orders import OrderBook, OrderSpec, Slot, upright_note
 from agile_cell.actions.parts import PartRegistry, PartSighting
 from agile_cell.actions.population.box_reader import BoxReader
 from agile_cell.actions.population.config import KnowledgePopulationConfig
@@ -91,16 +91,15 @@ class KnowledgePopulationNode:
 
     Services used: /rosplan_knowledge_base/update_array, state/propositions.
 
-    No predicate is marked sensed (``update_sensed_predicates``): the action interfaces' effects
-    keep the KB in step while a plan runs, and the world is re-sensed whenever it may differ
-    (at the start, and after a failure or cancel, once every action has stopped), so sensing
-    never fights the effects of a running action. In between, the sensors are watched (continuous
-    sensing, :mod:`~agile_cell.actions.population.divergence`; bin parts' ``in_bin`` follow at once).
-    ``drone_ready`` is always sensed true: a ``ship_box`` waits for the drone itself, and false would
-    make every shipping goal unreachable. The arm is at the station nearest its rail position.
+    No predicate is marked sensed (``update_sensed_predicates``): the action interfaces' effects keep the KB in step
+    while a plan runs, and the world is re-sensed whenever it may differ (at the start, and after a failure or
+    cancel, once every action has stopped), so sensing never fights the effects of a running action. In between, the
+    sensors are watched (continuous sensing, :mod:`~agile_cell.actions.population.divergence`; bin parts' ``in_bin``
+    follow at once). ``drone_ready`` is always sensed true: a ``ship_box`` waits for the drone itself, and false
+    would make every shipping goal unreachable. The arm is at the station nearest its rail position.
 
-    Box contents (strays, quality control, moves of the belt back), places found impossible, and
-    insufficient products: see the package docstring (:mod:`agile_cell.actions.population`).
+    Box contents (strays, quality control, moves of the belt back), places found impossible, insufficient
+    products: see :mod:`agile_cell.actions.population`; products wanted upside down: :mod:`~agile_cell.actions.orders`.
     """
 
     def __init__(self, config: KnowledgePopulationConfig, layout: CellLayout, durations: Durations) -> None:
@@ -551,6 +550,8 @@ class KnowledgePopulationNode:
             removed += old
         if self.book.unassigned:
             rospy.logwarn("%s: no free box for %s", rospy.get_name(), ", ".join(self.book.unassigned))
+        for slot in (s for s in self.book.turned_upright if s in added):
+            rospy.logwarn("%s: %s", rospy.get_name(), upright_note(slot))
         self._publish_model()
         knowledge = order_knowledge(added)
         updates = removal_updates(Instance("slot", s.name) for s in removed)
