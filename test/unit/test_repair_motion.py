@@ -103,6 +103,19 @@ def test_a_held_part_is_discarded_from_every_station_at_its_discard_point(statio
         assert model.clearance_m(q, taken.nominal_grasp) >= 0.0
 
 
+@pytest.mark.parametrize("station", ["bin3", "bin5"])
+def test_the_widest_part_is_discarded_beside_the_point_where_nothing_is_clear_at_it(station):
+    """A pulley (0.1125 m radius) held from a box: no release at bin3's and bin5's discard points
+    is clear, one 5 cm along x is (a stuck pulley ended a run of GEAR's qual1a)."""
+    taken = take_out(station, station, "pulley_part", motion.TAKE_SAMPLE_XY_IN_BOX)
+    discard = motion.plan_discard(taken.lift.end, taken.nominal_grasp, station, [clearance.box_frame_at(station)])
+    x, y, _ = layout.discard_point(station)
+    shift = discard.release_part_pose[0, 3] - x
+    assert min(abs(shift - s) for s in motion.DISCARD_X_SHIFTS_M) == pytest.approx(0.0, abs=1e-9)
+    assert discard.release_part_pose[1, 3] == pytest.approx(y)
+    assert layout.BIN_X_M + layout.BIN_DEPTH_M / 2 < x + shift - part_shape("pulley_part").check_radius_m
+
+
 def test_an_unknown_station_has_no_discard_point(taken_out):
     taken = taken_out["bin3"]
     with pytest.raises(motion.MotionError, match="unknown arm station"):

@@ -815,6 +815,10 @@ DISCARD_RELEASE_HEIGHTS_M: Tuple[float, ...] = (layout.DISCARD_RELEASE_Z_M, layo
 #: Turns of the held part about the vertical tried at a discard point (its yaw there does not matter;
 #: a part held off-centre or tilted may be clear only at another wrist angle).
 DISCARD_YAW_TURNS_RAD: Tuple[float, ...] = (0.0, math.pi / 2, -math.pi / 2, math.pi)
+#: Shifts along x of the discard point tried in turn when nothing is clear at it: still between the
+#: rail's body and the bins, for the widest part (a pulley, 0.1125 m radius, was clear at bin3's and
+#: bin5's stations only 5 cm toward either, and a stuck pulley ended the run).
+DISCARD_X_SHIFTS_M: Tuple[float, ...] = (0.0, 0.05, -0.05)
 
 
 @dataclass(frozen=True, eq=False)
@@ -871,8 +875,9 @@ def plan_discard(q_now7: Sequence[float], grasp: GraspOffset, station_name: str,
     The arm stays at its rail position (a discard point lies beside its station), else goes to the
     station's; the part is held level, with its current yaw or turned by ``DISCARD_YAW_TURNS_RAD``
     (where a discarded part lies does not matter), ``DISCARD_RELEASE_HEIGHTS_M`` above the floor
-    (the lowest clear one), first found first taken. ``box_poses_world``: shipping boxes to keep clear of. Raises MotionError when
-    no clear motion exists (unknown station, out of reach).
+    (the lowest clear one), then at the point shifted by ``DISCARD_X_SHIFTS_M``, first found first
+    taken. ``box_poses_world``: shipping boxes to keep clear of. Raises MotionError when no clear
+    motion exists (unknown station, out of reach).
     """
     q_now = _checked_q7(q_now7)
     if station_name not in layout.BIN_NAMES:
@@ -883,10 +888,10 @@ def plan_discard(q_now7: Sequence[float], grasp: GraspOffset, station_name: str,
     yaw = math.atan2(float(held_now[1, 0]), float(held_now[0, 0]))
     x, y, floor_z = layout.discard_point(station_name)
     station_rail = ARM_STATIONS.get(station_name, rail)
-    tries = [(r, height, turn) for r in dict.fromkeys((rail, station_rail)) for turn in DISCARD_YAW_TURNS_RAD
-             for height in DISCARD_RELEASE_HEIGHTS_M]
-    for try_rail, height, turn in tries:
-        part_pose = translation((x, y, floor_z + height)) @ rotation_about_z(yaw + turn)
+    tries = [(shift, r, height, turn) for shift in DISCARD_X_SHIFTS_M for r in dict.fromkeys((rail, station_rail))
+             for turn in DISCARD_YAW_TURNS_RAD for height in DISCARD_RELEASE_HEIGHTS_M]
+    for shift, try_rail, height, turn in tries:
+        part_pose = translation((x + shift, y, floor_z + height)) @ rotation_about_z(yaw + turn)
         release_face = grasp.face_pose_for(part_pose)
         for q_release in ik_candidates(release_face, try_rail, q_now):
             if not checker.is_clear(q_release, grasp):
