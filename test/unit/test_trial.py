@@ -8,6 +8,7 @@ import textwrap
 
 import pytest
 
+from agile_cell.sim import trial as trial_module
 from agile_cell.sim.errors import SimError, TrialError
 from agile_cell.sim.trial import (
     DEFAULT_SHIPPING_BOXES, BoxStart, OrderSpec, PartPlacement, ProductSpec, Trial,
@@ -175,6 +176,19 @@ def test_random_seed_draws_unique_ids_deterministically():
     assert names == [p.name for p in second.bin_parts]
     assert names != ["disk_part_1", "disk_part_2", "disk_part_3"] and len(set(names)) == 3
     assert all(0 <= int(name.rsplit("_", 1)[1]) < 150 for name in names)
+
+
+def test_random_seed_gives_gears_own_ids_so_its_faulty_products_name_bin_parts():
+    """GEAR 2018's qual1b (seed 4) makes piston_rod_part_91, gear_part_104 and gear_part_77 faulty,
+    its sample_not_enough_products and example_custom_config (seed 1) disk_part_126, disk_part_72,
+    piston_rod_part_57 and piston_rod_part_45: with GEAR's draw each is among the first parts of its
+    type, i.e. one of the parts the file puts in the bins."""
+    assert set(trial_module.GEAR_PRODUCT_ORDER) == set(trial_module.PRODUCT_TYPES)
+    four, one = trial_module.gear_random_ids(4), trial_module.gear_random_ids(1)
+    assert [four["piston_rod_part"][7], four["gear_part"][0], four["gear_part"][4]] == [91, 104, 77]
+    assert [one["disk_part"][1], one["disk_part"][4], one["piston_rod_part"][0], one["piston_rod_part"][2]] == [
+        126, 72, 57, 45]
+    assert sorted(i for ids in four.values() for i in ids) == list(range(150))
 
 
 def test_orders_sorted_by_time_condition_based_last_and_updates_keep_shipment_types():

@@ -37,7 +37,8 @@ Frames and conventions (metres, radians, rpy = fixed-axis X-Y-Z as in SDF):
 * Model names: ``<type>_<id>``, ids per type from 1 in bin order (bin1..bin5; in a bin, grid
   types in file order, grid x-major as ARIAC, then ``extra_models`` in file order). With
   ``random_seed`` the ids are drawn, unique across types, from ``range(0, 150)`` (30 per type),
-  as ARIAC does; the stream is this module's, not ARIAC's.
+  exactly as GEAR 2018 draws them (:func:`gear_random_ids`), so a trial file's ``faulty_products``
+  name the parts GEAR would make faulty (qual1b's ``piston_rod_part_91`` is its eighth rod).
 """
 from __future__ import annotations
 
@@ -73,6 +74,7 @@ BOX_INNER_HALF_Y_M = SHIPPING_BOX_OUTER_M[1] / 2.0 - BOX_WALL_MARGIN_M   # 0.32
 GEAR_BIN_DEPTH_M = 0.25                   # GEAR 2018 gear.py's bin_depth and bin_width: the grid
 GEAR_BIN_WIDTH_M = 0.35                   # origin only (the floor is BIN_DEPTH_M x BIN_WIDTH_M)
 BIN_GRID_ORIGIN_XY: Tuple[float, float] = (-GEAR_BIN_DEPTH_M / 2.0, -GEAR_BIN_WIDTH_M / 2.0)
+GEAR_PRODUCT_ORDER: Tuple[str, ...] = ("disk_part", "gasket_part", "gear_part", "piston_rod_part", "pulley_part")
 RANDOM_ID_POOL_SIZE = 150
 RANDOM_IDS_PER_TYPE = 30
 
@@ -647,10 +649,7 @@ class _TrialParser:
         counts: Counter = Counter()
         ids_by_type: Dict[str, List[int]] = {}
         if random_seed is not None:
-            pool = list(range(RANDOM_ID_POOL_SIZE))
-            random.Random(random_seed).shuffle(pool)
-            ids_by_type = {product_type: pool[index * RANDOM_IDS_PER_TYPE:(index + 1) * RANDOM_IDS_PER_TYPE]
-                           for index, product_type in enumerate(PRODUCT_TYPES)}
+            ids_by_type = gear_random_ids(random_seed)
         names = []
         for product_type in types:
             index = counts[product_type]
@@ -802,6 +801,23 @@ class _TrialParser:
                     raise self.fail(position_key, f"{other.name} already starts at {position}")
             boxes.append(BoxStart(name, position))
         return tuple(boxes)
+
+
+def gear_random_ids(seed: int) -> Dict[str, List[int]]:
+    """GEAR 2018's model ids per type for ``random_seed`` ``seed``: its ``gear.py`` seeds Python's
+    generator, draws ``random.sample(range(150), 150)`` and hands 30 ids to each of its
+    ``possible_products`` in turn. GEAR ran under Python 2, whose ``sample`` picks index
+    ``int(random() * (n - i))`` from a shrinking pool; the same Mersenne Twister (seeded alike from
+    an integer) gives the same ``random()`` stream here, so the ids are GEAR's."""
+    rng = random.Random(seed)
+    pool = list(range(RANDOM_ID_POOL_SIZE))
+    drawn = []
+    for i in range(RANDOM_ID_POOL_SIZE):
+        j = int(rng.random() * (RANDOM_ID_POOL_SIZE - i))
+        drawn.append(pool[j])
+        pool[j] = pool[RANDOM_ID_POOL_SIZE - i - 1]
+    return {product_type: drawn[index * RANDOM_IDS_PER_TYPE:(index + 1) * RANDOM_IDS_PER_TYPE]
+            for index, product_type in enumerate(GEAR_PRODUCT_ORDER)}
 
 
 def _grid_to_bin(xyz_in_grid: Vec3) -> Vec3:
