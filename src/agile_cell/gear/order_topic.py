@@ -42,12 +42,6 @@ class OrderTopic(rospy.SubscribeListener):
             self._announced.append(message)
             self.publisher.publish(message)
 
-    @property
-    def announced(self) -> List[Order]:
-        """Every order published so far, in order."""
-        with self._lock:
-            return list(self._announced)
-
     def peer_subscribe(self, topic_name: str, topic_publish: Callable[[Order], None],
                        peer_publish: Callable[[Order], None]) -> None:
         """rospy: a subscriber connected; send it what was announced before."""

@@ -647,9 +647,7 @@ class _TrialParser:
 
     def model_names(self, types: Sequence[str], random_seed: Optional[int]) -> List[str]:
         counts: Counter = Counter()
-        ids_by_type: Dict[str, List[int]] = {}
-        if random_seed is not None:
-            ids_by_type = gear_random_ids(random_seed)
+        ids_by_type = gear_random_ids(random_seed) if random_seed is not None else {}
         names = []
         for product_type in types:
             index = counts[product_type]
