@@ -10,6 +10,9 @@ sim seconds each:
 1. *profiled*: every part of :meth:`CellLoop.spin_once` timed (wrapped on the instance), one
    line per part as a share of the loop's step time;
 2. *timed*: the same loop unwrapped at ``real_time_factor`` 0, the figure of the last line;
+   the CPU time it took, of the node and of the listener processes, per sim second: on a
+   machine whose cores are all busy, sim-s per wall-s cannot exceed the cores over their sum
+   (the listeners stand for the clients: every message the node sends, one of them reads);
 3. *bare*: a second cell of the same trial (same bodies, same engine settings) stepped by
    ``pybullet.stepSimulation`` alone.
 
@@ -166,6 +169,16 @@ def bare_pybullet(trial_path: str, physics_dt_s: float, sim_s: float) -> float:
         return steps * physics_dt_s / (time.perf_counter() - start)
 
 
+def process_cpu_s(pid: int) -> float:
+    """User + system CPU seconds of process ``pid`` so far (all its threads; 0 once it is gone)."""
+    try:
+        with open(f"/proc/{pid}/stat", encoding="ascii") as stat:
+            fields = stat.read().rsplit(")", 1)[1].split()
+    except OSError:
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")   # utime, stime
+
+
 def _stop(processes: Sequence[subprocess.Popen], timeout_s: float = 10.0) -> None:
     """SIGTERM, then SIGKILL what has not ended within ``timeout_s``."""
     for process in processes:
@@ -207,6 +220,11 @@ def _cell_topics() -> List[str]:
     return sorted(topic for topic, nodes in publishers
                   if f"/{NODE_NAME}" in nodes and not topic.startswith(f"/{NODE_NAME}/")
                   and topic != "/rosout")
+
+
+def _cpu_now(listeners: Sequence[subprocess.Popen]) -> Tuple[float, float, float]:
+    """CPU seconds so far: (this process, its simulation thread, the listener processes)."""
+    return (time.process_time(), time.thread_time(), sum(process_cpu_s(proc.pid) for proc in listeners))
 
 
 def _all_connected(topics: Sequence[str], clients: int) -> bool:
@@ -257,7 +275,9 @@ def bench(trial_path: str, sim_s: float, cprofile_rows: int, clients: int,
             profiler = cProfile.Profile() if cprofile_rows else None
             if profiler is not None:
                 profiler.enable()
+            cpu_before = _cpu_now(listeners)
             timed_wall_s = run_loop(node, sim_s)
+            cpu = [after - before for after, before in zip(_cpu_now(listeners), cpu_before)]
             if profiler is not None:
                 profiler.disable()
         finally:
@@ -276,6 +296,10 @@ def bench(trial_path: str, sim_s: float, cprofile_rows: int, clients: int,
     factor = sim_s / timed_wall_s
     lines.append(f"bare PyBullet, same bodies: {bare_factor:.2f} x real time; the node reaches "
                  f"{factor / bare_factor:.2f} of it")
+    node_cpu, thread_cpu, listener_cpu = (value / sim_s for value in cpu)
+    lines.append(f"CPU per sim-s in the timed phase: the node {node_cpu:.3f} s (its simulation thread "
+                 f"{thread_cpu:.3f}), the listeners {listener_cpu:.3f} s; at real_time_factor 10 they "
+                 f"would need {10.0 * (node_cpu + listener_cpu):.1f} cores ({os.cpu_count()} here)")
     if profiler is not None:
         stream = _Lines()
         pstats.Stats(profiler, stream=stream).sort_stats("tottime").print_stats(cprofile_rows)
