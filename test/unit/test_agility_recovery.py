@@ -1,6 +1,6 @@
 """Agility: giving up slots no good part is left for (insufficient products), pure logic."""
 from agile_cell.actions.orders import Slot
-from agile_cell.actions.population.knowledge import short_slots
+from agile_cell.actions.population.knowledge import bridging_slots, short_slots
 
 Q = (0.0, 0.0, 0.0, 1.0)
 
@@ -34,3 +34,29 @@ def test_filled_slots_and_shipped_boxes_need_no_part():
 
 def test_a_type_with_no_part_at_all_gives_up_every_open_slot_of_it():
     assert names(short_slots(SLOTS, [], {"disk_part": 6}, ["box_a", "box_b"])) == ["g0"]
+
+
+def rod(name, box, x_m):
+    return Slot(name, box, f"{box}_shipment", "piston_rod_part", (x_m, -0.2, 0.0), Q)
+
+
+# GEAR's sample_not_enough_products: three 11 cm rods 10 cm apart in each of two shipments
+RODS = [rod("a0", "box_a", 0.1), rod("a1", "box_a", -0.1), rod("a5", "box_a", 0.0),
+        rod("b0", "box_b", 0.1), rod("b1", "box_b", -0.1), rod("b5", "box_b", 0.0)]
+
+
+def test_a_slot_whose_product_would_bridge_two_others_is_given_up_first():
+    assert bridging_slots(RODS) == {"a5", "b5"}
+    # four rods for six slots: each box gets the two that lie on its floor
+    assert sorted(names(short_slots(RODS, [], {"piston_rod_part": 4}, ["box_a", "box_b"]))) == ["a5", "b5"]
+    # one short: the later box's bridging slot
+    assert names(short_slots(RODS, [], {"piston_rod_part": 5}, ["box_a", "box_b"])) == ["b5"]
+    # three short: then the later box, last slot first
+    assert sorted(names(short_slots(RODS, [], {"piston_rod_part": 3}, ["box_a", "box_b"]))) == ["a5", "b1", "b5"]
+
+
+def test_slots_apart_or_touching_one_other_do_not_bridge():
+    pair = [rod("a0", "box_a", 0.1), rod("a1", "box_a", 0.0), rod("a2", "box_a", -0.2)]
+    assert bridging_slots(pair) == set()
+    # the same poses in two boxes overlap nothing across the boxes
+    assert bridging_slots([rod("a0", "box_a", 0.0), rod("b0", "box_b", 0.0), rod("c0", "box_c", 0.0)]) == set()

@@ -1,7 +1,7 @@
 """Parts' real footprints: a piston rod is long and thin, not a 0.08 m disc."""
 import math
 
-from agile_cell.sim.footprints import footprint, outside_by_m, overlap_depth_m
+from agile_cell.cell.footprints import footprint, outside_by_m, overlap_depth_m
 
 
 def test_parallel_piston_rods_5_cm_apart_do_not_overlap_crossed_ones_do():

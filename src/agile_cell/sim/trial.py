@@ -56,7 +56,7 @@ from agile_cell.cell.layout import (
 from agile_cell.cell.parts import PART_SHAPES, PART_TYPES
 from agile_cell.cell.poses import Quat, Vec3, rpy_to_quat
 from agile_cell.sim.errors import TrialError
-from agile_cell.sim.footprints import footprint, outside_by_m, overlap_depth_m
+from agile_cell.cell.footprints import footprint, outside_by_m, overlap_depth_m
 from agile_cell.sim.expression import evaluate_expression
 from agile_cell.sim.part_moves import PartMove, parse_part_moves
 

@@ -22,6 +22,8 @@ from dataclasses import dataclass, field
 from typing import Callable, Dict, FrozenSet, Iterable, List, Mapping, Optional, Sequence, Set, Tuple
 
 from agile_cell.cell import naming
+from agile_cell.cell.footprints import footprint, overlap_depth_m
+from agile_cell.cell.poses import yaw_of_quat
 from agile_cell.actions.cell_model import BeltModel, CellLayout, Durations
 from agile_cell.actions.box_contents import Stray
 from agile_cell.actions.errors import PopulationError
@@ -392,6 +394,29 @@ def removal_updates(instances: Iterable[Instance]) -> List[Update]:
 
 # ---- insufficient products ------------------------------------------------------------------------
 
+#: a slot whose footprint overlaps at least this many other slots of its box (each by more than
+#: :data:`SLOT_OVERLAP_TOLERANCE_M`) gets a product that rests on theirs, not on the box's floor:
+#: one that touches no floor is not in the box (ARIAC, and the cell's box contents). GEAR's
+#: sample_not_enough_products puts three 11 cm piston rods 10 cm apart: the middle one bridged the
+#: other two and the drone took that box with 5 of its 6 products.
+BRIDGING_OVERLAPS = 2
+SLOT_OVERLAP_TOLERANCE_M = 0.002
+
+
+def bridging_slots(slots: Sequence[Slot]) -> Set[str]:
+    """Names of the slots whose product would lie on the products of two or more other slots of
+    its box (their real footprints overlap it): see :data:`BRIDGING_OVERLAPS`."""
+    outlines = [(slot, footprint(slot.type, slot.xyz[0], slot.xyz[1], yaw_of_quat(slot.quat))) for slot in slots]
+    bridging: Set[str] = set()
+    for slot, outline in outlines:
+        overlaps = sum(1 for other, other_outline in outlines
+                       if other is not slot and other.box == slot.box
+                       and overlap_depth_m(outline, other_outline) > SLOT_OVERLAP_TOLERANCE_M)
+        if overlaps >= BRIDGING_OVERLAPS:
+            bridging.add(slot.name)
+    return bridging
+
+
 def short_slots(slots: Sequence[Slot], filled: Iterable[str], supply_by_type: Mapping[str, int],
                 ship_order: Sequence[str], shipped: Iterable[str] = ()) -> List[Slot]:
     """Slots no good part is left for (ARIAC's insufficient-products case), to give up so that the
@@ -399,12 +424,15 @@ def short_slots(slots: Sequence[Slot], filled: Iterable[str], supply_by_type: Ma
 
     ``supply_by_type``: good parts of each type still available (in bins and not excluded, plus
     the one held). For every type whose open slots (not ``filled``, box not ``shipped``) outnumber
-    its supply, the surplus is given up from the box the drone takes last (``ship_order``: first
-    shipped first), last slot first, so the earlier shipments stay complete.
+    its supply, the surplus is given up: first the open slots whose product would bridge others
+    (:func:`bridging_slots`: it would not count, and its part scores in another box), then from
+    the box the drone takes last (``ship_order``: first shipped first), last slot first, so the
+    earlier shipments stay complete.
     """
     done = set(filled)
     gone = set(shipped)
     rank = {box: index for index, box in enumerate(ship_order)}
+    bridging = bridging_slots(slots)
     open_by_type: Dict[str, List[Slot]] = {}
     for slot in slots:
         if slot.name not in done and slot.box not in gone:
@@ -414,7 +442,8 @@ def short_slots(slots: Sequence[Slot], filled: Iterable[str], supply_by_type: Ma
         surplus = len(open_slots) - max(int(supply_by_type.get(part_type, 0)), 0)
         if surplus <= 0:
             continue
-        ordered = sorted(enumerate(open_slots), key=lambda item: (rank.get(item[1].box, len(rank)), item[0]))
+        ordered = sorted(enumerate(open_slots), key=lambda item: (item[1].name in bridging,
+                                                                  rank.get(item[1].box, len(rank)), item[0]))
         short += [slot for _, slot in ordered[-surplus:]]
     return short
 

@@ -2,7 +2,8 @@
 
 A cylinder's footprint is its circle (a 24-gon here), a box-shaped part's (piston rod, gasket) its
 rectangle turned by the part's yaw. The trial loader uses them to say whether a part lies inside a
-bin or a box and whether two parts overlap. Pure python.
+bin or a box and whether two parts overlap; the knowledge population, which order slots are
+physically in each other's way. Pure python.
 """
 from __future__ import annotations
 
