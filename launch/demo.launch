@@ -74,9 +74,9 @@
   <!-- Dispatch each action as soon as the plan's causal order allows (the esterel edges), not at
        its planned start time: an action that ran shorter than planned does not leave the arm idle. -->
   <param name="/rosplan_plan_dispatcher/wait_for_planned_start" value="false"/>
-  <!-- A quality-control check waits out a sensor blackout (cell_actions' ~max_blackout_s, 60 s)
+  <!-- A quality-control check waits out a sensor blackout (cell_actions' ~max_blackout_s, 90 s)
        instead of failing at its usual timeout (0.3 s x 2 + 5 s): the rest of the plan goes on. -->
-  <param name="/rosplan_plan_dispatcher/action_timeout_extra_s" value="qc_check:60"/>
+  <param name="/rosplan_plan_dispatcher/action_timeout_extra_s" value="qc_check:90"/>
   <!-- Continuous sensing: the population watches the sensors and says when the world differs from
        the knowledge base where the running plan relies on it; the loop then replans. -->
   <param name="/rosplan_planning_loop/world_change_topic" value="/knowledge_population/world_changed"/>

@@ -1,11 +1,12 @@
 """The repair part of the model (Agility): box contents as strays, the repair operators' effects and
 durations, quality control before shipping, and LPG's plans for a repair (checked by the validator)."""
+import math
 import os
 import subprocess
 
 import pytest
 
-from agile_cell.actions.box_contents import BLOCKING_DISTANCE_M, BoxWatch, Product, Stray, read_box
+from agile_cell.actions.box_contents import BLOCKING_DISTANCE_M, BoxWatch, Product, Stray, liftable, read_box
 from agile_cell.actions.orders import Slot
 from agile_cell.actions.population.knowledge import (
     add_updates, backward_moves, needs_backward_moves, order_knowledge, part_knowledge, sensed_knowledge,
@@ -94,6 +95,24 @@ def test_a_good_product_placed_where_a_faulty_one_was_taken_out_fills_the_slot_w
     assert good.filled == {"s0"} and not good.strays
     watch.taken_out("stray_9")                # unknown: nothing happens
     assert watch.read(BOX, SLOTS, [disk]).filled == {"s0"}
+
+def test_a_product_lying_upside_down_is_stuck_not_a_stray_and_its_slot_is_lost():
+    # a disk dropped into the box landed upside down on s0, another lies 40 deg over: no pick lifts them
+    flipped = Product("disk_part", (-0.1, -0.2, 0.0), rpy_to_quat(math.pi, 0.0, 0.0))
+    tilted = Product("disk_part", (0.1, 0.05, 0.0), rpy_to_quat(math.radians(40.0), 0.0, 0.0))
+    pulley = Product("pulley_part", (0.0, 0.22, 0.0), rpy_to_quat(math.radians(20.0), 0.0, 0.0))   # liftable
+    assert not liftable(flipped.quat) and not liftable(tilted.quat) and liftable(pulley.quat)
+    watch = BoxWatch()
+    reading = watch.read(BOX, SLOTS, [flipped, tilted, pulley])
+    assert [s.xyz for s in reading.stuck] == [flipped.xyz, tilted.xyz]
+    assert reading.lost == {"s0"} and reading.blocked == {"s2"}
+    assert [s.type for s in reading.strays] == ["pulley_part"] and reading.strays[0].blocks == "s2"
+    assert watch.lost_slots() == {"s0"} and set(watch.strays) == {reading.strays[0].name}
+    names = [s.name for s in reading.stuck]
+    again = watch.read(BOX, SLOTS, [flipped, tilted])          # the pulley taken out
+    assert [s.name for s in again.stuck] == names and not again.strays and again.lost == {"s0"}
+    assert not watch.read(BOX, SLOTS, []).stuck and watch.lost_slots() == set()
+
 
 # ---- knowledge ----------------------------------------------------------------------------------------------
 

@@ -111,3 +111,23 @@ orders:
       disk_2: {type: disk_part, pose: {xyz: [-0.09, 0.2, 0], rpy: [0, 0, 0]}}
       disk_3: {type: disk_part, pose: {xyz: [0.09, 0.2, 0], rpy: [0, 0, 0]}}
 """
+
+
+def test_a_product_that_would_rest_on_two_others_does_not_count_toward_the_maximum():
+    # GEAR's sample_not_enough_products: 3 rods 10 cm apart (11 cm long) and 3 disks per shipment,
+    # two shipments, 4 rods: each shipment can count 2 rods, the middle one bridges the others
+    rods = "\n".join(f"      r{i}: {{type: piston_rod_part, pose: {{xyz: [{x}, -0.2, 0], rpy: [0, 0, 0]}}}}"
+                     for i, x in enumerate((0.1, -0.1, 0.0)))
+    disks = "\n".join(f"      d{i}: {{type: disk_part, pose: {{xyz: [{x}, 0.15, 0], rpy: [0, 0, 0]}}}}"
+                      for i, x in enumerate((0.15, -0.15, 0.0)))
+    text = ("options: {insert_models_over_bins: true}\norders:\n  order_0:\n    announcement_condition: time\n"
+            "    announcement_condition_value: 0.0\n"
+            "    shipment_count: 2\n    products:\n" + rods + "\n" + disks + "\n"
+            "models_over_bins:\n  bin1:\n    models:\n      disk_part:\n        xyz_start: [0.1, 0.1, 0.0]\n"
+            "        xyz_end: [0.3, 0.3, 0.0]\n        rpy: [0, 0, 0]\n        num_models_x: 2\n"
+            "        num_models_y: 3\n"
+            "  bin5:\n    models:\n      piston_rod_part:\n        xyz_start: [0.1, 0.1, 0.0]\n"
+            "        xyz_end: [0.3, 0.3, 0.0]\n        rpy: [0, 0, 0]\n        num_models_x: 2\n"
+            "        num_models_y: 2\n")
+    # shipment 0: 2 rods + 3 disks, shipment 1: 2 rods + 3 disks; no bonus (2 points a product)
+    assert achievable_score(load_trial_text(text)) == 10 * 2.0

@@ -7,16 +7,24 @@ nearest first. Every other product is a :class:`Stray`: misplaced (its type is
 ordered but it fills no slot), unwanted (no slot of its type), or faulty. A stray *blocks* the
 slot whose place it occupies (the nearest slot within :data:`BLOCKING_DISTANCE_M` that it does
 not fill): that slot is neither filled nor free until the stray is taken out.
+
+A product lying too far over to be picked (its axis tilted past the pick's limit,
+``kinematics.motion.MAX_PART_TILT_RAD``: upside down after a drop, say) is *stuck*, not a stray:
+no action can take it out, so it ships with its box, and the slot whose place it occupies is
+*lost* (nothing can be put there). Counted as a stray it held its box back for ever: every
+station's take-out failed and the loop gave up (GEAR's qual2b, a dropped disk landing upside down).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Dict, FrozenSet, List, Optional, Sequence, Set, Tuple
 
 from agile_cell.actions.orders import Slot
 from agile_cell.cell.naming import FAULTY_KIND, stray_name
 from agile_cell.cell.pose_rules import orientation_ok, position_ok
-from agile_cell.cell.poses import Quat, Vec3, planar_distance
+from agile_cell.cell.poses import Quat, Vec3, planar_distance, rotate_vector
+from agile_cell.kinematics.motion import MAX_PART_TILT_RAD
 
 #: A stray this close (xy, box frame) to a slot's position occupies its place (a part's footprint
 #: radius is 0.04-0.07 m; two parts closer than this would touch).
@@ -70,12 +78,21 @@ class BoxReading:
     Attributes:
         filled: the slots a good product fills at its pose.
         blocked: the slots a stray occupies (neither filled nor free).
-        strays: every other product, named (known ones keep their names).
+        strays: every other product the arm can take out, named (known ones keep their names).
+        stuck: the products it cannot (see the module docstring), named as strays are.
+        lost: the slots a stuck product occupies.
     """
 
     filled: FrozenSet[str]
     blocked: FrozenSet[str]
     strays: Tuple[Stray, ...]
+    stuck: Tuple[Stray, ...] = ()
+    lost: FrozenSet[str] = frozenset()
+
+
+def liftable(quat: Quat) -> bool:
+    """A product at this orientation (box frame) can be picked: its axis within the pick's tilt limit."""
+    return rotate_vector(quat, (0.0, 0.0, 1.0))[2] >= math.cos(MAX_PART_TILT_RAD)
 
 
 def is_faulty(product: Product, faulty_xy: Sequence[Sequence[float]]) -> bool:
@@ -121,6 +138,7 @@ def read_box(box: str, slots: Sequence[Slot], products: Sequence[Product],
             blocked[name] = index
     blocks_of = {index: name for name, index in blocked.items()}
     strays: List[Stray] = []
+    stuck: List[Stray] = []
     taken: Set[str] = set()
     for index in rest:
         product = products[index]
@@ -129,9 +147,11 @@ def read_box(box: str, slots: Sequence[Slot], products: Sequence[Product],
             name = stray_name(next_index)
             next_index += 1
         taken.add(name)
-        strays.append(Stray(name, box, product.type, is_faulty(product, faulty_xy), blocks_of.get(index, ""),
-                            tuple(product.xyz), tuple(product.quat)))
-    return BoxReading(frozenset(filled), frozenset(blocked), tuple(strays)), next_index
+        (strays if liftable(product.quat) else stuck).append(
+            Stray(name, box, product.type, is_faulty(product, faulty_xy), blocks_of.get(index, ""),
+                  tuple(product.xyz), tuple(product.quat)))
+    lost = frozenset(stray.blocks for stray in stuck if stray.blocks)
+    return BoxReading(frozenset(filled), frozenset(blocked) - lost, tuple(strays), tuple(stuck), lost), next_index
 
 
 def _known_name(box: str, product: Product, known: Sequence[Stray], taken: Set[str]) -> Optional[str]:
@@ -156,6 +176,7 @@ class BoxWatch:
     def __init__(self) -> None:
         self.faulty_xy: Dict[str, List[Vec3]] = {}
         self.strays: Dict[str, Stray] = {}
+        self.stuck: Dict[str, Tuple[Stray, ...]] = {}      # box -> its stuck products, as last read
         self._next_index = 1
 
     def quality_control(self, box: str, faulty_xy: Sequence[Sequence[float]]) -> List[Vec3]:
@@ -179,9 +200,14 @@ class BoxWatch:
         faulty = [xy for xy in self.faulty_xy.get(box, [])
                   if any(planar_distance(xy, p.xyz) <= FAULTY_MATCH_M for p in products)]
         self.faulty_xy[box] = faulty
-        known = [s for s in self.strays.values() if s.box == box]
+        known = [s for s in self.strays.values() if s.box == box] + list(self.stuck.get(box, ()))
         reading, self._next_index = read_box(box, slots, products, faulty, known, self._next_index)
         for stray in known:
-            del self.strays[stray.name]
+            self.strays.pop(stray.name, None)
         self.strays.update({s.name: s for s in reading.strays})
+        self.stuck[box] = reading.stuck
         return reading
+
+    def lost_slots(self) -> Set[str]:
+        """The slots a stuck product occupies, in every box as last read."""
+        return {stray.blocks for stuck in self.stuck.values() for stray in stuck if stray.blocks}

@@ -53,3 +53,23 @@ def overlap_depth_m(a: Sequence[Point], b: Sequence[Point]) -> float:
 def outside_by_m(polygon: Sequence[Point], half_x_m: float, half_y_m: float) -> float:
     """How far ``polygon`` reaches past the rectangle |x| <= half_x, |y| <= half_y (<= 0: inside)."""
     return max(max(abs(x) - half_x_m, abs(y) - half_y_m) for x, y in polygon)
+
+
+#: a part whose footprint overlaps those of at least this many others on its floor (each by more
+#: than :data:`OVERLAP_TOLERANCE_M`) rests on them and touches no floor: in a shipping box it does
+#: not count (ARIAC, and the cell's box contents)
+BRIDGING_OVERLAPS = 2
+OVERLAP_TOLERANCE_M = 0.002
+#: (part type, x m, y m, yaw rad) of a part lying flat on a floor
+Placement = Tuple[str, float, float, float]
+
+
+def bridging(placements: Sequence[Placement]) -> List[int]:
+    """Indices of the ``placements`` (all on one floor) whose part would lie on the parts of two or
+    more of the others (:data:`BRIDGING_OVERLAPS`). GEAR's sample_not_enough_products puts three 11 cm
+    piston rods 10 cm apart in a box: the middle one bridges the other two."""
+    outlines = [footprint(*placement) for placement in placements]
+    return [index for index, outline in enumerate(outlines)
+            if sum(1 for other_index, other in enumerate(outlines)
+                   if other_index != index and overlap_depth_m(outline, other) > OVERLAP_TOLERANCE_M)
+            >= BRIDGING_OVERLAPS]

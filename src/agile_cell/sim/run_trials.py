@@ -3,7 +3,8 @@
 Columns: trial, game score / achievable maximum, total process time (sim s), replans, wall time
 (s). The achievable maximum is ARIAC's score of the shipments the bins can fill (:func:`achievable_score`):
 every shipment complete when there are enough good parts the arm can reach, otherwise the
-products that are left, taken in announcement order, without the all-products bonus. A benchmark (one trial
+products that are left, taken in announcement order, without the all-products bonus; a product
+that would rest on two others of its box (``cell.footprints.bridging``) never counts. A benchmark (one trial
 after another through ``scripts/run_demo.sh``), not a CI test. No ROS imports: it reads the
 trials with :mod:`agile_cell.sim.trial` and each run's ``kpi.json``.
 """
@@ -20,6 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Dict, List, Optional, Sequence
 
+from agile_cell.cell.footprints import bridging
 from agile_cell.sim.scorer import (ALL_PRODUCTS_BONUS_FACTOR, PRODUCT_ORIENTATION_POINTS, PRODUCT_POSITION_POINTS,
                                    PRODUCT_PRESENCE_POINTS)
 from agile_cell.sim.trial import Trial, load_trial
@@ -55,8 +57,9 @@ def achievable_score(trial: Trial, pickable: Optional[Pickable] = None) -> float
     total = 0.0
     for base in trial.base_orders():
         products = trial.order_versions(base.order_id)[-1].products
+        lying_over = set(bridging([(p.type, p.xyz[0], p.xyz[1], p.rpy[2]) for p in products]))
         for _ in range(max(spec.shipment_count for spec in trial.order_versions(base.order_id))):
-            wanted = Counter(p.type for p in products)
+            wanted = Counter(p.type for index, p in enumerate(products) if index not in lying_over)
             filled = {k: min(n, left[k]) for k, n in wanted.items()}
             left.subtract(filled)
             count = sum(filled.values())

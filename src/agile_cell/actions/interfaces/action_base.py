@@ -56,7 +56,7 @@ class SharedCell:
     """
 
     def __init__(self, io: CellIO, layout: CellLayout, prefetch: bool = True,
-                 timeouts: DispatchTimeouts = DispatchTimeouts(), max_blackout_s: float = 60.0) -> None:
+                 timeouts: DispatchTimeouts = DispatchTimeouts(), max_blackout_s: float = 90.0) -> None:
         self.io = io
         self.layout = layout
         self.timeouts = timeouts

@@ -56,7 +56,7 @@ class CellActionsConfig:
     resense_timeout_s: float = seconds(10.0)
     setup_timeout_s: float = seconds(120.0)
     plan_dispatcher: str = text("/rosplan_plan_dispatcher", empty_is_default=True)
-    max_blackout_s: float = seconds(60.0)
+    max_blackout_s: float = seconds(90.0)
 
     @classmethod
     def from_params(cls, get_param: GetParam = rospy.get_param) -> "CellActionsConfig":
@@ -101,8 +101,8 @@ class CellActionsNode(ActionInterface):
         * **~setup_timeout_s** (float, 120): wall s to wait for the KB, the cell and that service.
         * **~plan_dispatcher** (str, "/rosplan_plan_dispatcher"): whose per-action timeout parameters
           bound an action's own waits (a qc_check waiting out a sensor blackout).
-        * **~max_blackout_s** (float, 60; GEAR's samples black out for 50 s): the longest sensor
-          blackout a qc_check waits out (see ``actions.sensor_silence``).
+        * **~max_blackout_s** (float, 90; GEAR's samples black out for 50 s, its qual2b for 70 s): the
+          longest sensor blackout a qc_check waits out (see ``actions.sensor_silence``).
 
     Topics and services of the cell: see :class:`~agile_cell.actions.cell_io.CellIO`.
     ROS Subscribers: /knowledge_population/cell_model (agile_cell/CellModel, latched): the

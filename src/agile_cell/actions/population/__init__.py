@@ -24,8 +24,11 @@ gripper holds another part.
 
 Insufficient products (ARIAC): when the good parts of a type left (in bins, not excluded, or
 held) are fewer than the open slots of that type, the surplus slots are given up (removed with
-their goals, the box's ``unfilled`` lowered), from the box the drone takes last, and reported
-once each: the boxes ship as complete as possible instead of the planner finding no plan.
+their goals, the box's ``unfilled`` lowered), first the slots whose product would rest on two
+others (``knowledge.bridging_slots``), then from the box the drone takes last, and reported
+once each: the boxes ship as complete as possible instead of the planner finding no plan. A
+slot a product no pick can lift lies in (``box_contents``: stuck, upside down after a drop, say)
+is given up the same way, and the box ships with that product.
 
 A held part whose place failed from two places (no motion: a bad grasp) is called ``faulty`` in the
 knowledge base at the next re-sensing, the kind no slot takes: the plan discards it and uses another

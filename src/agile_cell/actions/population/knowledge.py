@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Dict, FrozenSet, Iterable, List, Mapping, Optional, Sequence, Set, Tuple
 
 from agile_cell.cell import naming
-from agile_cell.cell.footprints import footprint, overlap_depth_m
+from agile_cell.cell.footprints import bridging
 from agile_cell.cell.poses import yaw_of_quat
 from agile_cell.actions.cell_model import BeltModel, CellLayout, Durations
 from agile_cell.actions.box_contents import Stray
@@ -394,27 +394,36 @@ def removal_updates(instances: Iterable[Instance]) -> List[Update]:
 
 # ---- insufficient products ------------------------------------------------------------------------
 
-#: a slot whose footprint overlaps at least this many other slots of its box (each by more than
-#: :data:`SLOT_OVERLAP_TOLERANCE_M`) gets a product that rests on theirs, not on the box's floor:
-#: one that touches no floor is not in the box (ARIAC, and the cell's box contents). GEAR's
-#: sample_not_enough_products puts three 11 cm piston rods 10 cm apart: the middle one bridged the
-#: other two and the drone took that box with 5 of its 6 products.
-BRIDGING_OVERLAPS = 2
-SLOT_OVERLAP_TOLERANCE_M = 0.002
-
-
 def bridging_slots(slots: Sequence[Slot]) -> Set[str]:
     """Names of the slots whose product would lie on the products of two or more other slots of
-    its box (their real footprints overlap it): see :data:`BRIDGING_OVERLAPS`."""
-    outlines = [(slot, footprint(slot.type, slot.xyz[0], slot.xyz[1], yaw_of_quat(slot.quat))) for slot in slots]
-    bridging: Set[str] = set()
-    for slot, outline in outlines:
-        overlaps = sum(1 for other, other_outline in outlines
-                       if other is not slot and other.box == slot.box
-                       and overlap_depth_m(outline, other_outline) > SLOT_OVERLAP_TOLERANCE_M)
-        if overlaps >= BRIDGING_OVERLAPS:
-            bridging.add(slot.name)
-    return bridging
+    its box, touching no floor (``agile_cell.cell.footprints.bridging``): it would not count."""
+    names: Set[str] = set()
+    for box in sorted({slot.box for slot in slots}):
+        in_box = [slot for slot in slots if slot.box == box]
+        placements = [(slot.type, slot.xyz[0], slot.xyz[1], yaw_of_quat(slot.quat)) for slot in in_box]
+        names.update(in_box[index].name for index in bridging(placements))
+    return names
+
+
+def good_supply(records: Iterable[Tuple[str, PartRecord]], excluded: Iterable[str], facts: Iterable[Fact],
+                strays: Iterable[Stray]) -> Dict[str, int]:
+    """Good parts of each type still available for a slot: the registered parts in a bin and not
+    ``excluded``, the one held (``holding``) and the strays that are not faulty (they can be re-placed).
+
+    Errs toward keeping slots: a part picked since its bin was last sensed still counts (shortly
+    after a re-sense it is exact)."""
+    gone = set(excluded)
+    supply: Dict[str, int] = {}
+    for name, record in records:
+        if record.in_bin and name not in gone:
+            supply[record.type] = supply.get(record.type, 0) + 1
+    for fact in facts:
+        if fact.predicate == "holding":
+            supply[fact.args[1]] = supply.get(fact.args[1], 0) + 1
+    for stray in strays:
+        if not stray.faulty:
+            supply[stray.type] = supply.get(stray.type, 0) + 1
+    return supply
 
 
 def short_slots(slots: Sequence[Slot], filled: Iterable[str], supply_by_type: Mapping[str, int],

@@ -27,9 +27,9 @@ from agile_cell.actions.population.world_watch import BIN_KINDS, WorldWatch
 from agile_cell.actions.population.exclusions import (PlaceExclusions, describe_place_exclusion,
                                                       describe_take_out_exclusion, parse_lines)
 from agile_cell.actions.population.knowledge import (
-    DYNAMIC_PREDICATES, KnowledgeSet, WorldState, add_updates, backward_moves, in_bin_changes, needs_backward_moves,
-    order_knowledge, part_knowledge, removal_updates, sensed_knowledge, sensed_updates, short_slots,
-    static_knowledge, stray_knowledge, total_time_metric, unsensed_kinds)
+    DYNAMIC_PREDICATES, KnowledgeSet, WorldState, add_updates, backward_moves, good_supply, in_bin_changes,
+    needs_backward_moves, order_knowledge, part_knowledge, removal_updates, sensed_knowledge, sensed_updates,
+    short_slots, static_knowledge, stray_knowledge, total_time_metric, unsensed_kinds)
 from agile_cell.actions.sensing import bin_sightings
 from agile_cell.actions.world_model import (CELL_MODEL_TOPIC, EXCLUDED_PARTS_TOPIC, EXCLUDED_PLACES_TOPIC,
                                             EXCLUDED_TAKE_OUTS_TOPIC, HELD_TYPE_TOPIC, BoxInfo, WorldModel)
@@ -99,7 +99,8 @@ class KnowledgePopulationNode:
     would make every shipping goal unreachable. The arm is at the station nearest its rail position.
 
     Box contents (strays, quality control, moves of the belt back), places found impossible, insufficient
-    products: see :mod:`agile_cell.actions.population`; products wanted upside down: :mod:`~agile_cell.actions.orders`.
+    products: see :mod:`agile_cell.actions.population`; products wanted upside down: :mod:`~agile_cell.actions.orders`;
+    a product in a box no pick can lift (it ships, its slot is given up): :mod:`~agile_cell.actions.box_contents`.
     """
 
     def __init__(self, config: KnowledgePopulationConfig, layout: CellLayout, durations: Durations) -> None:
@@ -404,32 +405,28 @@ class KnowledgePopulationNode:
         return [slot for slot in self.book.slots() if slot.name not in self._given_up]
 
     def _give_up_short_slots(self) -> bool:
-        """Give up the slots no good part is left for (see the class docstring; lock held)."""
-        # Errs toward keeping slots: the supply counts the parts last sensed in bins (a part picked
-        # since still counts) and the held one; open slots are those known empty (a place under
-        # way is not). Shortly after a re-sense both are exact.
+        """Give up the slots no good part is left for and those a stuck product occupies (see the
+        class docstring and ``box_contents``; lock held)."""
         facts = self._current_facts()
-        supply: Dict[str, int] = {}
-        for name, record in self.registry.records.items():
-            if record.in_bin and name not in self._excluded:
-                supply[record.type] = supply.get(record.type, 0) + 1
-        for fact in facts:
-            if fact.predicate == "holding":
-                supply[fact.args[1]] = supply.get(fact.args[1], 0) + 1
-        for stray in self._strays_in_kb.values():
-            if not stray.faulty:
-                supply[stray.type] = supply.get(stray.type, 0) + 1      # a misplaced one can be re-placed
+        supply = good_supply(self.registry.records.items(), self._excluded, facts, self._strays_in_kb.values())
         empty = {fact.args[0] for fact in facts if fact.predicate == "slot_empty"}
         empty |= {stray.blocks for stray in self._strays_in_kb.values() if stray.blocks}
         filled = {slot.name for slot in self._active_slots() if slot.name not in empty}
         shipped = {fact.args[0] for fact in facts if fact.predicate == "shipped"}
+        lost_names = self.boxes_reader.watch.lost_slots()
+        lost = [slot for slot in self._active_slots() if slot.name in lost_names and slot.box not in shipped]
+        for slot in lost:
+            self._given_up[slot.name] = slot
+            rospy.logwarn("%s: a product no pick can lift (lying over) is where %s goes (%s, %s): the slot is given "
+                          "up, the box ships with it", rospy.get_name(), slot.name, slot.shipment_type, slot.box)
         short = short_slots(self._active_slots(), filled, supply, self.belt.boxes_right_to_left(), shipped)
-        if not short:
+        if not short and not lost:
             return True
         for slot in short:
             self._given_up[slot.name] = slot
             rospy.logwarn("%s: insufficient products: no good %s left for %s (%s, %s): given up, the box "
                           "ships without it", rospy.get_name(), slot.type, slot.name, slot.shipment_type, slot.box)
+        short += lost
         updates = removal_updates(Instance("slot", slot.name) for slot in short)
         for box in sorted({slot.box for slot in short}):
             still_open = sum(1 for s in self._active_slots() if s.box == box and s.name not in filled)
