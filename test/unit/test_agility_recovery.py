@@ -1,6 +1,9 @@
 """Agility: giving up slots no good part is left for (insufficient products), pure logic."""
 from agile_cell.actions.orders import Slot
-from agile_cell.actions.population.knowledge import bridging_slots, short_slots
+from agile_cell.actions.box_contents import Stray
+from agile_cell.actions.parts import PartRecord
+from agile_cell.actions.population.knowledge import bridging_slots, good_supply, short_slots
+from agile_cell.planning.knowledge.items import Fact
 
 Q = (0.0, 0.0, 0.0, 1.0)
 
@@ -60,3 +63,15 @@ def test_slots_apart_or_touching_one_other_do_not_bridge():
     assert bridging_slots(pair) == set()
     # the same poses in two boxes overlap nothing across the boxes
     assert bridging_slots([rod("a0", "box_a", 0.0), rod("b0", "box_b", 0.0), rod("c0", "box_c", 0.0)]) == set()
+
+
+def test_the_supply_is_the_parts_in_bins_not_excluded_the_held_one_and_the_good_strays():
+    def record(name, part_type, in_bin=True):
+        return name, PartRecord(name, part_type, "bin1", (0.0, 0.0, 0.0), Q, in_bin)
+
+    records = [record("d1", "disk_part"), record("d2", "disk_part"), record("d3", "disk_part", in_bin=False),
+               record("g1", "gear_part")]
+    strays = [Stray("stray_1", "box_a", "disk_part", False, "", (0.0, 0.0, 0.0), Q),
+              Stray("stray_2", "box_a", "gear_part", True, "a0", (0.1, 0.0, 0.0), Q)]
+    facts = [Fact("holding", ("ur10", "pulley_part")), Fact("arm_at", ("ur10", "station_bin1"))]
+    assert good_supply(records, ["d2"], facts, strays) == {"disk_part": 2, "gear_part": 1, "pulley_part": 1}
