@@ -2,8 +2,8 @@
 from agile_cell.actions.orders import Slot
 from agile_cell.actions.box_contents import Stray
 from agile_cell.actions.parts import PartRecord
-from agile_cell.actions.population.knowledge import bridging_slots, good_supply, short_slots
-from agile_cell.planning.knowledge.items import Fact
+from agile_cell.actions.population.knowledge import bridging_slots, good_supply, loosen_strays, short_slots
+from agile_cell.planning.knowledge.items import Fact, UpdateType
 
 Q = (0.0, 0.0, 0.0, 1.0)
 
@@ -75,3 +75,14 @@ def test_the_supply_is_the_parts_in_bins_not_excluded_the_held_one_and_the_good_
               Stray("stray_2", "box_a", "gear_part", True, "a0", (0.1, 0.0, 0.0), Q)]
     facts = [Fact("holding", ("ur10", "pulley_part")), Fact("arm_at", ("ur10", "station_bin1"))]
     assert good_supply(records, ["d2"], facts, strays) == {"disk_part": 2, "gear_part": 1, "pulley_part": 1}
+
+
+def test_a_stray_on_a_slot_given_up_lies_on_no_slot_from_then_on():
+    strays = {"stray_1": Stray("stray_1", "box_a", "disk_part", True, "a2", (0.1, 0.0, 0.0), Q),
+              "stray_2": Stray("stray_2", "box_a", "disk_part", False, "a0", (-0.1, 0.0, 0.0), Q),
+              "stray_3": Stray("stray_3", "box_b", "gear_part", False, "", (0.0, 0.1, 0.0), Q)}
+    loose, updates = loosen_strays(strays, ["a2", "b1"])
+    assert set(loose) == {"stray_1"} and loose["stray_1"].blocks == "" and loose["stray_1"].faulty
+    assert [u.item for u in updates] == [Fact("stray_loose", ("stray_1",))]
+    assert all(u.update_type == UpdateType.ADD_KNOWLEDGE for u in updates)
+    assert loosen_strays(strays, []) == ({}, [])

@@ -18,7 +18,7 @@ Three kinds of knowledge, each a :class:`KnowledgeSet` of knowledge-base items:
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable, Dict, FrozenSet, Iterable, List, Mapping, Optional, Sequence, Set, Tuple
 
 from agile_cell.cell import naming
@@ -455,6 +455,16 @@ def short_slots(slots: Sequence[Slot], filled: Iterable[str], supply_by_type: Ma
                                                                   rank.get(item[1].box, len(rank)), item[0]))
         short += [slot for _, slot in ordered[-surplus:]]
     return short
+
+
+def loosen_strays(strays: Mapping[str, Stray], given_up: Iterable[str]) -> Tuple[Dict[str, Stray], List[Update]]:
+    """The strays that block a slot being given up lie on no slot from now on: their records with
+    ``blocks`` cleared and ``stray_loose`` for each. Removing the slot drops its ``stray_blocks``
+    fact; without ``stray_loose`` no action could take the stray out, its box could never ship, and
+    LPG-td 1.4 crashed (SIGSEGV) on every such problem (GEAR's sample_not_enough_products, qual1a)."""
+    gone = set(given_up)
+    loose = {name: replace(stray, blocks="") for name, stray in strays.items() if stray.blocks in gone}
+    return loose, [Update(UpdateType.ADD_KNOWLEDGE, Fact("stray_loose", (name,))) for name in sorted(loose)]
 
 
 def in_bin_changes(facts: Iterable[Fact], in_bin: Mapping[str, str]) -> List[Update]:

@@ -28,8 +28,8 @@ from agile_cell.actions.population.exclusions import (PlaceExclusions, describe_
                                                       describe_take_out_exclusion, parse_lines)
 from agile_cell.actions.population.knowledge import (
     DYNAMIC_PREDICATES, KnowledgeSet, WorldState, add_updates, backward_moves, good_supply, in_bin_changes,
-    needs_backward_moves, order_knowledge, part_knowledge, removal_updates, sensed_knowledge, sensed_updates,
-    short_slots, static_knowledge, stray_knowledge, total_time_metric, unsensed_kinds)
+    loosen_strays, needs_backward_moves, order_knowledge, part_knowledge, removal_updates, sensed_knowledge,
+    sensed_updates, short_slots, static_knowledge, stray_knowledge, total_time_metric, unsensed_kinds)
 from agile_cell.actions.sensing import bin_sightings
 from agile_cell.actions.world_model import (CELL_MODEL_TOPIC, EXCLUDED_PARTS_TOPIC, EXCLUDED_PLACES_TOPIC,
                                             EXCLUDED_TAKE_OUTS_TOPIC, HELD_TYPE_TOPIC, BoxInfo, WorldModel)
@@ -406,7 +406,7 @@ class KnowledgePopulationNode:
 
     def _give_up_short_slots(self) -> bool:
         """Give up the slots no good part is left for and those a stuck product occupies (see the
-        class docstring and ``box_contents``; lock held)."""
+        class docstring and ``box_contents``); a stray on one lies on no slot from then on (lock held)."""
         facts = self._current_facts()
         supply = good_supply(self.registry.records.items(), self._excluded, facts, self._strays_in_kb.values())
         empty = {fact.args[0] for fact in facts if fact.predicate == "slot_empty"}
@@ -415,20 +415,23 @@ class KnowledgePopulationNode:
         shipped = {fact.args[0] for fact in facts if fact.predicate == "shipped"}
         lost_names = self.boxes_reader.watch.lost_slots()
         lost = [slot for slot in self._active_slots() if slot.name in lost_names and slot.box not in shipped]
-        for slot in lost:
-            self._given_up[slot.name] = slot
-            rospy.logwarn("%s: a product no pick can lift (lying over) is where %s goes (%s, %s): the slot is given "
-                          "up, the box ships with it", rospy.get_name(), slot.name, slot.shipment_type, slot.box)
+        self._given_up.update((slot.name, slot) for slot in lost)
         short = short_slots(self._active_slots(), filled, supply, self.belt.boxes_right_to_left(), shipped)
         if not short and not lost:
             return True
+        self._given_up.update((slot.name, slot) for slot in short)
+        for slot in lost:
+            rospy.logwarn("%s: a product no pick can lift (lying over) is where %s goes (%s, %s): the slot is given "
+                          "up, the box ships with it", rospy.get_name(), slot.name, slot.shipment_type, slot.box)
         for slot in short:
-            self._given_up[slot.name] = slot
             rospy.logwarn("%s: insufficient products: no good %s left for %s (%s, %s): given up, the box "
                           "ships without it", rospy.get_name(), slot.type, slot.name, slot.shipment_type, slot.box)
-        short += lost
-        updates = removal_updates(Instance("slot", slot.name) for slot in short)
-        for box in sorted({slot.box for slot in short}):
+        names = [slot.name for slot in short + lost]
+        loose, loose_facts = loosen_strays(self._strays_in_kb, names)
+        self._strays_in_kb.update(loose)        # and in the watch, should a sync come before the next reading
+        self.boxes_reader.watch.strays.update(loosen_strays(self.boxes_reader.watch.strays, names)[0])
+        updates = removal_updates(Instance("slot", name) for name in names) + loose_facts
+        for box in sorted({slot.box for slot in short + lost}):
             still_open = sum(1 for s in self._active_slots() if s.box == box and s.name not in filled)
             updates.append(Update(UpdateType.ADD_KNOWLEDGE, FunctionValue("unfilled", (box,), float(still_open))))
         return self.kb.update(updates)
