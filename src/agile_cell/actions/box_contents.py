@@ -9,22 +9,20 @@ slot whose place it occupies (the nearest slot within :data:`BLOCKING_DISTANCE_M
 not fill): that slot is neither filled nor free until the stray is taken out.
 
 A product lying too far over to be picked (its axis tilted past the pick's limit,
-``kinematics.motion.MAX_PART_TILT_RAD``: upside down after a drop, say) is *stuck*, not a stray:
+``cell.pose_rules.liftable``: upside down after a drop, say) is *stuck*, not a stray:
 no action can take it out, so it ships with its box, and the slot whose place it occupies is
 *lost* (nothing can be put there). Counted as a stray it held its box back for ever: every
 station's take-out failed and the loop gave up (GEAR's qual2b, a dropped disk landing upside down).
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Dict, FrozenSet, List, Optional, Sequence, Set, Tuple
 
 from agile_cell.actions.orders import Slot
 from agile_cell.cell.naming import FAULTY_KIND, stray_name
-from agile_cell.cell.pose_rules import orientation_ok, position_ok
-from agile_cell.cell.poses import Quat, Vec3, planar_distance, rotate_vector
-from agile_cell.kinematics.motion import MAX_PART_TILT_RAD
+from agile_cell.cell.pose_rules import liftable, orientation_ok, position_ok
+from agile_cell.cell.poses import Quat, Vec3, planar_distance
 
 #: A stray this close (xy, box frame) to a slot's position occupies its place (a part's footprint
 #: radius is 0.04-0.07 m; two parts closer than this would touch).
@@ -88,11 +86,6 @@ class BoxReading:
     strays: Tuple[Stray, ...]
     stuck: Tuple[Stray, ...] = ()
     lost: FrozenSet[str] = frozenset()
-
-
-def liftable(quat: Quat) -> bool:
-    """A product at this orientation (box frame) can be picked: its axis within the pick's tilt limit."""
-    return rotate_vector(quat, (0.0, 0.0, 1.0))[2] >= math.cos(MAX_PART_TILT_RAD)
 
 
 def is_faulty(product: Product, faulty_xy: Sequence[Sequence[float]]) -> bool:

@@ -16,7 +16,7 @@ from agile_cell.cell.poses import (Pose, compose, distance, planar_distance, rel
 from agile_cell.actions.orders import Slot
 from agile_cell.actions.parts import PartSighting
 from agile_cell.cell import layout as cell_layout
-from agile_cell.cell.pose_rules import DISTANCE_THRESHOLD_M
+from agile_cell.cell.pose_rules import DISTANCE_THRESHOLD_M, MAX_PART_TILT_RAD
 from agile_cell.cell.poses import rotate_vector
 
 SHIPPING_BOX_TYPE = cell_layout.SHIPPING_BOX_TYPE
@@ -27,7 +27,7 @@ BOX_INNER_HALF_Y_M = 0.34
 MAX_RESTING_HEIGHT_M = 0.04       # a part this high above its support still lies on it
 DUPLICATE_DISTANCE_M = 0.01       # two cameras reporting one part
 SLOT_POSITION_TOLERANCE_M = DISTANCE_THRESHOLD_M  # ARIAC's pose tolerance
-MAX_PICKABLE_TILT_RAD = math.radians(35.0)   # the motion model picks parts tilted less (from up)
+MAX_PICKABLE_TILT_RAD = MAX_PART_TILT_RAD      # the pick rule (cell.pose_rules.liftable)
 
 
 @dataclass(frozen=True)

@@ -37,6 +37,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from agile_cell.cell.pose_rules import MAX_PART_TILT_RAD
 from agile_cell.kinematics import ur10
 from agile_cell.kinematics.clearance import CellClearance, bin_frame, box_frame_at, dh_frames, dh_frames_batch
 from agile_cell.kinematics.grasp import (PRE_GRASP_HEIGHT_M, PRESS_DEPTH_M, RELEASE_HEIGHT_M, GraspOffset,
@@ -87,8 +88,6 @@ RELEASE_DWELL_S = 0.05
 # A cup face lower than this (world z) is down among the bins or boxes: paths from there start by
 # backing out along the cup axis (so nothing just put down or lying in a bin is swept aside).
 LOW_FACE_Z_M = 0.95
-# The part's axis must be within this angle of world up to be picked (no flipped parts).
-MAX_PART_TILT_RAD = math.radians(35.0)
 # Paths are checked every 5 ms of motion: at most ~1 cm of travel of the cup between checks.
 CHECK_PERIOD_S = 0.005
 _MAX_KNOT_JUMP_RAD = 0.35
