@@ -134,6 +134,32 @@ def test_ariac_trial_files_grids_lie_where_gear_puts_them_inside_the_bin():
     assert rods == [(-0.125, -0.175), (-0.125, 0.175), (0.125, -0.175), (0.125, 0.175)]
 
 
+GRID_OVER_BIN2 = """\
+    options: {insert_models_over_bins: true}
+    models_over_bins:
+      bin2:
+        %s
+        models:
+          disk_part: {xyz_start: [0.1, 0.1, 0.0], xyz_end: [0.1, 0.2, 0.0], rpy: [0, 0, 0],
+                      num_models_x: 1, num_models_y: 2}
+        extra_models:
+          loose: {type: gear_part, pose: {xyz: [0.3, 0.3, 0.0]}}
+    """
+
+
+def test_a_bins_xyz_moves_its_grid_origin_as_gear_does():
+    """GEAR's ``xyz`` of a bin replaces its grid origin (world frame; default: bin2's origin
+    (-0.775, 0.32, 0.75) minus (0.125, 0.175), 8 cm up): every part of the bin moves with it."""
+    plain = load(GRID_OVER_BIN2 % "")
+    assert load(GRID_OVER_BIN2 % "xyz: [-0.9, 0.145, 0.83]").bin_parts == plain.bin_parts
+    moved = load(GRID_OVER_BIN2 % "xyz: [-0.85, 0.125, 0.85]")
+    assert [p.name for p in moved.bin_parts] == [p.name for p in plain.bin_parts]
+    for before, after in zip(plain.bin_parts, moved.bin_parts):
+        assert after.xyz_in_bin == pytest.approx(
+            (before.xyz_in_bin[0] + 0.05, before.xyz_in_bin[1] - 0.02, before.xyz_in_bin[2] + 0.02))
+        assert after.rpy == before.rpy
+
+
 def test_names_count_per_type_in_bin_order_grid_x_major_then_extras():
     trial = load("""\
         options: {insert_models_over_bins: true}
@@ -323,7 +349,9 @@ ORDER_HEAD = ("orders:\n"
      "models_over_bins.bin1.models.disk_part.num_models_x"),
     ("models_over_bins: {bin1: {models: {disk_part: {xyz_start: [0.125, -0.005, 0], xyz_end: [0.125, 0.355, 0],"
      " rpy: [0, 0, 0], num_models_y: 3}}}}\n", "models_over_bins.bin1.models.disk_part.num_models_x"),
-    ("models_over_bins: {bin1: {xyz: [0, 0, 0], models: {}}}\n", "models_over_bins.bin1.xyz"),
+    ("models_over_bins: {bin1: {xyz: [-0.9, -0.665, 0.5], models: {disk_part: {xyz_start: [0.125, 0.1, 0],"
+     " xyz_end: [0.125, 0.1, 0], rpy: [0, 0, 0], num_models_x: 1, num_models_y: 1}}}}\n", "models_over_bins.bin1.xyz"),
+    ("models_over_bins: {bin1: {xyz: [0, 0], models: {}}}\n", "models_over_bins.bin1.xyz"),
     ("shipping_boxes: [{name: shipping_box_0, position: bin1}, {name: shipping_box_1, position: bin8}]\n",
      "shipping_boxes[1].position"),
     ("shipping_boxes: [{name: shipping_box_0, position: bin1}, {name: shipping_box_1, position: bin1}]\n",

@@ -52,7 +52,7 @@ from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 import yaml
 
 from agile_cell.cell.layout import (
-    BELT_POSITIONS, BIN_DEPTH_M, BIN_NAMES, BIN_WIDTH_M, SHIPPING_BOX_OUTER_M)
+    BELT_POSITIONS, BIN_DEPTH_M, BIN_NAMES, BIN_WIDTH_M, BIN_X_M, BIN_Y_M, BIN_Z_M, SHIPPING_BOX_OUTER_M)
 from agile_cell.cell.parts import PART_SHAPES, PART_TYPES
 from agile_cell.cell.poses import Quat, Vec3, rpy_to_quat
 from agile_cell.sim.errors import TrialError
@@ -74,6 +74,7 @@ BOX_INNER_HALF_Y_M = SHIPPING_BOX_OUTER_M[1] / 2.0 - BOX_WALL_MARGIN_M   # 0.32
 GEAR_BIN_DEPTH_M = 0.25                   # GEAR 2018 gear.py's bin_depth and bin_width: the grid
 GEAR_BIN_WIDTH_M = 0.35                   # origin only (the floor is BIN_DEPTH_M x BIN_WIDTH_M)
 BIN_GRID_ORIGIN_XY: Tuple[float, float] = (-GEAR_BIN_DEPTH_M / 2.0, -GEAR_BIN_WIDTH_M / 2.0)
+GEAR_BIN_DROP_M = 0.08                    # gear.py spawns bin grids this far above the bin origin
 GEAR_PRODUCT_ORDER: Tuple[str, ...] = ("disk_part", "gasket_part", "gear_part", "piston_rod_part", "pulley_part")
 RANDOM_ID_POOL_SIZE = 150
 RANDOM_IDS_PER_TYPE = 30
@@ -606,13 +607,15 @@ class _TrialParser:
                 continue
             bin_key = _join("models_over_bins", bin_name)
             bin_map = self.mapping(bins[bin_name], bin_key)
-            self.check_keys(bin_map, bin_key, ("models", "extra_models"))
+            self.check_keys(bin_map, bin_key, ("models", "extra_models", "xyz"))
+            origin_key = _join(bin_key, "xyz")
+            shift = self.grid_origin_shift(bin_name, bin_map.get("xyz"), origin_key)
             models_key = _join(bin_key, "models")
             for type_name, grid in self.mapping(bin_map.get("models"), models_key, allow_none=True).items():
                 type_key = _join(models_key, str(type_name))
                 product_type = self.product_type(type_name, type_key)
                 for xyz, rpy in self.parse_grid(grid, type_key):
-                    pending.append((bin_name, product_type, xyz, rpy, type_key))
+                    pending.append((bin_name, product_type, self.shifted(xyz, shift, origin_key), rpy, type_key))
             extras_key = _join(bin_key, "extra_models")
             for label, extra in self.mapping(bin_map.get("extra_models"), extras_key, allow_none=True).items():
                 extra_key = _join(extras_key, self.name_key(label, extras_key))
@@ -620,7 +623,8 @@ class _TrialParser:
                 self.check_keys(extra_map, extra_key, ("type", "pose"), required=("type", "pose"))
                 product_type = self.product_type(extra_map["type"], _join(extra_key, "type"))
                 xyz, rpy = self.pose(extra_map["pose"], _join(extra_key, "pose"))
-                pending.append((bin_name, product_type, _grid_to_bin(xyz), rpy, extra_key))
+                pending.append((bin_name, product_type, self.shifted(_grid_to_bin(xyz), shift, origin_key), rpy,
+                                extra_key))
         names = self.model_names([entry[1] for entry in pending], random_seed)
         parts = []
         for (bin_name, product_type, xyz, rpy, key), name in zip(pending, names):
@@ -630,6 +634,29 @@ class _TrialParser:
             self.check_no_overlap([(p.name, p.type, p.xyz_in_bin, p.rpy) for p in parts if p.bin == bin_name],
                                   _join("models_over_bins", bin_name), f"in {bin_name}")
         return tuple(parts)
+
+    def grid_origin_shift(self, bin_name: str, value: Any, key: str) -> Vec3:
+        """How far a bin's ``xyz`` (GEAR's override of its grid origin, world frame) moves its parts.
+
+        GEAR's default grid origin is the bin origin minus (bin_depth/2, bin_width/2), 8 cm up; an
+        override replaces it, so every part of the bin moves by the difference (z: the height at
+        which the parts are let go above the floor). None (no override): no shift.
+        """
+        if value is None:
+            return (0.0, 0.0, 0.0)
+        xyz = self.vec3(value, key)
+        default = (BIN_X_M + BIN_GRID_ORIGIN_XY[0], BIN_Y_M[bin_name] + BIN_GRID_ORIGIN_XY[1],
+                   BIN_Z_M + GEAR_BIN_DROP_M)
+        return (round(xyz[0] - default[0], 12), round(xyz[1] - default[1], 12), round(xyz[2] - default[2], 12))
+
+    def shifted(self, xyz_in_bin: Vec3, shift: Vec3, key: str) -> Vec3:
+        """A bin-frame position moved by a grid-origin override; below the bin floor is an error."""
+        moved = (round(xyz_in_bin[0] + shift[0], 12), round(xyz_in_bin[1] + shift[1], 12),
+                 round(xyz_in_bin[2] + shift[2], 12))
+        if moved[2] < 0.0:
+            raise self.fail(key, f"this grid origin puts a part {-moved[2]:.3f} m below the bin floor "
+                                 f"(GEAR's default is {BIN_Z_M + GEAR_BIN_DROP_M:g} m up)")
+        return moved
 
     def parse_grid(self, value: Any, key: str) -> List[Tuple[Vec3, Vec3]]:
         grid = self.mapping(value, key)

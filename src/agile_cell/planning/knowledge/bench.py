@@ -19,6 +19,7 @@ operation and size.
 from __future__ import annotations
 
 import argparse
+import gc
 import time
 from typing import Callable, Dict, List, Sequence
 
@@ -67,9 +68,22 @@ def _plan_text(n: int) -> str:
 
 
 def _timed(fn: Callable[[], object]) -> float:
-    started = time.perf_counter()
-    fn()
-    return time.perf_counter() - started
+    """Seconds ``fn`` takes, with the cyclic garbage collector off while it runs.
+
+    When a full collection falls inside an operation it walks every object of the process, so
+    its cost is the process's heap (in a pytest worker, whatever earlier tests left), not the
+    operation's; the unit test of growth once saw an 8000-goal add take 13x its 2000-goal time.
+    """
+    was_enabled = gc.isenabled()
+    gc.collect()
+    gc.disable()
+    try:
+        started = time.perf_counter()
+        fn()
+        return time.perf_counter() - started
+    finally:
+        if was_enabled:
+            gc.enable()
 
 
 def measure(sizes: Sequence[int]) -> Dict[str, List[float]]:
