@@ -47,6 +47,18 @@ def test_a_slot_a_known_stray_blocks_is_no_divergence():
         (DivergenceKind.PRODUCT_APPEARED, "p1")]
 
 
+def test_a_product_no_pick_can_lift_on_a_slot_is_a_divergence_until_the_slot_is_given_up():
+    # a dropped disk landed upside down on p1 mid-plan: the plan's place into p1 would fail
+    found = box_divergences("b", {"p0"}, 0, {"p0"}, set(), 0, sensed_lost={"p1"})
+    assert kinds(found) == [(DivergenceKind.PRODUCT_APPEARED, "p1")]
+    assert "no pick can lift" in found[0].detail and found[0].box == "b"
+    assert matters(found[0], frozenset(), {"b"})
+    # p0's product knocked over where it lay: it is gone from its pose (one divergence, not two)
+    assert kinds(box_divergences("b", {"p0"}, 0, set(), set(), 0, sensed_lost={"p0"})) == [
+        (DivergenceKind.PRODUCT_GONE, "p0")]
+    assert box_divergences("b", {"p0"}, 0, {"p0"}, set(), 0) == []
+
+
 def test_a_difference_is_confirmed_once_it_lasted_and_reported_once():
     confirmer = DivergenceConfirmer(confirm_s=2.0)
     gone = Divergence(DivergenceKind.PART_GONE, "disk_part_bin3_1")

@@ -8,11 +8,12 @@ import pytest
 
 from agile_cell.actions.box_contents import BLOCKING_DISTANCE_M, BoxWatch, Product, Stray, liftable, read_box
 from agile_cell.actions.orders import Slot
+from agile_cell.actions.population.box_reader import BoxReader
 from agile_cell.actions.population.knowledge import (
     add_updates, backward_moves, needs_backward_moves, order_knowledge, part_knowledge, sensed_knowledge,
     sensed_updates, static_knowledge, stray_knowledge, total_time_metric)
 from agile_cell.cell.naming import FAULTY_KIND
-from agile_cell.cell.poses import rpy_to_quat
+from agile_cell.cell.poses import IDENTITY, rpy_to_quat
 from agile_cell.planning.knowledge.items import Fact, Update, UpdateType
 from agile_cell.planning.knowledge.problem_writer import snapshot_from_store, write_problem_text
 from agile_cell.planning.knowledge.store import KnowledgeStore
@@ -278,3 +279,14 @@ def test_a_place_exclusion_holds_until_the_held_part_changes_and_a_take_out_one_
     assert exclusions.changes(["stray_1"]) == ([Fact("can_discard", ("station_bin3",))], [can_place])
     exclusions.set_places([])
     assert exclusions.changes([]) == ([], [Fact("can_discard", ("station_bin3",)), take_out_place])
+
+
+def test_continuous_sensing_reads_the_slot_a_product_no_pick_can_lift_lies_on_as_lost():
+    """BoxReader's reading of the belt cameras (what continuous sensing compares with the KB)
+    carries the lost slots: before, a disk landing upside down on a slot mid-plan went unseen until
+    the place into that slot failed."""
+    flipped = ("disk_part", ((-0.1, -0.2, 0.0), rpy_to_quat(math.pi, 0.0, 0.0)))
+    good = ("disk_part", ((0.1, -0.2, 0.0), IDENTITY[1]))
+    read = BoxReader._read_boxes(BoxWatch(), [flipped, good], {BOX: IDENTITY}, lambda box: SLOTS, {})
+    assert read.lost == {"s0"} and read.filled == {"s0": False, "s1": True, "s2": False}
+    assert read.blocked == frozenset() and read.strays == {BOX: ()}

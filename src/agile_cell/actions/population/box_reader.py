@@ -29,11 +29,13 @@ QC_TIMEOUT_S = 0.5
 
 @dataclass(frozen=True)
 class BoxesRead:
-    """slot -> filled, the blocked slots and box -> its strays' names, for the boxes read."""
+    """slot -> filled, the blocked slots, box -> its strays' names and the lost slots (a product no
+    pick can lift lies on them: ``BoxReading.lost``), for the boxes read."""
 
     filled: Mapping[str, bool] = field(default_factory=dict)
     blocked: FrozenSet[str] = frozenset()
     strays: Mapping[str, Tuple[str, ...]] = field(default_factory=dict)
+    lost: FrozenSet[str] = frozenset()
 
 
 class BoxReader:
@@ -84,6 +86,7 @@ class BoxReader:
                     slots_of_box: Callable[[str], Sequence[Slot]], counts: Dict[str, int]) -> BoxesRead:
         filled: Dict[str, bool] = {}
         blocked = set()
+        lost = set()
         strays: Dict[str, Tuple[str, ...]] = {}
         for box, pose in box_poses.items():
             inside = [Product(p.type, p.pose[0], p.pose[1]) for p in box_products(products, pose)]
@@ -92,8 +95,9 @@ class BoxReader:
             reading = watch.read(box, slots, inside)
             filled.update({s.name: s.name in reading.filled for s in slots})
             blocked |= reading.blocked
+            lost |= reading.lost
             strays[box] = tuple(sorted(s.name for s in reading.strays))
-        return BoxesRead(filled, frozenset(blocked), strays)
+        return BoxesRead(filled, frozenset(blocked), strays, frozenset(lost))
 
     def _read_quality_control(self, since_s: float, box_poses: Mapping[str, tuple]) -> None:
         for box, pose in box_poses.items():

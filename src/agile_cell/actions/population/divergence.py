@@ -7,7 +7,8 @@ actions' effects. The watch compares it with the sensors all the time, in the ce
 * bin parts: a part the KB has in a bin that the bin cameras no longer see (``PART_GONE``), or see in
   another bin (``PART_MOVED``); a part never seen before (``PART_APPEARED``);
 * boxes (belt still): a slot the KB has filled whose product is gone (``PRODUCT_GONE``), a product
-  the KB does not know of: a filled or blocked slot, or a stray (``PRODUCT_APPEARED``).
+  the KB does not know of: a filled or blocked slot, a stray, or a product no pick can lift lying
+  on a slot (``PRODUCT_APPEARED``).
 
 A difference is *confirmed* once it has been seen on every watch for ``confirm_s`` (an action in
 progress changes the world before its effects reach the KB: a part lifted by a pick, a product let
@@ -68,16 +69,20 @@ def bin_divergences(kb_in_bin: Mapping[str, str], sensed_in_bin: Mapping[str, st
 
 def box_divergences(box: str, kb_filled: AbstractSet[str], kb_strays: int, sensed_filled: AbstractSet[str],
                     sensed_blocked: AbstractSet[str], sensed_strays: int,
-                    kb_blocked: AbstractSet[str] = frozenset()) -> List[Divergence]:
+                    kb_blocked: AbstractSet[str] = frozenset(),
+                    sensed_lost: AbstractSet[str] = frozenset()) -> List[Divergence]:
     """One box read by the belt cameras against the KB: its filled slots, the slots its known strays
-    block (``kb_blocked``) and its stray count."""
+    block (``kb_blocked``) and its stray count. ``sensed_lost``: the KB's slots a product no pick can
+    lift lies on (upside down after a drop: the slot can never be filled; the re-sensing gives it up)."""
     found: List[Divergence] = []
     for slot in sorted(kb_filled - sensed_filled):
         found.append(Divergence(DivergenceKind.PRODUCT_GONE, slot,
                                 f"the product in {slot} of {box} is gone", box))
-    for slot in sorted((sensed_filled - kb_filled) | (sensed_blocked - kb_blocked - kb_filled)):
+    lost = set(sensed_lost) - kb_filled
+    for slot in sorted((sensed_filled - kb_filled) | (sensed_blocked - kb_blocked - kb_filled) | lost):
+        what = "a product no pick can lift" if slot in lost else "a product"
         found.append(Divergence(DivergenceKind.PRODUCT_APPEARED, slot,
-                                f"{box} holds a product at {slot} the knowledge base does not know of", box))
+                                f"{box} holds {what} at {slot} the knowledge base does not know of", box))
     if sensed_strays > kb_strays:
         found.append(Divergence(DivergenceKind.PRODUCT_APPEARED, f"{box}:strays",
                                 f"{box} holds {sensed_strays - kb_strays} product(s) on no slot more than known",

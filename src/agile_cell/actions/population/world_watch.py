@@ -101,7 +101,8 @@ class WorldWatch:
                 sensed_filled = {slot for slot in slots if boxes.filled.get(slot)}
                 sensed_blocked = {slot for slot in slots if slot in boxes.blocked}
                 found += box_divergences(box, kb_filled & set(slots), kb_strays.get(box, 0), sensed_filled,
-                                         sensed_blocked, len(boxes.strays[box]), kb_blocked & set(slots))
+                                         sensed_blocked, len(boxes.strays[box]), kb_blocked & set(slots),
+                                         boxes.lost & set(slots))
         return self.confirmer.observe(now_s, found)
 
     def report(self, confirmed: Sequence[Divergence], unshipped_boxes: AbstractSet[str]) -> bool:
