@@ -136,7 +136,7 @@ def test_ground_removes_and_goal_removes_are_exact(store):
 
 def test_no_user_triggerable_operation_grows_quadratically():
     sizes = (2000, 8000)  # 4x the size: linear ~4x, n log n ~5x, quadratic ~16x
-    # the best of three runs per size: a busy machine only ever adds time, never removes it
+    # CPU times (bench._timed), the best of three runs per size: a busy machine only ever adds time
     runs = [bounded(lambda: measure(sizes), 120.0) for _ in range(3)]
     times = {name: tuple(min(run[name][i] for run in runs) for i in range(len(sizes))) for name in runs[0]}
     print("\n" + format_table(sizes, times))

@@ -1,6 +1,6 @@
 """Growth of the user-triggerable planning operations with the knowledge size (issue 12).
 
-Times, at n = 10^3, 10^4, 10^5 by default, on a synthetic road domain (trucks driving between
+CPU times, at n = 10^3, 10^4, 10^5 by default, on a synthetic road domain (trucks driving between
 locations; one chain of drives per truck, so the esterel graph has O(n) edges):
 
 * ``instance add``: one ``update_array`` of n instance adds;
@@ -13,7 +13,7 @@ locations; one chain of drives per truck, so the esterel graph has O(n) edges):
     scripts/bench_kb               # 1000 10000 100000
     scripts/bench_kb --sizes 1000 4000
 
-``measure(sizes)`` is what the unit test calls (with smaller sizes); it returns seconds per
+``measure(sizes)`` is what the unit test calls (with smaller sizes); it returns CPU seconds per
 operation and size.
 """
 from __future__ import annotations
@@ -68,19 +68,21 @@ def _plan_text(n: int) -> str:
 
 
 def _timed(fn: Callable[[], object]) -> float:
-    """Seconds ``fn`` takes, with the cyclic garbage collector off while it runs.
+    """CPU seconds ``fn`` takes (this process's), with the cyclic garbage collector off meanwhile.
 
-    When a full collection falls inside an operation it walks every object of the process, so
-    its cost is the process's heap (in a pytest worker, whatever earlier tests left), not the
-    operation's; the unit test of growth once saw an 8000-goal add take 13x its 2000-goal time.
+    CPU time, not wall time: on a busy machine the wall time of one run counts whatever else the
+    cores ran (under a second pytest worker, one 8000-goal add took 14x its 2000-goal time, the
+    next 4x). The collector: a full collection inside an operation walks every object of the
+    process, so its cost is the process's heap (in a pytest worker, whatever earlier tests left),
+    not the operation's.
     """
     was_enabled = gc.isenabled()
     gc.collect()
     gc.disable()
     try:
-        started = time.perf_counter()
+        started = time.process_time()
         fn()
-        return time.perf_counter() - started
+        return time.process_time() - started
     finally:
         if was_enabled:
             gc.enable()
