@@ -1,6 +1,6 @@
 # Agility, combined: every ARIAC 2018 agility challenge this cell handles, in one run.
 # * Parts against bin walls at odd yaws (bins 2-5): picked off-centre or tilted, then placed.
-# * A gear no grasp or rail position reaches (gear_part_3, bin5's +x/+y corner): reported once,
+# * A gear no grasp or rail position reaches (gear_part_2, bin5's +x/+y corner): reported once,
 #   never planned.
 # * Insufficient products: the orders want 6 gears, the bins hold 6 of which 5 are reachable, so
 #   order_1 ships without one gear (said once).
@@ -25,7 +25,7 @@ models_over_bins:
   bin1:   # disk_part_1 (the spare for the faulty disk)
     extra_models:
       disk_spare: {type: disk_part, pose: {xyz: [0.125, 0.175, 0], rpy: [0, 0, 0.3]}}
-  bin2:   # gear_part_1
+  bin2:   # gear_part_6
     extra_models:
       gear_minus_y_wall: {type: gear_part, pose: {xyz: [0.175, -0.075, 0], rpy: [0, 0, 1.3]}}
   bin3:   # disk_part_2 (faulty), disk_part_3, piston_rod_part_1
@@ -37,7 +37,7 @@ models_over_bins:
     extra_models:
       gasket_minus_y_wall: {type: gasket_part, pose: {xyz: [0.125, -0.05, 0], rpy: [0, 0, 2.7]}}
       pulley_plus_y_wall: {type: pulley_part, pose: {xyz: [0.075, 0.335, 0], rpy: [0, 0, 0.9]}}
-  bin5:   # gear_part_2..6 (gear_part_3 is out of reach)
+  bin5:   # gear_part_1..5 (gear_part_2 is out of reach)
     extra_models:
       gear_plus_y_wall: {type: gear_part, pose: {xyz: [0.125, 0.42, 0], rpy: [0, 0, -0.8]}}
       gear_plus_x_plus_y: {type: gear_part, pose: {xyz: [0.315, 0.425, 0], rpy: [0, 0, 2.3]}}

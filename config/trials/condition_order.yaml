@@ -9,8 +9,9 @@ options:
   insert_models_over_bins: true
 
 # Each bin: a 1 x 3 row of disks along the belt (y), 0.18 m apart, across the middle of the
-# bin floor (x = 0.125 m from the grid origin = the bin centre line). Names: disk_part_1..3 in bin1,
-# disk_part_4..6 in bin2, ... disk_part_13..15 in bin5.
+# bin floor (x = 0.125 m from the grid origin = the bin centre line). Names, in the order GEAR
+# gives them (config/trials/README.md): disk_part_1..3 in bin5, 4..6 in bin4, 7..9 in bin1,
+# 10..12 in bin3, 13..15 in bin2.
 models_over_bins:
   bin1:
     models:

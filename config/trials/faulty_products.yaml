@@ -1,6 +1,6 @@
 # Agility: ARIAC's faulty products. The paper's cell (default.yaml: 15 disks, 3 per bin, boxes
 # at bin1 and bin2, two orders of 6 disks) with two faulty disks among the bin parts:
-# disk_part_5 (bin2, the middle one) and disk_part_11 (bin4, the middle one), in bins the default
+# disk_part_14 (bin2, the middle one) and disk_part_5 (bin4, the middle one), in bins the default
 # plan takes its disks from. A faulty disk looks like any other to the bin and belt cameras; only
 # the quality-control sensors over belt positions bin3 and bin5 report it (as type "model") once
 # it lies in a box resting there. The cell must check each box there before shipping it, take a
@@ -12,8 +12,9 @@ options:
   insert_models_over_bins: true
 
 # Each bin: a 1 x 3 row of disks along the belt (y), 0.18 m apart, across the middle of the
-# bin floor (x = 0.125 m from the grid origin = the bin centre line). Names: disk_part_1..3 in bin1,
-# disk_part_4..6 in bin2, ... disk_part_13..15 in bin5.
+# bin floor (x = 0.125 m from the grid origin = the bin centre line). Names, in the order GEAR
+# gives them (config/trials/README.md): disk_part_1..3 in bin5, 4..6 in bin4, 7..9 in bin1,
+# 10..12 in bin3, 13..15 in bin2.
 models_over_bins:
   bin1:
     models:
@@ -69,5 +70,5 @@ orders:
 
 # ARIAC: these models fail quality control (no points, and they cost the all-products bonus).
 faulty_products:
+  - disk_part_14
   - disk_part_5
-  - disk_part_11

@@ -7,7 +7,7 @@
 #   longer fills a slot: it is taken out and re-placed (or discarded).
 # * order_1 (3 disks along the box's centre line) is announced once a box holds 3 wanted disks
 #   (ARIAC's wanted_products condition): the high-priority order, into shipping_box_0.
-# * disk_part_8 (bin3, the middle one) is faulty: quality control reports it once it lies in a
+# * disk_part_11 (bin3, the middle one) is faulty: quality control reports it once it lies in a
 #   box under a sensor, and it is taken out, discarded and replaced.
 # * The gripper drops the first disk it carries down into shipping_box_0 (half on the slot
 #   (0.0, 0.0) of order_1), once: it is cleared from the slot and placed properly.
@@ -20,8 +20,9 @@ options:
   insert_models_over_bins: true
 
 # Each bin: a 1 x 3 row of disks along the belt (y), 0.18 m apart, across the middle of the
-# bin floor (x = 0.125 m from the grid origin = the bin centre line). Names: disk_part_1..3 in bin1,
-# disk_part_4..6 in bin2, ... disk_part_13..15 in bin5.
+# bin floor (x = 0.125 m from the grid origin = the bin centre line). Names, in the order GEAR
+# gives them (config/trials/README.md): disk_part_1..3 in bin5, 4..6 in bin4, 7..9 in bin1,
+# 10..12 in bin3, 13..15 in bin2.
 models_over_bins:
   bin1:
     models:
@@ -81,7 +82,7 @@ orders:
 
 # ARIAC: fails quality control (no points, costs the all-products bonus).
 faulty_products:
-  - disk_part_8
+  - disk_part_11
 
 # ARIAC's faulty gripper: an attached disk entering shipping_box_0's inner area (up to 0.3 m above
 # its base, in the box frame) is let go at the destination (same frame), once.

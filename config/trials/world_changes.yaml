@@ -1,8 +1,8 @@
 # Agility II, continuous sensing (agile_cell extension `part_moves`, not ARIAC): the default cell
 # and orders, and while the cell works an operator takes parts out of the bins and moves one:
-# * t = 10 s: disk_part_11 (bin4, the middle one) is taken away;
-# * t = 16 s: disk_part_1 (bin1) is put into bin2, beside its row of disks;
-# * t = 22 s: disk_part_14 (bin5, the middle one) is taken away.
+# * t = 10 s: disk_part_5 (bin4, the middle one) is taken away;
+# * t = 16 s: disk_part_7 (bin1) is put into bin2, beside its row of disks;
+# * t = 22 s: disk_part_2 (bin5, the middle one) is taken away.
 # No action of the cell fails because of it: only the sensors tell. The population sees each change
 # within a few seconds and updates the knowledge base; when the running plan picks a part that is
 # gone or moved, the loop replans (cause world_changed in kpi.json), otherwise it goes on.
@@ -13,8 +13,9 @@ options:
   insert_models_over_bins: true
 
 # Each bin: a 1 x 3 row of disks along the belt (y), 0.18 m apart, across the middle of the
-# bin floor (x = 0.125 m from the grid origin = the bin centre line). Names: disk_part_1..3 in bin1,
-# disk_part_4..6 in bin2, ... disk_part_13..15 in bin5.
+# bin floor (x = 0.125 m from the grid origin = the bin centre line). Names, in the order GEAR
+# gives them (config/trials/README.md): disk_part_1..3 in bin5, 4..6 in bin4, 7..9 in bin1,
+# 10..12 in bin3, 13..15 in bin2.
 models_over_bins:
   bin1:
     models:
@@ -70,6 +71,6 @@ orders:
 
 # agile_cell extension (sim.part_moves): parts moved by hand while the cell works.
 part_moves:
-  - {time: 10.0, part: disk_part_11, to: away}
-  - {time: 16.0, part: disk_part_1, to: {bin: bin2, xyz: [0.295, 0.085, 0], rpy: [0, 0, 0]}}
-  - {time: 22.0, part: disk_part_14, to: away}
+  - {time: 10.0, part: disk_part_5, to: away}
+  - {time: 16.0, part: disk_part_7, to: {bin: bin2, xyz: [0.295, 0.085, 0], rpy: [0, 0, 0]}}
+  - {time: 22.0, part: disk_part_2, to: away}

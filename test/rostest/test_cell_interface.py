@@ -153,7 +153,8 @@ class TestCellInterface(unittest.TestCase):
                       "logical_camera_bin2_frame", "quality_control_sensor_1_frame"]:
             self.assertTrue(self.tf_buffer.can_transform("world", frame, rospy.Time(0),
                                                          rospy.Duration(5.0)), frame)
-        camera_part = self.tf_buffer.lookup_transform("world", "logical_camera_bin1_disk_part_1_frame",
+        # bin1 holds the default trial's disk_part_7..9 (GEAR names bin5's disks first)
+        camera_part = self.tf_buffer.lookup_transform("world", "logical_camera_bin1_disk_part_7_frame",
                                                       rospy.Time(0), rospy.Duration(5.0))
         self.assertLess(abs(camera_part.transform.translation.x - layout.BIN_X_M), 0.3)
 

@@ -182,25 +182,24 @@ def test_disks_from_bins_reach_their_order_poses_one_station_away_and_beside(mak
     before = bin_part_positions(cell)
 
     executor.move("bin3", motion.FACING_BINS)
-    grasp = executor.pick("logical_camera_bin3", "disk_part_8", "disk_part")
+    grasp = executor.pick("logical_camera_bin3", "disk_part_11", "disk_part")
     executor.move("bin2", motion.FACING_BELT, grasp)             # the box is one station away
     executor.place("shipping_box_1", products[0], grasp)
-    grasp = executor.pick("logical_camera_bin2", "disk_part_5", "disk_part")
+    grasp = executor.pick("logical_camera_bin2", "disk_part_14", "disk_part")
     executor.place("shipping_box_1", products[1], grasp)         # the box is beside the station
 
-    errors = assert_placed(cell, "shipping_box_1", {"disk_part_8": products[0], "disk_part_5": products[1]})
+    errors = assert_placed(cell, "shipping_box_1", {"disk_part_11": products[0], "disk_part_14": products[1]})
     print(f"\nplace errors (m, rad): {errors}; last pick {executor.durations_s['pick']:.2f} s, "
           f"place {executor.durations_s['place']:.2f} s")
     assert executor.touches == []
-    assert_not_knocked(before, cell, ["disk_part_8", "disk_part_5"])
+    assert_not_knocked(before, cell, ["disk_part_11", "disk_part_14"])
 
 
 @pytest.mark.parametrize("bin_name", ["bin1", "bin2", "bin3", "bin4", "bin5"])
 def test_a_disk_is_picked_from_every_bin_and_lifted_clear(make_cell, bin_name):
     cell = make_cell("default.yaml", station=bin_name)
     executor = Executor(cell)
-    first = 3 * (int(bin_name[-1]) - 1) + 1
-    name = f"disk_part_{first + 1}"                    # the middle disk of the bin
+    name = cell.trial.parts_in_bin(bin_name)[1].name    # the middle disk of the bin
     before = bin_part_positions(cell)
 
     executor.pick(f"logical_camera_{bin_name}", name, "disk_part")

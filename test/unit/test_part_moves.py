@@ -57,8 +57,8 @@ def test_the_cell_moves_the_part_at_its_time_and_the_cameras_see_it():
     from agile_cell.sim.cell import Cell   # pybullet, headless
     trial = load_trial_text(default_text() + """
 part_moves:
-  - {time: 0.2, part: disk_part_8, to: away}
-  - {time: 0.2, part: disk_part_14, to: {bin: bin1, xyz: [0.275, 0.175, 0]}}
+  - {time: 0.2, part: disk_part_11, to: away}
+  - {time: 0.2, part: disk_part_2, to: {bin: bin1, xyz: [0.275, 0.175, 0]}}
 """)
     cell = Cell(trial, settle_s=0.3)
     try:
@@ -70,7 +70,7 @@ part_moves:
         cell.step(300)
         after = {b: disks_seen(f"logical_camera_{b}") for b in ("bin1", "bin3", "bin5")}
         assert after == {"bin1": before["bin1"] + 1, "bin3": before["bin3"] - 1, "bin5": before["bin5"] - 1}
-        assert sorted(m.part for m in cell.part_mover.done) == ["disk_part_14", "disk_part_8"]
+        assert sorted(m.part for m in cell.part_mover.done) == ["disk_part_11", "disk_part_2"]   # bin3's, bin5's
         assert len(cell.events) == 2          # one line each for the cell's log
     finally:
         cell.close()

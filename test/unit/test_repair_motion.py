@@ -198,7 +198,7 @@ def test_a_disk_taken_from_a_bin_and_discarded_falls_to_the_floor():
         cell.arm.reset_joints(motion.transport_pose(rail, motion.FACING_BINS, cell.joint_state()[1]))
         assert cell.start_competition()[0]
         cell.step()
-        name = "disk_part_8"
+        name = "disk_part_11"                                    # bin3's middle disk
         part = grasp_math.as_matrix(cell.part_poses()[name])
         pick = motion.plan_pick(q(cell), part, "disk_part")
         run(cell, pick.approach)

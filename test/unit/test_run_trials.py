@@ -51,7 +51,7 @@ def test_drops_change_nothing_in_the_achievable_maximum():
 
 def test_an_unreachable_part_counts_once_even_when_it_is_also_faulty():
     combined = load_trial(os.path.join(TRIALS, "agility_combined.yaml"))
-    corner_gear = [p for p in combined.bin_parts if p.name == "gear_part_3"][0]
+    corner_gear = [p for p in combined.bin_parts if p.name == "gear_part_2"][0]
 
     def reachable(bin_name, part_type, xyz, yaw):
         del bin_name, part_type, yaw

@@ -65,12 +65,12 @@ def world_xyz(image, model):
 def test_quality_control_reports_a_faulty_product_in_a_box_resting_under_it(qc_cell):
     cell = qc_cell
     faulty, other = cell.trial.faulty_products
-    assert (faulty, other) == ("disk_part_5", "disk_part_11")
+    assert (faulty, other) == ("disk_part_14", "disk_part_5")      # bin2's and bin4's middle disks
     assert cell.quality_control(1).models == [] and cell.quality_control(2).models == []   # faulty in bins
     put_in_box(cell, faulty, "shipping_box_0", (-0.09, 0.2), yaw=0.4)       # under QC 1 (bin3)
-    put_in_box(cell, "disk_part_4", "shipping_box_0", (0.09, -0.2))        # a good one beside it
+    put_in_box(cell, "disk_part_13", "shipping_box_0", (0.09, -0.2))       # a good one beside it
     cell.step(int(SETTLE_S / cell.physics_dt_s))
-    assert [item.name for item in cell.box_contents("shipping_box_0")] == ["disk_part_4", faulty]
+    assert sorted(item.name for item in cell.box_contents("shipping_box_0")) == sorted(["disk_part_13", faulty])
     image = cell.quality_control(1)
     assert [(m.type, m.name) for m in image.models] == [(QC_MODEL_TYPE, faulty)]
     assert world_xyz(image, image.models[0]) == pytest.approx(cell.part_poses()[faulty][0], abs=0.01)
@@ -84,10 +84,10 @@ def test_quality_control_reports_a_faulty_product_in_a_box_resting_under_it(qc_c
 
 def test_quality_control_reports_nothing_for_good_products_or_boxes_elsewhere(qc_cell):
     cell = qc_cell
-    put_in_box(cell, "disk_part_4", "shipping_box_1", (0.0, 0.0))          # good, under QC 2 (bin5)
+    put_in_box(cell, "disk_part_13", "shipping_box_1", (0.0, 0.0))         # good, under QC 2 (bin5)
     # faulty, in the box between the sensors, at the ends nearest each of them
-    put_in_box(cell, "disk_part_5", "shipping_box_2", (0.0, -0.25))
-    put_in_box(cell, "disk_part_11", "shipping_box_2", (0.0, 0.25))
+    put_in_box(cell, "disk_part_14", "shipping_box_2", (0.0, -0.25))
+    put_in_box(cell, "disk_part_5", "shipping_box_2", (0.0, 0.25))
     cell.step(int(SETTLE_S / cell.physics_dt_s))
     assert len(cell.box_contents("shipping_box_2")) == 2
     assert cell.quality_control(1).models == []
@@ -119,14 +119,14 @@ def test_a_disk_carried_into_the_drop_region_is_dropped_in_the_box_at_the_destin
         cell.arm.reset_joints(motion.transport_pose(rail, motion.FACING_BINS, cell.joint_state()[1]))
         assert cell.start_competition()[0]
         cell.step()
-        part = grasp_math.as_matrix(cell.part_poses()["disk_part_5"])
+        part = grasp_math.as_matrix(cell.part_poses()["disk_part_14"])     # bin2's middle disk
         pick = motion.plan_pick(np.array(cell.joint_state()[1]), part, "disk_part")
         assert run_path(cell, pick.approach)
         cell.set_gripper(True)
         run_path(cell, pick.descend, until=lambda: cell.gripper_state()[1], grace_s=0.3)
         assert cell.gripper_state() == (True, True)
         q = np.array(cell.joint_state()[1])
-        held = motion.grasp_from_poses(ur10.suction_face_pose_world(q), cell.part_poses()["disk_part_5"],
+        held = motion.grasp_from_poses(ur10.suction_face_pose_world(q), cell.part_poses()["disk_part_14"],
                                        "disk_part")
         assert run_path(cell, pick.lift)
         assert cell.drop_challenge.drops == []                      # not over the box yet
@@ -137,10 +137,10 @@ def test_a_disk_carried_into_the_drop_region_is_dropped_in_the_box_at_the_destin
         assert run_path(cell, place.approach, until=lambda: not cell.gripper_state()[1])
         run_path(cell, place.descend, until=lambda: not cell.gripper_state()[1])
         # dropped on entering the region; suction stays on and does not take the disk again
-        assert cell.drop_challenge.drops == [("disk_part_5", "into_shipping_box_1")]
+        assert cell.drop_challenge.drops == [("disk_part_14", "into_shipping_box_1")]
         assert cell.gripper_state() == (True, False)
         assert run_path(cell, place.retreat)
-        assert cell.step_until(lambda: [i.name for i in cell.box_contents("shipping_box_1")] == ["disk_part_5"], 1.0)
+        assert cell.step_until(lambda: [i.name for i in cell.box_contents("shipping_box_1")] == ["disk_part_14"], 1.0)
         cell.step(int(SETTLE_S / cell.physics_dt_s))
         (item,) = cell.box_contents("shipping_box_1")
         assert item.xyz[:2] == pytest.approx(region.destination_xyz[:2], abs=0.01)

@@ -167,7 +167,7 @@ def test_sensor_and_frame_queries(make_cell):
     with pytest.raises(SimError):
         cell.logical_camera("no_camera")
     image = cell.logical_camera("logical_camera_bin1")
-    assert sorted(model.name for model in image.models) == ["disk_part_1", "disk_part_2", "disk_part_3"]
+    assert sorted(model.name for model in image.models) == ["disk_part_7", "disk_part_8", "disk_part_9"]
     assert cell.quality_control(1).models == []
     assert sorted(cell.bin_poses()) == list(layout.BIN_NAMES)
     assert sorted(cell.box_poses()) == ["shipping_box_0", "shipping_box_1"]

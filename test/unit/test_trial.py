@@ -10,6 +10,7 @@ import pytest
 
 from agile_cell.sim import trial as trial_module
 from agile_cell.sim.errors import SimError, TrialError
+from agile_cell.sim.gear_naming import py2_dict_order
 from agile_cell.sim.trial import (
     DEFAULT_SHIPPING_BOXES, BoxStart, OrderSpec, PartPlacement, ProductSpec, Trial,
     evaluate_expression, load_trial, load_trial_text)
@@ -63,8 +64,10 @@ def test_default_trial_is_the_papers_cell():
     assert {part.type for part in trial.bin_parts} == {"disk_part"}
     for bin_name in ("bin1", "bin2", "bin3", "bin4", "bin5"):
         assert len(trial.parts_in_bin(bin_name)) == 3
-    assert [p.name for p in trial.bin_parts] == [f"disk_part_{i}" for i in range(1, 16)]
-    assert trial.parts_in_bin("bin2")[0].name == "disk_part_4"
+    # GEAR's order (gear.py meets the bins in Python 2 dict order): bin5, bin4, bin1, bin3, bin2
+    assert [p.name for p in trial.parts_in_bin("bin5")] == ["disk_part_1", "disk_part_2", "disk_part_3"]
+    assert [p.name for p in trial.parts_in_bin("bin2")] == ["disk_part_13", "disk_part_14", "disk_part_15"]
+    assert sorted(p.name for p in trial.bin_parts) == sorted(f"disk_part_{i}" for i in range(1, 16))
     assert trial.shipping_boxes == (BoxStart("shipping_box_0", "bin1"), BoxStart("shipping_box_1", "bin2"))
     assert [o.order_id for o in trial.orders] == ["order_0", "order_1"]
     for order in trial.orders:
@@ -215,6 +218,83 @@ def test_random_seed_gives_gears_own_ids_so_its_faulty_products_name_bin_parts()
     assert [one["disk_part"][1], one["disk_part"][4], one["piston_rod_part"][0], one["piston_rod_part"][2]] == [
         126, 72, 57, 45]
     assert sorted(i for ids in four.values() for i in ids) == list(range(150))
+
+
+def test_python_2_dicts_iterate_as_gear_met_their_keys():
+    """Python 2.7's well-known orders: {'a', 'b', 'c'} iterates a, c, b; a-h inserted in turn
+    (one table rebuild) a, c, b, e, d, g, f, h; 'one', 'two', 'three' as three, two, one."""
+    assert py2_dict_order(["a", "b", "c"]) == ["a", "c", "b"]
+    assert py2_dict_order(list("abcdefgh")) == list("acbedgfh")
+    assert py2_dict_order(["one", "two", "three"]) == ["three", "two", "one"]
+    assert py2_dict_order(["bin1", "bin2", "bin3", "bin4", "bin5"]) == ["bin5", "bin4", "bin1", "bin3", "bin2"]
+
+
+def test_ids_follow_gears_walk_of_the_bins_so_qual1bs_faulty_rods_are_its_own():
+    """qual1b (seed 4) puts 6 rods in bin5 and 2 in bin1 and makes piston_rod_part_91, _113 and _54
+    faulty: gear.py meets bin5 first, so 91 is bin1's second rod and 113 and 54 lie in bin5."""
+    rods = "piston_rod_part: {xyz_start: [0, 0, 0], xyz_end: [0.25, %s, 0], rpy: [0, 0, 0], " \
+           "num_models_x: %d, num_models_y: 2}"
+    trial = load(f"""\
+        options: {{insert_models_over_bins: true}}
+        random_seed: 4
+        models_over_bins:
+          bin5: {{models: {{{rods % ("0.35", 3)}}}}}
+          bin1: {{models: {{{rods % ("0.35", 1)}}}}}
+        """)
+    assert [p.name for p in trial.parts_in_bin("bin1")] == ["piston_rod_part_2", "piston_rod_part_91"]
+    assert [p.name for p in trial.parts_in_bin("bin5")][1:4:2] == ["piston_rod_part_113", "piston_rod_part_54"]
+
+
+SPAWN = """\
+    options: {insert_models_over_bins: true, spawn_extra_models: %s}
+    time_limit: 500
+    random_seed: 1
+    faulty_products: [piston_rod_part_57]
+    models_over_bins:
+      bin5:
+        models:
+          piston_rod_part: {xyz_start: [0, 0, 0], xyz_end: [0.25, 0.35, 0], rpy: [0, 0, 0],
+                            num_models_x: 1, num_models_y: 2}
+    models_to_spawn:
+      bin2::link:
+        models:
+          piston_rod_part_1: {type: piston_rod_part, pose: {xyz: [0.1, 0.1, 0.25], rpy: [0, 0, '-pi/2']}}
+      world:
+        models:
+          over_bin4: {type: gear_part, pose: {xyz: [-0.775, 1.99, 0.9]}}
+    """
+
+
+def test_models_to_spawn_are_placed_in_their_bins_named_as_gear_names_them():
+    """GEAR's example_custom_config: a rod spawned 0.25 m up in ``bin2::link`` (GEAR's bin model is
+    the bin frame turned half a turn about z), and with that file's top-level keys gear.py meets
+    models_to_spawn before models_over_bins, so the spawned rod is piston_rod_part_57, the one it
+    makes faulty (without ``time_limit`` the order is the other way round)."""
+    trial = load(SPAWN % "true")
+    (rod,) = trial.parts_in_bin("bin2")
+    assert (rod.name, rod.type) == ("piston_rod_part_57", "piston_rod_part")
+    assert rod.xyz_in_bin == pytest.approx((-0.1, -0.1, 0.25))
+    assert rod.rpy == pytest.approx((0.0, 0.0, math.pi / 2))
+    assert trial.faulty_products == ("piston_rod_part_57",) and trial.is_faulty(rod.name)
+    assert [p.name for p in trial.parts_in_bin("bin5")] == ["piston_rod_part_136", "piston_rod_part_45"]
+    (gear,) = trial.parts_in_bin("bin4")
+    assert gear.xyz_in_bin[1] == pytest.approx(0.05) and gear.xyz_in_bin[2] == pytest.approx(0.15, abs=0.01)
+    # without spawn_extra_models GEAR spawns none of them, but their ids are taken all the same
+    unspawned = load(SPAWN % "false")
+    assert [p.name for p in unspawned.bin_parts] == ["piston_rod_part_136", "piston_rod_part_45"]
+    assert any(w.startswith("models_to_spawn:") for w in unspawned.warnings)
+
+
+@pytest.mark.parametrize("frame, pose, problem", [
+    ("shipping_box_0::box_base", "{xyz: [0, 0, 0.1]}", "binN::link"),
+    ("world", "{xyz: [0.5, 0.0, 1.0]}", "over no bin"),
+    ("bin3::link", "{xyz: [0, 0, -0.1]}", "below the floor"),
+])
+def test_models_to_spawn_elsewhere_than_over_a_bin_are_refused(frame, pose, problem):
+    text = f"models_to_spawn: {{'{frame}': {{models: {{m: {{type: disk_part, pose: {pose}}}}}}}}}\n"
+    with pytest.raises(TrialError, match=problem) as caught:
+        load(text)
+    assert caught.value.key.startswith("models_to_spawn.")
 
 
 def test_orders_sorted_by_time_condition_based_last_and_updates_keep_shipment_types():
@@ -375,7 +455,8 @@ def test_invalid_trials_raise_trial_error_with_the_dotted_key(text, key):
 
 # ARIAC runs these (it never rejects a layout or a key it knows): loaded, with a warning naming the key.
 @pytest.mark.parametrize("text, key", [
-    ("models_to_spawn: {}\n", "models_to_spawn"),
+    ("models_to_spawn: {bin2::link: {models: {r: {type: piston_rod_part, pose: {xyz: [0, 0, 0.1]}}}}}\n",
+     "models_to_spawn"),
     (ORDER_HEAD + "    products: {p1: {type: gear_part, pose: {xyz: [0.3, 0, 0]}}}\n",
      "orders.order_0.products.p1.pose.xyz"),
     (ORDER_HEAD + "    products: {p1: {type: gear_part, pose: {}}, p2: {type: gear_part, pose: {}}}\n",

@@ -2,9 +2,9 @@
 """ARIAC 2018 trial-configuration YAML: loading, validation and the parsed, frozen ``Trial``.
 
 ``load_trial(path)`` reads one trial file with the top-level keys of ARIAC 2018's ``gear.py``
-(``time_limit``, ``options``, ``orders``, ``models_over_bins``, ``belt_models``,
-``faulty_products``, ``drops``, ``sensor_blackout``, ``random_seed``) plus two documented
-extensions of this cell: ``shipping_boxes`` (which boxes ride the belt and at which logical belt
+(``time_limit``, ``options``, ``orders``, ``models_over_bins``, ``models_to_spawn``,
+``belt_models``, ``faulty_products``, ``drops``, ``sensor_blackout``, ``random_seed``) plus two
+documented extensions of this cell: ``shipping_boxes`` (which boxes ride the belt and at which logical belt
 position each starts) and ``models_over_bins.binN.extra_models`` (single parts placed
 individually, e.g. a disk a few centimetres off its grid place). ``config/trials/README.md``
 documents every key.
@@ -34,30 +34,36 @@ Frames and conventions (metres, radians, rpy = fixed-axis X-Y-Z as in SDF):
   not against its -x and -y walls); ``xyz_in_bin`` is re-expressed from the floor centre.
   ``PartPlacement.rpy`` is relative to the bin frame (ARIAC replaces the pitch by the tilt; here
   the tilt is implicit in the frame).
-* Model names: ``<type>_<id>``, ids per type from 1 in bin order (bin1..bin5; in a bin, grid
-  types in file order, grid x-major as ARIAC, then ``extra_models`` in file order). With
-  ``random_seed`` the ids are drawn, unique across types, from ``range(0, 150)`` (30 per type),
-  exactly as GEAR 2018 draws them (:func:`gear_random_ids`), so a trial file's ``faulty_products``
-  name the parts GEAR would make faulty (qual1b's ``piston_rod_part_91`` is its eighth rod).
+* Model names: ``<type>_<id>``, as GEAR 2018 gives them (:mod:`.gear_naming`): ids per type from
+  1 in the order its ``gear.py`` meets the parts, walking Python 2 dicts (top-level keys, bins,
+  grid types, ``models_to_spawn`` frames and models), grids x-major, a bin's ``extra_models`` after
+  its grids in file order. With ``random_seed`` the ids are drawn, unique across types, from
+  ``range(0, 150)`` (30 per type), exactly as GEAR 2018 draws them (:func:`gear_random_ids`), so a
+  trial file's ``faulty_products`` name the parts GEAR would make faulty (qual1b's
+  ``piston_rod_part_91`` is its eighth rod, bin1's second).
+* ``models_to_spawn`` (GEAR's, with ``options.spawn_extra_models``): poses in ``binN::link`` (GEAR's
+  bin model: the bin frame turned half a turn about z) or ``world`` (over a bin) become bin parts.
 """
 from __future__ import annotations
 
 import math
-import random
 import re
 from collections import Counter
 from dataclasses import dataclass, field
-from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Dict, Iterable, List, Mapping, NamedTuple, Optional, Sequence, Tuple
 
 import yaml
 
 from agile_cell.cell.layout import (
-    BELT_POSITIONS, BIN_DEPTH_M, BIN_NAMES, BIN_WIDTH_M, BIN_X_M, BIN_Y_M, BIN_Z_M, SHIPPING_BOX_OUTER_M)
+    BELT_POSITIONS, BIN_DEPTH_M, BIN_FRAME_RPY, BIN_NAMES, BIN_WIDTH_M, BIN_X_M, BIN_Y_M, BIN_Z_M,
+    SHIPPING_BOX_OUTER_M)
 from agile_cell.cell.parts import PART_SHAPES, PART_TYPES
 from agile_cell.cell.poses import Quat, Vec3, rpy_to_quat
 from agile_cell.sim.errors import TrialError
 from agile_cell.cell.footprints import footprint, outside_by_m, overlap_depth_m
 from agile_cell.sim.expression import evaluate_expression
+from agile_cell.sim.gear_naming import (  # noqa: F401  (GEAR_PRODUCT_ORDER, gear_random_ids: part of this API)
+    GEAR_PRODUCT_ORDER, RANDOM_ID_POOL_SIZE, RANDOM_IDS_PER_TYPE, gear_random_ids, py2_dict_order)
 from agile_cell.sim.part_moves import PartMove, parse_part_moves
 
 PRODUCT_TYPES: Tuple[str, ...] = PART_TYPES
@@ -75,16 +81,13 @@ GEAR_BIN_DEPTH_M = 0.25                   # GEAR 2018 gear.py's bin_depth and bi
 GEAR_BIN_WIDTH_M = 0.35                   # origin only (the floor is BIN_DEPTH_M x BIN_WIDTH_M)
 BIN_GRID_ORIGIN_XY: Tuple[float, float] = (-GEAR_BIN_DEPTH_M / 2.0, -GEAR_BIN_WIDTH_M / 2.0)
 GEAR_BIN_DROP_M = 0.08                    # gear.py spawns bin grids this far above the bin origin
-GEAR_PRODUCT_ORDER: Tuple[str, ...] = ("disk_part", "gasket_part", "gear_part", "piston_rod_part", "pulley_part")
-RANDOM_ID_POOL_SIZE = 150
-RANDOM_IDS_PER_TYPE = 30
 
 _BOX_NAME_RE = re.compile(r"^shipping_box_\d+$")
 _ORDER_ID_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 _MODEL_NAME_RE = re.compile(r"^(?P<type>[a-z_]+?)_(?P<id>\d+)$")
+_BIN_LINK_RE = re.compile(r"^(?P<bin>bin\d+)::link$")
 
 _UNSUPPORTED_ARIAC_KEYS: Dict[str, str] = {
-    "models_to_spawn": "use models_over_bins.binN.extra_models to place single parts",
     "sensors": "the cell's sensors are fixed (user sensor files are not read)",
     "joint_limited_ur10": "the UR10's joint limits are fixed by the cell",
     "arm": "the arm is always the cell's UR10",
@@ -369,10 +372,22 @@ def parse_trial(document: Any, path: str = "<string>") -> Trial:
     return _TrialParser(path).parse(document)
 
 
+class _Pending(NamedTuple):
+    """A bin part before it is named: where it lies, the key it came from and GEAR's rank of it in
+    its section (the top-level key ``section``)."""
+    bin: str
+    type: str
+    xyz: Vec3
+    rpy: Vec3
+    key: str
+    rank: Tuple[int, ...]
+    section: str
+
+
 class _TrialParser:
     """Walks the document; every check raises TrialError with the dotted key path."""
 
-    TOP_LEVEL_KEYS = ("time_limit", "options", "orders", "models_over_bins", "belt_models",
+    TOP_LEVEL_KEYS = ("time_limit", "options", "orders", "models_over_bins", "models_to_spawn", "belt_models",
                       "faulty_products", "drops", "sensor_blackout", "random_seed",
                       "shipping_boxes", "part_moves")
 
@@ -472,6 +487,7 @@ class _TrialParser:
 
     def parse(self, document: Any) -> Trial:
         root = self.mapping(document, "<root>", allow_none=True)
+        top_order = py2_dict_order([str(name) for name in root])   # gear.py walks its keys in this order
         for name in list(root):
             if name in _UNSUPPORTED_ARIAC_KEYS:
                 self.warn(str(name), "ARIAC key ignored by this cell: " + _UNSUPPORTED_ARIAC_KEYS[name])
@@ -481,12 +497,19 @@ class _TrialParser:
         self.aliases = dict(options.model_type_aliases)
         orders = self.parse_orders(root.get("orders"))
         random_seed = self.parse_random_seed(root.get("random_seed"))
-        bin_parts = self.parse_models_over_bins(root.get("models_over_bins"), random_seed)
-        if not options.insert_models_over_bins:
-            bin_parts = ()      # ARIAC inserts models_over_bins only with this option
+        pending = self.parse_models_over_bins(root.get("models_over_bins")) + \
+            self.parse_models_to_spawn(root.get("models_to_spawn"))
+        if root.get("models_to_spawn") and not options.spawn_extra_models:
+            self.warn("models_to_spawn", "not spawned: options.spawn_extra_models is false (as in ARIAC)")
+        # ids are taken whether or not the parts are inserted (as gear.py does); ARIAC inserts
+        # models_over_bins only with insert_models_over_bins, models_to_spawn with spawn_extra_models
+        inserted = {"models_over_bins": options.insert_models_over_bins,
+                    "models_to_spawn": options.spawn_extra_models}
+        bin_parts = tuple(part for part, entry in zip(self.place_parts(pending, top_order, random_seed), pending)
+                          if inserted[entry.section])
         belt_models = self.parse_belt_models(root.get("belt_models"))
         faulty = self.parse_faulty_products(root.get("faulty_products"), bin_parts, belt_models,
-                                            options.insert_models_over_bins)
+                                            options.insert_models_over_bins or options.spawn_extra_models)
         return Trial(
             path=self.path,
             time_limit_s=self.parse_time_limit(root.get("time_limit", DEFAULT_TIME_LIMIT_S)),
@@ -594,14 +617,17 @@ class _TrialParser:
                 f"area |x| <= {BOX_INNER_HALF_X_M:g}, |y| <= {BOX_INNER_HALF_Y_M:g}"))
         return ProductSpec(name, product_type, xyz, rpy)
 
-    def parse_models_over_bins(self, value: Any, random_seed: Optional[int]) -> Tuple[PartPlacement, ...]:
+    def parse_models_over_bins(self, value: Any) -> List[_Pending]:
+        """The parts of ``models_over_bins`` (bin1..bin5, then file order), unnamed, each with the
+        rank GEAR's ``gear.py`` meets it at (:mod:`.gear_naming`: its bins and each bin's types in
+        Python 2 dict order, a grid x-major; the ``extra_models`` extension after a bin's grids)."""
         bins = self.mapping(value, "models_over_bins", allow_none=True)
         for bin_name in bins:
             if bin_name not in BIN_NAMES:
                 raise self.fail(_join("models_over_bins", str(bin_name)),
                                 f"unknown bin (known: {', '.join(BIN_NAMES)})")
-        # (bin, type, xyz_in_bin, rpy, key) in naming order, names assigned afterwards
-        pending: List[Tuple[str, str, Vec3, Vec3, str]] = []
+        bin_rank = {name: rank for rank, name in enumerate(py2_dict_order([str(b) for b in bins]))}
+        pending: List[_Pending] = []
         for bin_name in BIN_NAMES:
             if bin_name not in bins:
                 continue
@@ -611,29 +637,98 @@ class _TrialParser:
             origin_key = _join(bin_key, "xyz")
             shift = self.grid_origin_shift(bin_name, bin_map.get("xyz"), origin_key)
             models_key = _join(bin_key, "models")
-            for type_name, grid in self.mapping(bin_map.get("models"), models_key, allow_none=True).items():
+            grids = self.mapping(bin_map.get("models"), models_key, allow_none=True)
+            type_rank = {name: rank for rank, name in enumerate(py2_dict_order([str(t) for t in grids]))}
+            for type_name, grid in grids.items():
                 type_key = _join(models_key, str(type_name))
                 product_type = self.product_type(type_name, type_key)
-                for xyz, rpy in self.parse_grid(grid, type_key):
-                    pending.append((bin_name, product_type, self.shifted(xyz, shift, origin_key), rpy, type_key))
+                for index, (xyz, rpy) in enumerate(self.parse_grid(grid, type_key)):
+                    pending.append(_Pending(bin_name, product_type, self.shifted(xyz, shift, origin_key), rpy,
+                                            type_key, (bin_rank[bin_name], 0, type_rank[str(type_name)], index),
+                                            "models_over_bins"))
             extras_key = _join(bin_key, "extra_models")
-            for label, extra in self.mapping(bin_map.get("extra_models"), extras_key, allow_none=True).items():
+            for index, (label, extra) in enumerate(
+                    self.mapping(bin_map.get("extra_models"), extras_key, allow_none=True).items()):
                 extra_key = _join(extras_key, self.name_key(label, extras_key))
                 extra_map = self.mapping(extra, extra_key)
                 self.check_keys(extra_map, extra_key, ("type", "pose"), required=("type", "pose"))
                 product_type = self.product_type(extra_map["type"], _join(extra_key, "type"))
                 xyz, rpy = self.pose(extra_map["pose"], _join(extra_key, "pose"))
-                pending.append((bin_name, product_type, self.shifted(_grid_to_bin(xyz), shift, origin_key), rpy,
-                                extra_key))
-        names = self.model_names([entry[1] for entry in pending], random_seed)
+                pending.append(_Pending(bin_name, product_type, self.shifted(_grid_to_bin(xyz), shift, origin_key),
+                                        rpy, extra_key, (bin_rank[bin_name], 1, 0, index), "models_over_bins"))
+        return pending
+
+    def parse_models_to_spawn(self, value: Any) -> List[_Pending]:
+        """GEAR's ``models_to_spawn``: ``<frame>: {models: {label: {type, pose}}}``, the pose in the
+        frame ``binN::link`` (GEAR's bin model: its origin is the bin's, 0.75 m up, turned half a turn
+        about z, so x and y point the other way from the bin frame's) or ``world`` (then over a bin).
+        Ranked as ``gear.py`` meets them: frames, then each frame's models, in Python 2 dict order."""
+        frames = self.mapping(value, "models_to_spawn", allow_none=True)
+        frame_rank = {name: rank for rank, name in enumerate(py2_dict_order([str(f) for f in frames]))}
+        pending: List[_Pending] = []
+        for frame, frame_data in frames.items():
+            frame_key = _join("models_to_spawn", self.name_key(frame, "models_to_spawn"))
+            frame_map = self.mapping(frame_data, frame_key)
+            self.check_keys(frame_map, frame_key, ("models",), required=("models",))
+            models_key = _join(frame_key, "models")
+            models = self.mapping(frame_map["models"], models_key, allow_none=True)
+            model_rank = {name: rank for rank, name in enumerate(py2_dict_order([str(m) for m in models]))}
+            for label, model in models.items():
+                model_key = _join(models_key, self.name_key(label, models_key))
+                model_map = self.mapping(model, model_key)
+                self.check_keys(model_map, model_key, ("type", "pose"), required=("type", "pose"))
+                product_type = self.product_type(model_map["type"], _join(model_key, "type"))
+                xyz, rpy = self.pose(model_map["pose"], _join(model_key, "pose"))
+                bin_name, xyz_in_bin, rpy_in_bin = self.spawn_frame_to_bin(str(frame), xyz, rpy, frame_key)
+                pending.append(_Pending(bin_name, product_type, xyz_in_bin, rpy_in_bin, model_key,
+                                        (frame_rank[str(frame)], 0, model_rank[str(label)], 0), "models_to_spawn"))
+        return pending
+
+    def spawn_frame_to_bin(self, frame: str, xyz: Vec3, rpy: Vec3, key: str) -> Tuple[str, Vec3, Vec3]:
+        """A ``models_to_spawn`` pose as (bin, bin-frame position, rpy relative to the bin frame)."""
+        match = _BIN_LINK_RE.match(frame)
+        if match is not None and match.group("bin") in BIN_NAMES:
+            bin_name = match.group("bin")
+            # GEAR's link frame is the bin frame turned half a turn about its z (BIN_RPY's yaw)
+            moved = (-xyz[0], -xyz[1], xyz[2])
+            turned = (rpy[0], rpy[1], math.atan2(math.sin(rpy[2] - math.pi), math.cos(rpy[2] - math.pi)))
+        elif frame in ("world", ""):
+            over = [b for b in BIN_NAMES if abs(xyz[0] - BIN_X_M) <= BIN_DEPTH_M / 2.0
+                    and abs(xyz[1] - BIN_Y_M[b]) <= BIN_WIDTH_M / 2.0]
+            if not over:
+                raise self.fail(key, f"({xyz[0]:g}, {xyz[1]:g}) lies over no bin: this cell spawns models in bins")
+            bin_name = over[0]
+            moved = self.world_to_bin(bin_name, xyz)
+            turned = rpy
+        else:
+            raise self.fail(key, f"frame '{frame}': this cell spawns models in binN::link (bin1..bin5) or world")
+        if moved[2] < 0.0:
+            raise self.fail(key, f"puts a part {-moved[2]:.3f} m below the floor of {bin_name}")
+        return bin_name, (round(moved[0], 12), round(moved[1], 12), round(moved[2], 12)), turned
+
+    @staticmethod
+    def world_to_bin(bin_name: str, xyz: Vec3) -> Vec3:
+        """A world position in ``bin_name``'s frame (its floor tilted by ``BIN_FRAME_RPY``'s pitch)."""
+        dx, dy, dz = xyz[0] - BIN_X_M, xyz[1] - BIN_Y_M[bin_name], xyz[2] - BIN_Z_M
+        pitch = BIN_FRAME_RPY[1]
+        return (math.cos(pitch) * dx - math.sin(pitch) * dz, dy, math.sin(pitch) * dx + math.cos(pitch) * dz)
+
+    def place_parts(self, pending: Sequence[_Pending], top_order: Sequence[str],
+                    random_seed: Optional[int]) -> List[PartPlacement]:
+        """Name ``pending`` in GEAR's order: its sections (top-level keys) in Python 2 dict order
+        (``top_order``), then each entry's rank; returns the parts in ``pending``'s order, checked."""
+        section_rank = {key: rank for rank, key in enumerate(top_order)}
+        order = sorted(range(len(pending)), key=lambda i: (section_rank.get(pending[i].section, 0), pending[i].rank))
+        names = self.model_names([pending[i].type for i in order], random_seed)
+        named = dict(zip(order, names))
         parts = []
-        for (bin_name, product_type, xyz, rpy, key), name in zip(pending, names):
-            self.check_in_bin(name, product_type, xyz, rpy, key)
-            parts.append(PartPlacement(name, product_type, bin_name, xyz, rpy))
+        for index, entry in enumerate(pending):
+            self.check_in_bin(named[index], entry.type, entry.xyz, entry.rpy, entry.key)
+            parts.append(PartPlacement(named[index], entry.type, entry.bin, entry.xyz, entry.rpy))
         for bin_name in BIN_NAMES:
             self.check_no_overlap([(p.name, p.type, p.xyz_in_bin, p.rpy) for p in parts if p.bin == bin_name],
                                   _join("models_over_bins", bin_name), f"in {bin_name}")
-        return tuple(parts)
+        return parts
 
     def grid_origin_shift(self, bin_name: str, value: Any, key: str) -> Vec3:
         """How far a bin's ``xyz`` (GEAR's override of its grid origin, world frame) moves its parts.
@@ -745,7 +840,7 @@ class _TrialParser:
                                      f"(a product type, '_', an id)")
             if bins_inserted and name not in bin_names and match.group("type") not in belt_types:
                 # ARIAC runs it: a faulty name that matches no spawned part simply marks nothing
-                self.warn(key, f"'{name}' names no part of models_over_bins (it marks nothing)")
+                self.warn(key, f"'{name}' names no part in the bins (it marks nothing)")
             if name in names:
                 raise self.fail(key, f"'{name}' is listed twice")
             names.append(name)
@@ -826,23 +921,6 @@ class _TrialParser:
                     raise self.fail(position_key, f"{other.name} already starts at {position}")
             boxes.append(BoxStart(name, position))
         return tuple(boxes)
-
-
-def gear_random_ids(seed: int) -> Dict[str, List[int]]:
-    """GEAR 2018's model ids per type for ``random_seed`` ``seed``: its ``gear.py`` seeds Python's
-    generator, draws ``random.sample(range(150), 150)`` and hands 30 ids to each of its
-    ``possible_products`` in turn. GEAR ran under Python 2, whose ``sample`` picks index
-    ``int(random() * (n - i))`` from a shrinking pool; the same Mersenne Twister (seeded alike from
-    an integer) gives the same ``random()`` stream here, so the ids are GEAR's."""
-    rng = random.Random(seed)
-    pool = list(range(RANDOM_ID_POOL_SIZE))
-    drawn = []
-    for i in range(RANDOM_ID_POOL_SIZE):
-        j = int(rng.random() * (RANDOM_ID_POOL_SIZE - i))
-        drawn.append(pool[j])
-        pool[j] = pool[RANDOM_ID_POOL_SIZE - i - 1]
-    return {product_type: drawn[index * RANDOM_IDS_PER_TYPE:(index + 1) * RANDOM_IDS_PER_TYPE]
-            for index, product_type in enumerate(GEAR_PRODUCT_ORDER)}
 
 
 def _grid_to_bin(xyz_in_grid: Vec3) -> Vec3:
