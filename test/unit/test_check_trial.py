@@ -21,3 +21,13 @@ def test_a_malformed_trial_names_the_file_and_the_key(capsys):
 
 def test_usage_without_a_file():
     assert main([]) == 2
+
+
+def test_the_parts_are_listed_by_the_names_gear_gives_them(capsys):
+    """The default trial's disks as GEAR names them (bin5's first), faulty ones marked."""
+    assert main(["--parts", str(REPO / "config" / "trials" / "faulty_products.yaml")]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == 15
+    assert lines[0].split()[:3] == ["bin1", "disk_part_7", "disk_part"]
+    faulty = [line.split()[:2] for line in lines if line.endswith("faulty")]
+    assert faulty == [["bin2", "disk_part_14"], ["bin4", "disk_part_5"]]
