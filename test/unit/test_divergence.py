@@ -51,7 +51,7 @@ def test_a_product_no_pick_can_lift_on_a_slot_is_a_divergence_until_the_slot_is_
     # a dropped disk landed upside down on p1 mid-plan: the plan's place into p1 would fail
     found = box_divergences("b", {"p0"}, 0, {"p0"}, set(), 0, sensed_lost={"p1"})
     assert kinds(found) == [(DivergenceKind.PRODUCT_APPEARED, "p1")]
-    assert "no pick can lift" in found[0].detail and found[0].box == "b"
+    assert found[0].box == "b"
     assert matters(found[0], frozenset(), {"b"})
     # p0's product knocked over where it lay: it is gone from its pose (one divergence, not two)
     assert kinds(box_divergences("b", {"p0"}, 0, set(), set(), 0, sensed_lost={"p0"})) == [

@@ -699,7 +699,7 @@ class _TrialParser:
                 raise self.fail(key, f"({xyz[0]:g}, {xyz[1]:g}) lies over no bin: this cell spawns models in bins")
             bin_name = over[0]
             moved = self.world_to_bin(bin_name, xyz)
-            turned = rpy
+            turned = rpy        # yaw about the world's z is yaw about the floor's normal to 2 %; the part falls
         else:
             raise self.fail(key, f"frame '{frame}': this cell spawns models in binN::link (bin1..bin5) or world")
         if moved[2] < 0.0:
