@@ -457,6 +457,8 @@ def test_invalid_trials_raise_trial_error_with_the_dotted_key(text, key):
 @pytest.mark.parametrize("text, key", [
     ("models_to_spawn: {bin2::link: {models: {r: {type: piston_rod_part, pose: {xyz: [0, 0, 0.1]}}}}}\n",
      "models_to_spawn"),
+    ("options: {fill_demo_shipment: true}\n", "options.fill_demo_shipment"),
+    ("options: {start_box_at_belt_center: true}\n", "options.start_box_at_belt_center"),
     (ORDER_HEAD + "    products: {p1: {type: gear_part, pose: {xyz: [0.3, 0, 0]}}}\n",
      "orders.order_0.products.p1.pose.xyz"),
     (ORDER_HEAD + "    products: {p1: {type: gear_part, pose: {}}, p2: {type: gear_part, pose: {}}}\n",

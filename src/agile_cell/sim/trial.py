@@ -87,6 +87,13 @@ _ORDER_ID_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 _MODEL_NAME_RE = re.compile(r"^(?P<type>[a-z_]+?)_(?P<id>\d+)$")
 _BIN_LINK_RE = re.compile(r"^(?P<bin>bin\d+)::link$")
 
+#: options a trial may set to true that change nothing here (a warning says so)
+_IGNORED_OPTIONS: Dict[str, str] = {
+    "fill_demo_shipment": "GEAR's test aid (the first order's products dropped into shipping_box_0) "
+                          "is not simulated",
+    "start_box_at_belt_center": "the boxes and where they start come from shipping_boxes",
+}
+
 _UNSUPPORTED_ARIAC_KEYS: Dict[str, str] = {
     "sensors": "the cell's sensors are fixed (user sensor files are not read)",
     "joint_limited_ur10": "the UR10's joint limits are fixed by the cell",
@@ -499,6 +506,9 @@ class _TrialParser:
         random_seed = self.parse_random_seed(root.get("random_seed"))
         pending = self.parse_models_over_bins(root.get("models_over_bins")) + \
             self.parse_models_to_spawn(root.get("models_to_spawn"))
+        for name, what in _IGNORED_OPTIONS.items():
+            if getattr(options, name):
+                self.warn(_join("options", name), f"ignored by this cell: {what}")
         if root.get("models_to_spawn") and not options.spawn_extra_models:
             self.warn("models_to_spawn", "not spawned: options.spawn_extra_models is false (as in ARIAC)")
         # ids are taken whether or not the parts are inserted (as gear.py does); ARIAC inserts
