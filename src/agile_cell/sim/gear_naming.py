@@ -15,7 +15,7 @@ Pure: no imports beyond the standard library.
 from __future__ import annotations
 
 import random
-from typing import Dict, List, Sequence
+from typing import Dict, Iterable, List, Optional, Sequence
 
 #: GEAR 2018's ``possible_products``, in its order: each type takes the next 30 random ids.
 GEAR_PRODUCT_ORDER = ("disk_part", "gasket_part", "gear_part", "piston_rod_part", "pulley_part")
@@ -57,7 +57,7 @@ def py2_str_hash(text: str) -> int:
     return value
 
 
-def _insert(table: List[object], key: str) -> None:
+def _insert(table: List[Optional[str]], key: str) -> None:
     """Python 2.7's ``insertdict_clean``: open addressing with its perturbed probe sequence."""
     mask = len(table) - 1
     index = perturb = py2_str_hash(key)
@@ -76,7 +76,7 @@ def py2_dict_order(keys: Sequence[str]) -> List[str]:
     The table starts at 8 slots and, once two thirds are used, is rebuilt with the smallest power
     of two above four times the keys (what ``dictresize`` does), re-inserting in slot order.
     """
-    table: List[object] = [None] * _PY2_MIN_DICT_SIZE
+    table: List[Optional[str]] = [None] * _PY2_MIN_DICT_SIZE
     used = 0
     for key in keys:
         _insert(table, key)
@@ -88,5 +88,11 @@ def py2_dict_order(keys: Sequence[str]) -> List[str]:
             old, table = table, [None] * size
             for entry in old:
                 if entry is not None:
-                    _insert(table, str(entry))
-    return [str(entry) for entry in table if entry is not None]
+                    _insert(table, entry)
+    return [entry for entry in table if entry is not None]
+
+
+def py2_ranks(keys: Iterable[object]) -> Dict[str, int]:
+    """Each key (as str) -> its place in :func:`py2_dict_order` of ``keys`` in their order (a
+    mapping's keys as PyYAML read them from the file)."""
+    return {key: rank for rank, key in enumerate(py2_dict_order([str(k) for k in keys]))}

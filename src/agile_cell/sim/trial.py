@@ -63,7 +63,7 @@ from agile_cell.sim.errors import TrialError
 from agile_cell.cell.footprints import footprint, outside_by_m, overlap_depth_m
 from agile_cell.sim.expression import evaluate_expression
 from agile_cell.sim.gear_naming import (  # noqa: F401  (GEAR_PRODUCT_ORDER, gear_random_ids: part of this API)
-    GEAR_PRODUCT_ORDER, RANDOM_ID_POOL_SIZE, RANDOM_IDS_PER_TYPE, gear_random_ids, py2_dict_order)
+    GEAR_PRODUCT_ORDER, RANDOM_ID_POOL_SIZE, RANDOM_IDS_PER_TYPE, gear_random_ids, py2_ranks)
 from agile_cell.sim.part_moves import PartMove, parse_part_moves
 
 PRODUCT_TYPES: Tuple[str, ...] = PART_TYPES
@@ -494,7 +494,7 @@ class _TrialParser:
 
     def parse(self, document: Any) -> Trial:
         root = self.mapping(document, "<root>", allow_none=True)
-        top_order = py2_dict_order([str(name) for name in root])   # gear.py walks its keys in this order
+        top_rank = py2_ranks(root)   # gear.py walks the top-level keys in this order
         for name in list(root):
             if name in _UNSUPPORTED_ARIAC_KEYS:
                 self.warn(str(name), "ARIAC key ignored by this cell: " + _UNSUPPORTED_ARIAC_KEYS[name])
@@ -515,7 +515,7 @@ class _TrialParser:
         # models_over_bins only with insert_models_over_bins, models_to_spawn with spawn_extra_models
         inserted = {"models_over_bins": options.insert_models_over_bins,
                     "models_to_spawn": options.spawn_extra_models}
-        bin_parts = tuple(part for part, entry in zip(self.place_parts(pending, top_order, random_seed), pending)
+        bin_parts = tuple(part for part, entry in zip(self.place_parts(pending, top_rank, random_seed), pending)
                           if inserted[entry.section])
         belt_models = self.parse_belt_models(root.get("belt_models"))
         faulty = self.parse_faulty_products(root.get("faulty_products"), bin_parts, belt_models,
@@ -636,7 +636,7 @@ class _TrialParser:
             if bin_name not in BIN_NAMES:
                 raise self.fail(_join("models_over_bins", str(bin_name)),
                                 f"unknown bin (known: {', '.join(BIN_NAMES)})")
-        bin_rank = {name: rank for rank, name in enumerate(py2_dict_order([str(b) for b in bins]))}
+        bin_rank = py2_ranks(bins)
         pending: List[_Pending] = []
         for bin_name in BIN_NAMES:
             if bin_name not in bins:
@@ -648,7 +648,7 @@ class _TrialParser:
             shift = self.grid_origin_shift(bin_name, bin_map.get("xyz"), origin_key)
             models_key = _join(bin_key, "models")
             grids = self.mapping(bin_map.get("models"), models_key, allow_none=True)
-            type_rank = {name: rank for rank, name in enumerate(py2_dict_order([str(t) for t in grids]))}
+            type_rank = py2_ranks(grids)
             for type_name, grid in grids.items():
                 type_key = _join(models_key, str(type_name))
                 product_type = self.product_type(type_name, type_key)
@@ -674,7 +674,7 @@ class _TrialParser:
         about z, so x and y point the other way from the bin frame's) or ``world`` (then over a bin).
         Ranked as ``gear.py`` meets them: frames, then each frame's models, in Python 2 dict order."""
         frames = self.mapping(value, "models_to_spawn", allow_none=True)
-        frame_rank = {name: rank for rank, name in enumerate(py2_dict_order([str(f) for f in frames]))}
+        frame_rank = py2_ranks(frames)
         pending: List[_Pending] = []
         for frame, frame_data in frames.items():
             frame_key = _join("models_to_spawn", self.name_key(frame, "models_to_spawn"))
@@ -682,7 +682,7 @@ class _TrialParser:
             self.check_keys(frame_map, frame_key, ("models",), required=("models",))
             models_key = _join(frame_key, "models")
             models = self.mapping(frame_map["models"], models_key, allow_none=True)
-            model_rank = {name: rank for rank, name in enumerate(py2_dict_order([str(m) for m in models]))}
+            model_rank = py2_ranks(models)
             for label, model in models.items():
                 model_key = _join(models_key, self.name_key(label, models_key))
                 model_map = self.mapping(model, model_key)
@@ -723,11 +723,10 @@ class _TrialParser:
         pitch = BIN_FRAME_RPY[1]
         return (math.cos(pitch) * dx - math.sin(pitch) * dz, dy, math.sin(pitch) * dx + math.cos(pitch) * dz)
 
-    def place_parts(self, pending: Sequence[_Pending], top_order: Sequence[str],
+    def place_parts(self, pending: Sequence[_Pending], section_rank: Mapping[str, int],
                     random_seed: Optional[int]) -> List[PartPlacement]:
-        """Name ``pending`` in GEAR's order: its sections (top-level keys) in Python 2 dict order
-        (``top_order``), then each entry's rank; returns the parts in ``pending``'s order, checked."""
-        section_rank = {key: rank for rank, key in enumerate(top_order)}
+        """Name ``pending`` in GEAR's order: its sections (top-level keys) by ``section_rank``
+        (Python 2 dict order), then each entry's rank; returns the parts in ``pending``'s order, checked."""
         order = sorted(range(len(pending)), key=lambda i: (section_rank.get(pending[i].section, 0), pending[i].rank))
         names = self.model_names([pending[i].type for i in order], random_seed)
         named = dict(zip(order, names))
@@ -755,7 +754,10 @@ class _TrialParser:
         return (round(xyz[0] - default[0], 12), round(xyz[1] - default[1], 12), round(xyz[2] - default[2], 12))
 
     def shifted(self, xyz_in_bin: Vec3, shift: Vec3, key: str) -> Vec3:
-        """A bin-frame position moved by a grid-origin override; below the bin floor is an error."""
+        """A bin-frame position moved by a grid-origin override; below the bin floor is an error
+        (without an override the position is the file's, as before)."""
+        if shift == (0.0, 0.0, 0.0):
+            return xyz_in_bin
         moved = (round(xyz_in_bin[0] + shift[0], 12), round(xyz_in_bin[1] + shift[1], 12),
                  round(xyz_in_bin[2] + shift[2], 12))
         if moved[2] < 0.0:
