@@ -4,7 +4,9 @@ import math
 import numpy as np
 import pytest
 
-from agile_cell.kinematics import clearance, grasp as grasp_math, motion, ur10
+from agile_cell.kinematics import arm_poses, clearance, grasp as grasp_math, motion, ur10
+from agile_cell.kinematics.durations import estimate_durations
+from agile_cell.kinematics.reach import reachable_places
 from agile_cell.kinematics.grasp import MotionError
 from agile_cell.kinematics.trajectory import MotionLimits, Piece, build_path
 from agile_cell.cell import layout
@@ -48,7 +50,7 @@ def same_pose(q_a, q_b) -> bool:
 def assert_clear_and_elbow_up(path, grasp=None, boxes=()) -> None:
     model = clearance.CellClearance.for_cell(boxes)
     for q in sampled(path, 0.02):
-        assert motion.is_elbow_up(q) and motion.is_facing(q)
+        assert arm_poses.is_elbow_up(q) and arm_poses.is_facing(q)
         assert model.clearance_m(q, grasp, ignore_part=True) >= 0.0
 
 
@@ -71,16 +73,16 @@ def test_every_bin_has_a_station_on_the_rail_beside_it():
 
 def test_each_station_reaches_its_own_bin_and_belt_position_only():
     for station in motion.ARM_STATIONS:
-        reach = motion.reachable_places(station)
+        reach = reachable_places(station)
         assert reach.bins == (station,)
         assert reach.belt_positions == (station,)
         neighbours = [name for name in layout.BELT_POSITIONS if name != station]
         assert all(0.0 <= reach.belt_coverage[name] < 1.0 for name in neighbours)
-    assert motion.reachable_places("bin2") is motion.reachable_places("bin2")     # cached
+    assert reachable_places("bin2") is reachable_places("bin2")     # cached
 
 
 def test_duration_estimates_follow_the_geometry():
-    estimates = motion.estimate_durations()
+    estimates = estimate_durations()
     assert estimates.move_s[("bin1", "bin2")] < estimates.move_s[("bin1", "bin3")] < estimates.move_s[("bin1", "bin5")]
     assert estimates.move_s[("bin2", "bin4")] == pytest.approx(estimates.move_s[("bin4", "bin2")])
     assert set(estimates.pick_s) == {(name, name) for name in layout.BIN_NAMES}
@@ -160,7 +162,7 @@ def test_a_pick_approaches_along_the_tilted_part_axis_and_presses_into_its_top(p
     axis, top = part[:3, 2], part[:3, 3] + 0.023 * part[:3, 2]
     pre_grasp = ur10.suction_face_pose_world(pick.approach.end)
     assert pre_grasp[:3, 2] == pytest.approx(-axis, abs=1e-6)                  # suction axis into the part
-    assert pre_grasp[:3, 3] == pytest.approx(top + motion.PRE_GRASP_HEIGHT_M * axis, abs=1e-6)
+    assert pre_grasp[:3, 3] == pytest.approx(top + grasp_math.PRE_GRASP_HEIGHT_M * axis, abs=1e-6)
     grasp_face = ur10.suction_face_pose_world(pick.descend.end)
     assert grasp_face[:3, 3] == pytest.approx(top - grasp_math.PRESS_DEPTH_M * axis, abs=1e-6)
     for q in sampled(pick.descend):                                            # straight down the axis
@@ -231,7 +233,7 @@ def test_the_clearance_model_sees_a_wall_in_the_way():
     model = clearance.CellClearance.for_cell()
     assert model.clearance_m(FOLDED_TO_BINS) > 0.1
     inside_wall = clearance.bin_frame("bin3") @ grasp_math.translation((0.24, 0.0, 0.05)) @ grasp_math.FLIP_ABOUT_X
-    q = motion.ik_candidates(inside_wall, RAIL, FOLDED_TO_BINS)[0]
+    q = arm_poses.ik_candidates(inside_wall, RAIL, FOLDED_TO_BINS)[0]
     assert model.clearance_m(q) < 0.0
     assert model.nearest_obstacle(q).startswith("bin3/")
 

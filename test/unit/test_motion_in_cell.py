@@ -13,7 +13,7 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from agile_cell.kinematics import clearance, grasp as grasp_math, motion, ur10
+from agile_cell.kinematics import arm_poses, clearance, grasp as grasp_math, motion, ur10
 from agile_cell.kinematics.trajectory import JointPath
 from agile_cell.sim import world as sim_world
 from agile_cell.sim.cell import Cell
@@ -263,7 +263,7 @@ def test_clearance_model_is_conservative_against_the_simulated_bodies(make_cell)
             face = frame @ grasp_math.translation((rng.uniform(-0.2, 0.2), rng.uniform(-0.3, 0.3),
                                                    rng.uniform(0.005, 0.15))) @ grasp_math.FLIP_ABOUT_X
         face = face @ grasp_math.rotation_about_z(rng.uniform(-math.pi, math.pi))
-        for q in motion.ik_candidates(face, rail, np.array([rail, 0.0, -1.0, 1.5, 0.0, 0.0, 0.0])):
+        for q in arm_poses.ik_candidates(face, rail, np.array([rail, 0.0, -1.0, 1.5, 0.0, 0.0, 0.0])):
             for slot, index in enumerate(arm.joint_indices):
                 p.resetJointState(arm.body_id, index, float(q[slot]), physicsClientId=cell.client)
             # links 2.. are the upper arm to the cup (the rail, base and shoulder never come near)

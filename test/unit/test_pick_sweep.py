@@ -11,7 +11,9 @@ import pytest
 
 from agile_cell.cell.parts import PART_TYPES, part_shape
 from agile_cell.kinematics import motion, pick_sweep
-from agile_cell.kinematics.grasp import rotation_about_z
+from agile_cell.kinematics.clearance import bin_frame, box_frame_at
+from agile_cell.kinematics.grasp import max_grasp_shift_m, rotation_about_z, translation
+from agile_cell.kinematics.pick_grasps import grasp_shifts
 from agile_cell.sim.trial import load_trial
 
 TRIALS = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
@@ -30,7 +32,7 @@ def test_parts_against_every_wall_at_odd_yaws_are_pickable(part_type):
                         for half in (pick_sweep.INNER_HALF_X_M, pick_sweep.INNER_HALF_Y_M))
     failed = []
     for (fx, fy), yaw in zip(WALL_POSES, (0.7, 2.5, -2.2)):
-        part = (motion.bin_frame("bin3") @ motion.translation((fx * limit_x, fy * limit_y, 0.0))
+        part = (bin_frame("bin3") @ translation((fx * limit_x, fy * limit_y, 0.0))
                 @ rotation_about_z(yaw))
         try:
             motion.plan_pick(motion.folded_pose(rail), part, part_type, rail_shifts_m=motion.PICK_RAIL_SHIFTS_M)
@@ -46,19 +48,19 @@ def test_the_sweep_reports_the_rate_and_where_it_failed():
 
 
 def test_off_centre_grasps_lead_toward_the_bin_centre_and_keep_the_cup_on_the_part():
-    part = motion.bin_frame("bin3") @ motion.translation((0.0, 0.25, 0.0))
-    shifts = motion.grasp_shifts(part, "gear_part")
+    part = bin_frame("bin3") @ translation((0.0, 0.25, 0.0))
+    shifts = grasp_shifts(part, "gear_part")
     assert shifts[0] == (0.0, 0.0)
     assert shifts[1][1] < 0.0 and abs(shifts[1][0]) < 1e-6      # first away from the +y wall
-    reach = motion.max_grasp_shift_m("gear_part")[0]
+    reach = max_grasp_shift_m("gear_part")[0]
     assert all(math.hypot(*s) <= reach + 1e-6 for s in shifts)
-    assert motion.grasp_shifts(part, "piston_rod_part")[1:] and all(
-        abs(s[1]) < 1e-9 for s in motion.grasp_shifts(part, "piston_rod_part"))   # a rod is too narrow across
+    assert grasp_shifts(part, "piston_rod_part")[1:] and all(
+        abs(s[1]) < 1e-9 for s in grasp_shifts(part, "piston_rod_part"))   # a rod is too narrow across
 
 
 def test_a_part_near_a_wall_is_picked_off_centre_and_the_lift_returns_to_the_station():
     rail = motion.ARM_STATIONS["bin3"]
-    part = motion.bin_frame("bin3") @ motion.translation((0.0, -0.251, 0.0))
+    part = bin_frame("bin3") @ translation((0.0, -0.251, 0.0))
     pick = motion.plan_pick(motion.folded_pose(rail), part, "gear_part", rail_shifts_m=motion.PICK_RAIL_SHIFTS_M)
     face_in_part = pick.nominal_grasp.part_to_face
     off_axis = math.hypot(float(face_in_part[0, 3]), float(face_in_part[1, 3]))
@@ -72,12 +74,12 @@ def test_a_gear_picked_tilted_near_a_wall_is_placed_into_a_box_corner_slot():
     # agility_combined's failure: "no clear place of the gear_part at [0.68, 2.527, 0.59] from rail
     # 1.520 m" (station bin5, box at bin5, slot (-0.12, -0.22) after a tilted grasp near bin5's wall)
     rail = motion.ARM_STATIONS["bin5"]
-    part = motion.bin_frame("bin5") @ motion.translation((0.191, -0.251, 0.0)) @ rotation_about_z(1.6)
+    part = bin_frame("bin5") @ translation((0.191, -0.251, 0.0)) @ rotation_about_z(1.6)
     pick = motion.plan_pick(motion.folded_pose(rail), part, "gear_part", rail_shifts_m=motion.PICK_RAIL_SHIFTS_M)
     tilt = math.acos(min(1.0, abs(float(pick.nominal_grasp.part_to_face[2, 2]))))
     assert tilt > math.radians(5.0)                                  # held tilted
-    box = motion.box_frame_at("bin5")
-    target = box @ motion.translation((-0.12, -0.22, 0.0))
+    box = box_frame_at("bin5")
+    target = box @ translation((-0.12, -0.22, 0.0))
     place = motion.plan_place(pick.lift.end, target, pick.nominal_grasp, [box], rail_shifts_m=motion.PICK_RAIL_SHIFTS_M)
     assert place.release_height_m <= max(motion.PLACE_EXTRA_RELEASE_HEIGHTS_M) + 1e-9
     released = pick.nominal_grasp.part_pose(place.release_face_pose)
@@ -93,10 +95,10 @@ def _trial_slots(trial, part_type):
 def test_every_reachable_gear_of_the_combined_trial_is_placed_into_every_gear_slot():
     trial = load_trial(os.path.join(TRIALS, "agility_combined.yaml"))
     rail = motion.ARM_STATIONS["bin5"]
-    box = motion.box_frame_at("bin5")
+    box = box_frame_at("bin5")
     failed, placed = [], 0
     for part in trial.parts_in_bin("bin5"):
-        pose = (motion.bin_frame("bin5") @ motion.translation((part.xyz_in_bin[0], part.xyz_in_bin[1], 0.0))
+        pose = (bin_frame("bin5") @ translation((part.xyz_in_bin[0], part.xyz_in_bin[1], 0.0))
                 @ rotation_about_z(part.rpy[2]))
         try:
             pick = motion.plan_pick(motion.folded_pose(rail), pose, part.type, rail_shifts_m=motion.PICK_RAIL_SHIFTS_M)
@@ -104,7 +106,7 @@ def test_every_reachable_gear_of_the_combined_trial_is_placed_into_every_gear_sl
             continue                                                   # gear_part_3: out of reach
         start = motion.transport_pose(rail, motion.FACING_BINS, pick.lift.end)
         for x, y, yaw in _trial_slots(trial, part.type):
-            target = box @ motion.translation((x, y, 0.0)) @ rotation_about_z(yaw)
+            target = box @ translation((x, y, 0.0)) @ rotation_about_z(yaw)
             try:
                 motion.plan_place(start, target, pick.nominal_grasp, [box], rail_shifts_m=motion.PICK_RAIL_SHIFTS_M)
                 placed += 1

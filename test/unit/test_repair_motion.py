@@ -1,4 +1,5 @@
-"""The repair operators' motions and durations (kinematics.motion, model_source; the sim for drops).
+"""The repair operators' motions and durations (kinematics.motion, .discard, .durations, model_source;
+the sim for drops).
 
 Take-outs: a product lying at any order pose of the trials in a box at any position the arm
 places into is taken out (from the station that places there). Discards: from every station,
@@ -17,7 +18,10 @@ from agile_cell.actions.duration_model import ACTION_KINDS, DurationModel, durat
 from agile_cell.actions.model_source import build_cell_model
 from agile_cell.cell import layout, naming
 from agile_cell.cell.parts import part_shape
-from agile_cell.kinematics import clearance, grasp as grasp_math, motion, ur10
+from agile_cell.kinematics import arm_poses, clearance, discard as discard_motion, grasp as grasp_math, motion, ur10
+from agile_cell.kinematics.durations import TAKE_SAMPLE_XY_IN_BOX
+from agile_cell.kinematics.pick_grasps import grasp_shifts
+from agile_cell.kinematics.reach import reachable_places
 from agile_cell.sim.cell import Cell
 from agile_cell.sim.trial import load_trial
 
@@ -44,7 +48,7 @@ def order_poses() -> List[Tuple[str, Tuple[float, float], float]]:
 def place_pairs() -> List[Tuple[str, str]]:
     """(station, belt position) for every position a station places into."""
     return [(station, position) for station in motion.ARM_STATIONS
-            for position in motion.reachable_places(station).belt_positions]
+            for position in reachable_places(station).belt_positions]
 
 
 def take_out(station: str, position: str, part_type: str, xy: Tuple[float, float], yaw: float = 0.0):
@@ -68,21 +72,21 @@ def test_a_product_at_any_order_pose_is_taken_out_of_a_box_the_station_places_in
             missed.append(f"{part_type} at {xy}: {error}")
             continue
         assert taken.lift.end[0] == pytest.approx(motion.ARM_STATIONS[station])     # back at the station
-        assert motion._side_of(ur10.suction_face_pose_world(taken.lift.end)) == motion.FACING_BELT
+        assert arm_poses.side_of(ur10.suction_face_pose_world(taken.lift.end)) == motion.FACING_BELT
     assert missed == []
 
 
 def test_a_part_against_a_box_wall_is_grasped_on_its_side_toward_the_box_centre():
     box = clearance.box_frame_at("bin3")
     part = box @ grasp_math.translation((0.0, -0.3, 0.0))
-    shifts = motion.grasp_shifts(part, "disk_part", [box])
+    shifts = grasp_shifts(part, "disk_part", [box])
     assert shifts[0] == (0.0, 0.0) and shifts[1][1] > 0.0          # first off-centre grasp: toward +y
 
 
 @pytest.fixture(scope="module")
 def taken_out():
     """Per station: a disk taken out of the box beside it (the arm folded facing the belt, holding it)."""
-    return {station: take_out(station, station, "disk_part", motion.TAKE_SAMPLE_XY_IN_BOX)
+    return {station: take_out(station, station, "disk_part", TAKE_SAMPLE_XY_IN_BOX)
             for station in motion.ARM_STATIONS}
 
 
@@ -90,14 +94,15 @@ def taken_out():
 def test_a_held_part_is_discarded_from_every_station_at_its_discard_point(station, taken_out):
     taken = taken_out[station]
     box = clearance.box_frame_at(station)
-    discard = motion.plan_discard(taken.lift.end, taken.nominal_grasp, station, [box])
+    discard = discard_motion.plan_discard(taken.lift.end, taken.nominal_grasp, station, [box])
     x, y, _ = layout.discard_point(station)
     released = ur10.suction_face_pose_world(discard.approach.end) @ taken.nominal_grasp.face_to_part
     assert released[:3, 3] == pytest.approx(discard.release_part_pose[:3, 3], abs=1e-6)
     assert released[:2, 3] == pytest.approx((x, y), abs=1e-6)
     assert released[2, 2] == pytest.approx(1.0, abs=1e-6)                          # held level
     assert discard.approach.end[0] == pytest.approx(motion.ARM_STATIONS[station])  # the rail stays
-    assert motion.is_elbow_up(discard.retreat.end) and motion._facing_of(discard.retreat.end) == motion.FACING_BINS
+    assert arm_poses.is_elbow_up(discard.retreat.end)
+    assert arm_poses.facing_of(discard.retreat.end) == motion.FACING_BINS
     model = clearance.CellClearance.for_cell([box])
     for q in np.array([discard.approach.sample(t)[0] for t in np.linspace(0, discard.approach.duration_s, 60)]):
         assert model.clearance_m(q, taken.nominal_grasp) >= 0.0
@@ -107,11 +112,12 @@ def test_a_held_part_is_discarded_from_every_station_at_its_discard_point(statio
 def test_the_widest_part_is_discarded_beside_the_point_where_nothing_is_clear_at_it(station):
     """A pulley (0.1125 m radius) held from a box: no release at bin3's and bin5's discard points
     is clear, one 5 cm along x is (a stuck pulley ended a run of GEAR's qual1a)."""
-    taken = take_out(station, station, "pulley_part", motion.TAKE_SAMPLE_XY_IN_BOX)
-    discard = motion.plan_discard(taken.lift.end, taken.nominal_grasp, station, [clearance.box_frame_at(station)])
+    taken = take_out(station, station, "pulley_part", TAKE_SAMPLE_XY_IN_BOX)
+    discard = discard_motion.plan_discard(taken.lift.end, taken.nominal_grasp, station,
+                                          [clearance.box_frame_at(station)])
     x, y, _ = layout.discard_point(station)
     shift = discard.release_part_pose[0, 3] - x
-    assert min(abs(shift - s) for s in motion.DISCARD_X_SHIFTS_M) == pytest.approx(0.0, abs=1e-9)
+    assert min(abs(shift - s) for s in discard_motion.DISCARD_X_SHIFTS_M) == pytest.approx(0.0, abs=1e-9)
     assert discard.release_part_pose[1, 3] == pytest.approx(y)
     assert layout.BIN_X_M + layout.BIN_DEPTH_M / 2 < x + shift - part_shape("pulley_part").check_radius_m
 
@@ -119,7 +125,7 @@ def test_the_widest_part_is_discarded_beside_the_point_where_nothing_is_clear_at
 def test_an_unknown_station_has_no_discard_point(taken_out):
     taken = taken_out["bin3"]
     with pytest.raises(motion.MotionError, match="unknown arm station"):
-        motion.plan_discard(taken.lift.end, taken.nominal_grasp, "bin9")
+        discard_motion.plan_discard(taken.lift.end, taken.nominal_grasp, "bin9")
 
 
 @pytest.mark.parametrize("bin_name", layout.BIN_NAMES)
@@ -207,7 +213,7 @@ def test_a_disk_taken_from_a_bin_and_discarded_falls_to_the_floor():
         assert cell.gripper_state()[1]
         grasp = motion.grasp_from_poses(ur10.suction_face_pose_world(q(cell)), part, "disk_part")
         run(cell, pick.lift)
-        discard = motion.plan_discard(q(cell), grasp, "bin3", list(cell.box_poses().values()))
+        discard = discard_motion.plan_discard(q(cell), grasp, "bin3", list(cell.box_poses().values()))
         run(cell, discard.approach)
         assert cell.gripper_state()[1]
         cell.set_gripper(False)

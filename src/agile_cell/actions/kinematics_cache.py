@@ -1,8 +1,8 @@
 """The kinematics' planning facts (reachability, duration estimates) kept on disk between runs.
 
 :func:`agile_cell.actions.model_source.build_cell_model` needs, for every station, what the arm
-reaches (:func:`agile_cell.kinematics.motion.reachable_places`) and how long its motions take
-(:func:`~agile_cell.kinematics.motion.estimate_durations`). Computing them plans some hundred
+reaches (:func:`agile_cell.kinematics.reach.reachable_places`) and how long its motions take
+(:func:`~agile_cell.kinematics.durations.estimate_durations`). Computing them plans some hundred
 collision-checked motions: about 7 s on one core, which every launch of the knowledge population
 paid before the competition could start. They depend on nothing but the code of
 ``agile_cell.kinematics`` and ``agile_cell.cell`` (the one description of the cell) and the part
@@ -25,7 +25,9 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import agile_cell.cell as cell_package
 import agile_cell.kinematics as kinematics_package
-from agile_cell.kinematics import motion
+from agile_cell.kinematics.arm_poses import ARM_STATIONS
+from agile_cell.kinematics.durations import DurationEstimates, estimate_durations
+from agile_cell.kinematics.reach import StationReach, reachable_places
 
 FORMAT_VERSION = 1
 FILE_PREFIX = "kinematics_facts-"
@@ -35,8 +37,8 @@ FILE_PREFIX = "kinematics_facts-"
 class KinematicFacts:
     """What the planning model takes from the kinematics: per station reach, and the estimates."""
 
-    reach: Dict[str, motion.StationReach]
-    estimates: motion.DurationEstimates
+    reach: Dict[str, StationReach]
+    estimates: DurationEstimates
 
 
 SOURCE_PACKAGES = (cell_package, kinematics_package)
@@ -57,8 +59,8 @@ def source_key(part_type: str, packages: Sequence[ModuleType] = SOURCE_PACKAGES)
 
 def compute(part_type: str) -> KinematicFacts:
     """The facts from the kinematics (seconds of motion planning)."""
-    reach = {station: motion.reachable_places(station) for station in motion.ARM_STATIONS}
-    return KinematicFacts(reach, motion.estimate_durations(part_type))
+    reach = {station: reachable_places(station) for station in ARM_STATIONS}
+    return KinematicFacts(reach, estimate_durations(part_type))
 
 
 def _pairs(mapping: Dict[Tuple[str, str], float]) -> List[list]:
@@ -86,16 +88,16 @@ def from_json(data: dict) -> KinematicFacts:
     """The facts of :func:`to_json`'s dict (ValueError / KeyError / TypeError if malformed)."""
     if data.get("format") != FORMAT_VERSION:
         raise ValueError(f"format {data.get('format')!r}, not {FORMAT_VERSION}")
-    reach = {str(s): motion.StationReach(str(s), tuple(map(str, r["bins"])), tuple(map(str, r["belt_positions"])),
-                                         {str(k): float(v) for k, v in r["bin_coverage"].items()},
-                                         {str(k): float(v) for k, v in r["belt_coverage"].items()})
+    reach = {str(s): StationReach(str(s), tuple(map(str, r["bins"])), tuple(map(str, r["belt_positions"])),
+                                  {str(k): float(v) for k, v in r["bin_coverage"].items()},
+                                  {str(k): float(v) for k, v in r["belt_coverage"].items()})
              for s, r in data["reach"].items()}
     e = data["estimates"]
-    estimates = motion.DurationEstimates(_unpairs(e["move_s"]), _unpairs(e["pick_s"]), _unpairs(e["place_s"]),
-                                         _unpairs(e["take_s"]),
-                                         {str(k): float(v) for k, v in e["discard_s"].items()})
-    if set(reach) != set(motion.ARM_STATIONS):
-        raise ValueError(f"stations {sorted(reach)}, not {sorted(motion.ARM_STATIONS)}")
+    estimates = DurationEstimates(_unpairs(e["move_s"]), _unpairs(e["pick_s"]), _unpairs(e["place_s"]),
+                                  _unpairs(e["take_s"]),
+                                  {str(k): float(v) for k, v in e["discard_s"].items()})
+    if set(reach) != set(ARM_STATIONS):
+        raise ValueError(f"stations {sorted(reach)}, not {sorted(ARM_STATIONS)}")
     return KinematicFacts(reach, estimates)
 
 

@@ -41,8 +41,8 @@ def station_rails() -> Dict[str, float]:
 def build_cell_model(model: DurationModel, facts: Optional[KinematicFacts] = None) -> Tuple[CellLayout, Durations]:
     """Layout (with reachability) and calibrated durations of the cell.
 
-    Reachability and motion estimates come from :func:`agile_cell.kinematics.motion.reachable_places`
-    and :func:`~agile_cell.kinematics.motion.estimate_durations` (a disk; other types differ by
+    Reachability and motion estimates come from :func:`agile_cell.kinematics.reach.reachable_places`
+    and :func:`~agile_cell.kinematics.durations.estimate_durations` (a disk; other types differ by
     a few millimetres of height), computed unless ``facts`` has them
     (:func:`agile_cell.actions.kinematics_cache.kinematic_facts` with ``NOMINAL_PART``).
     """

@@ -1,7 +1,7 @@
 """``ur_discard ?a ?s ?k``: drop the held part (kind ``?k``) at station ``?s``'s discard point.
 
 The discard point is ``agile_cell.cell.layout.discard_point`` (on the floor between the rail and the bins,
-outside every bin and every camera's view); the motion is ``kinematics.motion.plan_discard``:
+outside every bin and every camera's view); the motion is ``kinematics.discard.plan_discard``:
 carry the part over it, suction off, confirm ``attached`` false, fold back facing the bins.
 """
 from __future__ import annotations
@@ -13,7 +13,8 @@ from agile_cell.actions.errors import ActionFailure
 from agile_cell.actions.interfaces.action_base import ActionHandler, StopFn
 from agile_cell.cell import naming
 from agile_cell.kinematics.grasp import MotionError
-from agile_cell.kinematics.motion import RELEASE_DWELL_S, plan_discard
+from agile_cell.kinematics.discard import plan_discard
+from agile_cell.kinematics.motion import RELEASE_DWELL_S
 from agile_cell.planning.ros.action_interface import DispatchedAction
 
 RELEASE_TIMEOUT_S = 0.5
