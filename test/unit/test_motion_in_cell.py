@@ -19,7 +19,8 @@ from agile_cell.sim import world as sim_world
 from agile_cell.sim.cell import Cell
 from agile_cell.cell.poses import yaw_of_quat
 from agile_cell.sim.scorer import BoxProduct, pose_matches
-from agile_cell.sim.trial import ProductSpec, load_trial
+from agile_cell.sim.trial import load_trial
+from agile_cell.sim.trial_model import ProductSpec
 
 REPO_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 TRIALS = os.path.join(REPO_ROOT, "config", "trials")

@@ -6,7 +6,7 @@ from agile_cell.actions.orders import ProductSpec as AnnouncedProduct
 from agile_cell.actions.orders import ShipmentSpec
 from agile_cell.sim.cell import OrderAnnouncer, product_counts
 from agile_cell.sim.scorer import Scorer
-from agile_cell.sim.trial import OrderSpec, ProductSpec
+from agile_cell.sim.trial_model import OrderSpec, ProductSpec
 from agile_cell.sim.world import ContentItem
 
 

@@ -11,7 +11,8 @@ from agile_cell.cell.poses import quat_multiply, rpy_to_quat, yaw_of_quat
 from agile_cell.sim.scorer import (
     BoxProduct, GameScore, OrderScore, Scorer, ShipmentScore, format_report, model_type,
     score_shipment, yaw_difference_ok)
-from agile_cell.sim.trial import OrderSpec, ProductSpec, load_trial
+from agile_cell.sim.trial import load_trial
+from agile_cell.sim.trial_model import OrderSpec, ProductSpec
 
 PI = math.pi
 TRIALS_DIR = os.path.join(os.path.dirname(__file__), "..", "..", "config", "trials")

@@ -21,7 +21,8 @@ from agile_cell.cell.poses import yaw_of_quat
 from agile_cell.kinematics import grasp as grasp_math, motion, ur10
 from agile_cell.sim.cell import Cell
 from agile_cell.sim.sensors import QC_MODEL_TYPE
-from agile_cell.sim.trial import BoxStart, Trial, load_trial
+from agile_cell.sim.trial import load_trial
+from agile_cell.sim.trial_model import BoxStart, Trial
 from agile_cell.sim.world import from_frame, to_frame
 
 TRIALS = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),

@@ -12,7 +12,8 @@ from agile_cell.cell import layout
 from agile_cell.sim.arm import JOINT_NAMES, TrajectoryPoint
 from agile_cell.sim.cell import Cell, DropChallenge
 from agile_cell.sim.errors import SimError
-from agile_cell.sim.trial import DropRegion, load_trial, load_trial_text
+from agile_cell.sim.trial import load_trial, load_trial_text
+from agile_cell.sim.trial_model import DropRegion
 from agile_cell.sim.world import World, connect, from_frame, to_frame
 
 REPO_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))

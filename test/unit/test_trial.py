@@ -8,12 +8,12 @@ import textwrap
 
 import pytest
 
-from agile_cell.sim import trial as trial_module
 from agile_cell.sim.errors import SimError, TrialError
-from agile_cell.sim.gear_naming import py2_dict_order
-from agile_cell.sim.trial import (
-    DEFAULT_SHIPPING_BOXES, BoxStart, OrderSpec, PartPlacement, ProductSpec, Trial,
-    evaluate_expression, load_trial, load_trial_text)
+from agile_cell.sim.expression import evaluate_expression
+from agile_cell.sim.gear_naming import GEAR_PRODUCT_ORDER, gear_random_ids, py2_dict_order
+from agile_cell.sim.trial import load_trial, load_trial_text
+from agile_cell.sim.trial_model import (
+    DEFAULT_SHIPPING_BOXES, PRODUCT_TYPES, BoxStart, OrderSpec, PartPlacement, ProductSpec, Trial)
 
 REPO_ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 TRIALS_DIR = os.path.join(REPO_ROOT, "config", "trials")
@@ -212,8 +212,8 @@ def test_random_seed_gives_gears_own_ids_so_its_faulty_products_name_bin_parts()
     its sample_not_enough_products and example_custom_config (seed 1) disk_part_126, disk_part_72,
     piston_rod_part_57 and piston_rod_part_45: with GEAR's draw each is among the first parts of its
     type, i.e. one of the parts the file puts in the bins."""
-    assert set(trial_module.GEAR_PRODUCT_ORDER) == set(trial_module.PRODUCT_TYPES)
-    four, one = trial_module.gear_random_ids(4), trial_module.gear_random_ids(1)
+    assert set(GEAR_PRODUCT_ORDER) == set(PRODUCT_TYPES)
+    four, one = gear_random_ids(4), gear_random_ids(1)
     assert [four["piston_rod_part"][7], four["gear_part"][0], four["gear_part"][4]] == [91, 104, 77]
     assert [one["disk_part"][1], one["disk_part"][4], one["piston_rod_part"][0], one["piston_rod_part"][2]] == [
         126, 72, 57, 45]

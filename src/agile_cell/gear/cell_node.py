@@ -18,7 +18,8 @@ from agile_cell.msg import PlanningCycle
 from std_msgs.msg import Bool
 from agile_cell.sim.cell import DONE, INIT, Cell
 from agile_cell.sim.errors import SimError
-from agile_cell.sim.trial import Trial, load_trial
+from agile_cell.sim.trial import load_trial
+from agile_cell.sim.trial_model import Trial
 from agile_cell.node_init import init_rospy
 
 NODE_NAME = "cell"                   # cell.launch runs it in namespace /ariac: /ariac/cell

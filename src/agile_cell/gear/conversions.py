@@ -31,7 +31,7 @@ from agile_cell.sim.arm import TrajectoryPoint
 from agile_cell.cell.layout import BREAK_BEAM_MAX_RANGE_M
 from agile_cell.cell.poses import Pose as SimPose
 from agile_cell.sim.sensors import CameraImage
-from agile_cell.sim.trial import OrderSpec
+from agile_cell.sim.trial_model import OrderSpec
 from agile_cell.sim.world import ContentItem
 
 WORLD_FRAME = "world"

@@ -36,7 +36,7 @@ from agile_cell.sim.part_mover import PartMover
 from agile_cell.sim.scorer import BoxProduct, GameScore, Scorer
 from agile_cell.sim.sensors import (BreakBeams, CameraImage, LogicalCamera, QC_MODEL_TYPE,
                                     SensorBlackoutTimer, default_camera_specs, quality_control_specs)
-from agile_cell.sim.trial import DropRegion, OrderSpec, Trial
+from agile_cell.sim.trial_model import DropRegion, OrderSpec, Trial
 from agile_cell.sim.world import (ContentItem, Pose, World, belt_pose, bin_pose, connect,
                                   from_frame, to_frame)
 

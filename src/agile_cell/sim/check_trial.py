@@ -12,7 +12,8 @@ from typing import List, Optional
 
 from agile_cell.cell.layout import BIN_NAMES
 from agile_cell.sim.errors import TrialError
-from agile_cell.sim.trial import Trial, load_trial
+from agile_cell.sim.trial import load_trial
+from agile_cell.sim.trial_model import Trial
 
 USAGE = "usage: python -m agile_cell.sim.check_trial [--parts] TRIAL.yaml"
 

@@ -24,7 +24,8 @@ from typing import Callable, Dict, List, Optional, Sequence
 from agile_cell.cell.footprints import bridging
 from agile_cell.sim.scorer import (ALL_PRODUCTS_BONUS_FACTOR, PRODUCT_ORIENTATION_POINTS, PRODUCT_POSITION_POINTS,
                                    PRODUCT_PRESENCE_POINTS)
-from agile_cell.sim.trial import Trial, load_trial
+from agile_cell.sim.trial import load_trial
+from agile_cell.sim.trial_model import Trial
 
 REPO = Path(__file__).resolve().parents[3]
 RUN_DEMO = REPO / "scripts" / "run_demo.sh"

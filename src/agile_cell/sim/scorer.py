@@ -30,7 +30,7 @@ from dataclasses import dataclass, replace
 from typing import Dict, List, Optional, Sequence, Tuple
 
 from agile_cell.cell.poses import Quat, Vec3
-from agile_cell.sim.trial import OrderSpec, ProductSpec
+from agile_cell.sim.trial_model import OrderSpec, ProductSpec
 
 from agile_cell.cell.pose_rules import (DISTANCE_THRESHOLD_M, QUATERNION_DOT_THRESHOLD,  # noqa: F401 (re-exported)
                                         YAW_THRESHOLD_RAD, orientation_ok, position_ok, yaw_difference_ok)
