@@ -21,7 +21,7 @@ TRIALS = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.ab
 
 #: Per type, poses against each wall at an odd yaw (bin frame x, y as a fraction of the loader's
 #: limit). The full grid sweep (positions x yaws, every bin) is ``python -m
-#: agile_cell.kinematics.pick_sweep``; its rates are in the note.
+#: agile_cell.kinematics.pick_sweep``, which prints the rates.
 WALL_POSES = ((0.0, 1.0), (-1.0, 0.0), (1.0, -1.0))
 
 
@@ -71,8 +71,8 @@ def test_a_part_near_a_wall_is_picked_off_centre_and_the_lift_returns_to_the_sta
 
 
 def test_a_gear_picked_tilted_near_a_wall_is_placed_into_a_box_corner_slot():
-    # agility_combined's failure: "no clear place of the gear_part at [0.68, 2.527, 0.59] from rail
-    # 1.520 m" (station bin5, box at bin5, slot (-0.12, -0.22) after a tilted grasp near bin5's wall)
+    # a gear near bin5's wall (as in agility_combined) is held tilted; from station bin5 it must
+    # still go into the corner slot (-0.12, -0.22) of a box at bin5, which needs a rail shift
     rail = motion.ARM_STATIONS["bin5"]
     part = bin_frame("bin5") @ translation((0.191, -0.251, 0.0)) @ rotation_about_z(1.6)
     pick = motion.plan_pick(motion.folded_pose(rail), part, "gear_part", rail_shifts_m=motion.PICK_RAIL_SHIFTS_M)

@@ -21,7 +21,8 @@ def test_a_solvable_problem_has_no_unreachable_goal():
 
 
 def test_the_start_up_race_is_named_goal_and_missing_belt_facts():
-    """The CI failure of issue 8: the first problem lacked (belt_at belt_offset_0) and (belt_idle)."""
+    """A problem written before the belt's state is known (no (belt_at belt_offset_0), no (belt_idle))
+    is diagnosed as unreachable, naming the missing belt facts."""
     domain = load_domain(REPO / "pddl" / "domain.pddl")
     text = _cell_problem_text()
     assert "(belt_at belt_offset_0)" in text and "(belt_idle)" in text

@@ -111,7 +111,8 @@ def test_a_held_part_is_discarded_from_every_station_at_its_discard_point(statio
 @pytest.mark.parametrize("station", ["bin3", "bin5"])
 def test_the_widest_part_is_discarded_beside_the_point_where_nothing_is_clear_at_it(station):
     """A pulley (0.1125 m radius) held from a box: no release at bin3's and bin5's discard points
-    is clear, one 5 cm along x is (a stuck pulley ended a run of GEAR's qual1a)."""
+    is clear, one 5 cm along x is (else a pulley taken out of a box, as in GEAR's qual1a, stays on
+    the cup)."""
     taken = take_out(station, station, "pulley_part", TAKE_SAMPLE_XY_IN_BOX)
     discard = discard_motion.plan_discard(taken.lift.end, taken.nominal_grasp, station,
                                           [clearance.box_frame_at(station)])

@@ -2,10 +2,10 @@
 
 One run, headless, on its own ROS master (a free port) with a listener process subscribed to
 every topic the node publishes (so every image is computed and every message sent, as with the
-demo's clients; more on ``/clock`` and on ``~clock_coarse``, as many as in ``demo.launch``): the default trial, the competition started, the arm following a long
-trajectory (rail end to end and back, cubic points), the suction on and the belt moving (its
-direction flips every ``BELT_FLIP_S``). After ``WARM_UP_S`` untimed, three phases of ``--sim-s``
-sim seconds each:
+demo's clients; more on ``/clock`` and on ``~clock_coarse``, as many as in ``demo.launch``):
+the default trial, the competition started, the arm following a long trajectory (rail end to end
+and back, cubic points), the suction on and the belt moving (its direction flips every
+``BELT_FLIP_S``). After ``WARM_UP_S`` untimed, three phases of ``--sim-s`` sim seconds each:
 
 1. *profiled*: every part of :meth:`CellLoop.spin_once` timed (wrapped on the instance), one
    line per part as a share of the loop's step time;
@@ -158,7 +158,7 @@ def run_loop(node: CellLoop, sim_s: float, flip_s: float = BELT_FLIP_S) -> float
 
 def bare_pybullet(trial_path: str, physics_dt_s: float, sim_s: float) -> float:
     """Sim s per wall s of ``stepSimulation`` alone over a fresh cell of the trial, after
-    ``WARM_UP_S`` untimed (resting parts fall asleep, as before the node's phases)."""
+    ``WARM_UP_S`` untimed (resting parts fall asleep, as in the node's warm-up)."""
     with Cell(load_trial(trial_path), physics_dt_s=physics_dt_s) as cell:
         for _ in range(int(round(WARM_UP_S / physics_dt_s))):
             p.stepSimulation(physicsClientId=cell.client)

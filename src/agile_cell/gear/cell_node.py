@@ -101,7 +101,7 @@ class CellNode:
         * **~exit_on_done** (bool, false): shut down once the competition is ``done``.
         * **~development_mode** (bool, true): offer ARIAC's development-mode extras.
         * **~clock_period_s** (float, 0.002): /clock period in sim s (2 physics steps: sim-time
-          sleeps of clients resolve to 2 ms at a third of the cost of every step; gazebo_ros
+          sleeps of clients resolve to 2 ms at a fraction of the cost of every step; gazebo_ros
           publishes at 100 Hz).
         * **~coarse_clock_period_s** (float, 0.01): ``~clock_coarse`` period in sim s (below).
         * **~gripper_state_period_s** (float, 0.002): /ariac/gripper/state period in sim s

@@ -3,7 +3,7 @@
 With ``/use_sim_time`` rospy subscribes every node to /clock, the cell node too. For the node
 that *publishes* /clock at 500 Hz this self-subscription is pure cost: every message is
 serialized, sent over loopback TCP, read by a receive thread and deserialized, and the
-thread switches fight the simulation loop for the GIL (measured: about 15 % of the loop).
+thread switches fight the simulation loop for the GIL at every message.
 :class:`OwnSimClock` drops that subscription and sets rospy's time directly from the loop.
 It uses rospy internals (``rospy.impl.simtime._clock_sub``, ``rospy.rostime._set_rostime``);
 if they are missing it changes nothing and the node keeps rospy's own subscription.

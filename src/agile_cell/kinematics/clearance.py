@@ -269,7 +269,7 @@ def _transformed(frames: np.ndarray, local: np.ndarray) -> np.ndarray:
     """World points (N x K x 3) of ``local`` points (N x 3) under K transforms (K x 4 x 4).
 
     One matrix product of the points with the K rotations stacked (3K x 3): numpy's ``einsum``
-    took 5-20x as long for these shapes."""
+    is several times slower for shapes this small."""
     count = len(frames)
     stacked = np.ascontiguousarray(frames[:, :3, :3]).reshape(3 * count, 3)
     points = (local @ stacked.T).reshape(len(local), count, 3)
@@ -353,7 +353,7 @@ class CellClearance:
         the points go into every box's axes in one matrix product (M x 3 x N: a point's
         coordinates rotated, less the rotated centre), and every pass, including the minimum
         over the boxes that callers take, runs along rows of N. numpy's reductions over a short
-        last axis (a point's three coordinates, a dozen boxes) were 4-10x slower than that."""
+        last axis (a point's three coordinates, a dozen boxes) are several times slower."""
         axes, centres, halves = self._axes, self._local_centres, self._halves
         if only is not None:
             axes, centres, halves = axes[:, only], centres[only], halves[only]

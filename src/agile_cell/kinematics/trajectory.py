@@ -31,7 +31,7 @@ from agile_cell.kinematics.grasp import MotionError
 JOINT_COUNT = len(ur10.JOINT_NAMES)
 DEFAULT_SPEED_FRACTION = 0.9
 # Acceleration limits (rail m/s^2, arm rad/s^2), rail first: brisk, well within what the cell's
-# motors track (measured durations match the planned ones to a few ms); a held 0.5 kg part
+# motors track (the executed motions keep to the planned timing); a held 0.5 kg part
 # then feels at most ~12 m/s^2 extra, far below what the suction holds.
 DEFAULT_ACCELERATION_LIMITS: Tuple[float, ...] = (3.0, 10.0, 10.0, 10.0, 15.0, 15.0, 15.0)
 MAX_POINT_GAP_S = 0.1

@@ -126,7 +126,7 @@ def inverse(transform: np.ndarray, q6_singular: float = 0.0) -> List[np.ndarray]
 def _unique(solutions: List[np.ndarray]) -> List[np.ndarray]:
     """``solutions`` without repeats: a solution is dropped when every angle matches a kept one
     within ``np.allclose``'s rule (1e-9 + 1e-5 of the kept angle), tested on plain floats (the IK
-    runs in every motion check; numpy's per-call cost on six values was most of it)."""
+    runs in every motion check, and on six values numpy's per-call overhead outweighs the work)."""
     unique: List[np.ndarray] = []
     kept_values: List[List[float]] = []
     for candidate in solutions:

@@ -155,9 +155,9 @@ def _let_static_body_sleep(client: int, body: int) -> None:
     """Mark a fixed body (ground, bin, belt) as one that may sleep.
 
     Bullet skips a contact pair only when neither body is active, and a fixed body that may not
-    sleep counts as active: each sleeping part on a bin floor cost ~2 us of collision detection
-    every step (the default trial's 15 disks: 55 -> 25 us per bare physics step with the world at
-    rest). A fixed body never moves either way; whatever moves still collides with it."""
+    sleep counts as active: every sleeping part on a bin floor would then cost collision detection
+    at every step, which at rest is most of a bare physics step. A fixed body never moves either
+    way; whatever moves still collides with it."""
     p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=client)
 
 
@@ -249,10 +249,10 @@ class World:
         xyz, quat = box_start_pose(position)
         body = _static_compound(self.client, boxes, xyz, quat, SHIPPING_BOX_RGBA,
                                 mass_kg=SHIPPING_BOX_MASS_KG)
-        # A box at rest sleeps like a part (add_part), and so do the products in it: awake, a box
-        # kept its contents awake too, and a dozen products in boxes quintupled the cost of a
-        # physics step (201 us against 37 us, measured with both boxes full). The belt drive
-        # wakes the boxes it moves (Conveyor.apply).
+        # A box at rest sleeps like a part (add_part), and so do the products in it: an awake box
+        # keeps its contents awake too, and a dozen awake products in the boxes cost several times
+        # the physics step of a resting cell. The belt drive wakes the boxes it moves
+        # (Conveyor.apply).
         p.changeDynamics(body, -1, lateralFriction=SHIPPING_BOX_LATERAL_FRICTION,
                          activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING,
                          physicsClientId=self.client)
