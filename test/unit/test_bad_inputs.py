@@ -15,7 +15,7 @@ from agile_cell.planning.esterel import (CONDITION_EDGE, EsterelEdge, build_este
 from agile_cell.planning.knowledge import (
     Fact, FormulaGoal, FunctionValue, Inequality, Instance, KnowledgeStore, Metric, Update, UpdateType)
 from agile_cell.planning.knowledge.bench import bench_domain, format_table, measure
-from agile_cell.planning.knowledge.store import MAX_MAGNITUDE, MAX_NAME_LENGTH
+from agile_cell.planning.knowledge.limits import MAX_MAGNITUDE, MAX_NAME_LENGTH
 from agile_cell.planning.pddl.model import BinOp, Comparison, FluentRef, Num
 from agile_cell.planning.pddl.parser import load_domain, parse_problem
 from agile_cell.planning.plan import PlannedAction, make_plan, parse_plan_text_strict, plan_defect

@@ -227,5 +227,4 @@ def test_ground_formula_binds_labels_and_keeps_constants(domain):
     op = convert.operator_to_msg(domain.action("go_home"), domain)
     bindings = {"r": "UR10", "from": "bin1"}
     assert convert.ground_formula(op.at_start_del_effects[0], bindings) == ("robot_at", ("ur10", "bin1"))
-    assert convert.fact_from_formula(op.at_start_add_effects[0], bindings) == Fact(
-        "robot_at", ("ur10", "home"))
+    assert convert.ground_formula(op.at_start_add_effects[0], bindings) == ("robot_at", ("ur10", "home"))

@@ -13,14 +13,12 @@ from enum import IntEnum
 from typing import Optional, Tuple, Union
 
 from agile_cell.planning.pddl.model import Comparison, Metric
+from agile_cell.planning.pddl.operators import ASSIGN_OPS
 
 __all__ = [
     "ASSIGN_OPS", "Fact", "FormulaGoal", "FunctionValue", "Goal", "Inequality", "Instance",
     "Knowledge", "Metric", "TimedKnowledge", "Update", "UpdateType",
 ]
-
-#: numeric update operators of FunctionValue.assign_op (PDDL spelling; ROSPlan AP_* in order)
-ASSIGN_OPS = ("assign", "increase", "decrease", "scale-up", "scale-down")
 
 
 class UpdateType(IntEnum):

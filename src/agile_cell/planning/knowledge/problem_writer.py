@@ -26,19 +26,14 @@ literals; it rejects an empty ``(:init)``, numbers in exponent notation and time
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Protocol, Sequence, Tuple
 
-from agile_cell.planning.pddl import writer as pddl_writer
 from agile_cell.planning.knowledge.items import (
     Fact, FormulaGoal, FunctionValue, Goal, Inequality, Instance, Metric, TimedKnowledge)
+from agile_cell.planning.pddl import writer as pddl_writer
 from agile_cell.planning.pddl.model import (
-    And, Atom, BinOp, Comparison, Equals, Expr, FluentRef, Formula, Imply, Neg, Not, Num, Or,
-    Problem, Quantified, Special, TimedLiteral, Assign)
-
-if TYPE_CHECKING:  # pragma: no cover
-    from agile_cell.planning.knowledge.store import KnowledgeStore
+    And, Assign, Atom, Domain, FluentRef, Formula, Not, Num, Problem, TimedLiteral)
 
 #: timed literals that are already due (but not yet applied) are written at this relative time
 MIN_TIL_TIME_S = 0.001
@@ -59,7 +54,32 @@ class ProblemSnapshot:
     problem_name: str = "task"
 
 
-def snapshot_from_store(store: "KnowledgeStore", now_s: Optional[float] = None) -> ProblemSnapshot:
+class StoreView(Protocol):
+    """What ``snapshot_from_store`` reads of a knowledge store (``KnowledgeStore`` has it); the
+    writer works on plain data and so does not import the store."""
+
+    @property
+    def domain(self) -> Domain: ...
+
+    @property
+    def metric(self) -> Optional[Metric]: ...
+
+    def now(self) -> float: ...
+
+    def instances(self) -> List[str]: ...
+
+    def instance_type(self, name: str) -> Optional[str]: ...
+
+    def facts(self) -> List[Fact]: ...
+
+    def functions(self) -> List[FunctionValue]: ...
+
+    def timed_knowledge(self) -> List[TimedKnowledge]: ...
+
+    def goals(self) -> List[Goal]: ...
+
+
+def snapshot_from_store(store: StoreView, now_s: Optional[float] = None) -> ProblemSnapshot:
     """Copy a store's state into a snapshot (``now_s`` defaults to the store's clock)."""
     domain = store.domain
     return ProblemSnapshot(
@@ -195,11 +215,3 @@ def to_problem(snapshot: ProblemSnapshot) -> Problem:
         goal=And(tuple(conjuncts)),
         metric=snapshot.metric,
     )
-
-
-def write_store_problem(store: "KnowledgeStore", now_s: Optional[float] = None,
-                        include_timed_fluents: bool = False,
-                        include_negative_facts: bool = True) -> str:
-    """Shortcut: the problem text of a store's current state."""
-    return write_problem_text(snapshot_from_store(store, now_s), include_timed_fluents,
-                              include_negative_facts)

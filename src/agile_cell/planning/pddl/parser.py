@@ -12,11 +12,9 @@ from agile_cell.planning.pddl.model import (
     Formula, Function, Imply, Metric, Neg, Not, Num, Or, Predicate, Problem, Quantified, Special,
     TimedCondition, TimedEffect, TimedLiteral, TypedList, either_members, either_type,
 )
+from agile_cell.planning.pddl.operators import ARITHMETIC_OPS, ASSIGN_OPS, COMPARISON_OPS, DURATION_OPS
 from agile_cell.planning.pddl.sexpr import SExpr, SList, Symbol, error, is_number, line_of, parse_sexprs, parse_single
 
-ASSIGN_OPS = ("assign", "increase", "decrease", "scale-up", "scale-down")
-COMPARISON_OPS = ("<", "<=", "=", ">=", ">")
-ARITHMETIC_OPS = ("+", "-", "*", "/")
 _TIME_WORDS = {("at", "start"): "start", ("at", "end"): "end", ("over", "all"): "all"}
 _UNSUPPORTED_EFFECTS = ("when", "forall")
 
@@ -520,7 +518,7 @@ def _parse_duration(expr: SExpr, scope: _Scope) -> List[DurationConstraint]:
             if time == "all":
                 raise error("a duration constraint cannot be 'over all'", lst)
             lst = lst[2]
-        if len(lst) != 3 or lst[0] not in ("=", "<=", ">=") or lst[1] != "?duration":
+        if len(lst) != 3 or lst[0] not in DURATION_OPS or lst[1] != "?duration":
             raise error(f"expected a duration constraint like (= ?duration <expr>), found '{_show(lst)[:50]}'",
                         lst)
         constraints.append(DurationConstraint(str(lst[0]), _expr(lst[2], scope), time))

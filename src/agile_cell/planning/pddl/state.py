@@ -1,9 +1,8 @@
 """World states and the evaluation of expressions and conditions in them (closed world)."""
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
-from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Set, Tuple
+from typing import Dict, Iterable, List, Mapping, Optional, Protocol, Sequence, Set, Tuple
 
 from agile_cell.planning.errors import ValidationError
 from agile_cell.planning.pddl.grounding import quantifier_bindings, substitute_formula
@@ -11,6 +10,7 @@ from agile_cell.planning.pddl.model import (
     And, Atom, BinOp, Comparison, Domain, Equals, Expr, FluentRef, Formula, Imply, Neg, Not, Num, Or,
     Problem, Quantified, Special,
 )
+from agile_cell.planning.pddl.operators import arithmetic, compare
 
 Bindings = Mapping[str, str]
 ObjectsByType = Mapping[str, Sequence[str]]
@@ -73,14 +73,21 @@ def ground_atom(atom: Atom, bindings: Bindings) -> Atom:
     return Atom(atom.predicate, tuple(_resolve(a, bindings) for a in atom.args))
 
 
-def evaluate(expr: Expr, bindings: Bindings, state: State, duration: Optional[float] = None,
+class FluentValues(Protocol):
+    """Where ``evaluate`` reads ground fluents: a ``State``, or a knowledge store's view of its own."""
+
+    def value(self, fluent: FluentRef) -> Optional[float]:
+        """The value of a ground fluent, ``None`` when it is undefined."""
+
+
+def evaluate(expr: Expr, bindings: Bindings, state: FluentValues, duration: Optional[float] = None,
              total_time: Optional[float] = None) -> float:
-    """The value of a numeric expression in ``state``.
+    """The value of a numeric expression in ``state``: the one evaluator of the package.
 
     Args:
         expr: the expression; its variables are looked up in ``bindings``.
         bindings: variable (``?x``) to object.
-        state: the state whose fluent values are read.
+        state: where the fluent values are read (``value(fluent)``).
         duration: the value of ``?duration`` (the action's duration), if any.
         total_time: the value of ``total-time`` (the makespan), if any.
 
@@ -92,24 +99,14 @@ def evaluate(expr: Expr, bindings: Bindings, state: State, duration: Optional[fl
         return expr.value
     if isinstance(expr, FluentRef):
         fluent = ground_fluent(expr, bindings)
-        value = state.fluents.get(fluent)
+        value = state.value(fluent)
         if value is None:
             raise ValidationError(f"fluent {_fluent_text(fluent)} is undefined")
         return value
     if isinstance(expr, BinOp):
         lhs = evaluate(expr.lhs, bindings, state, duration, total_time)
         rhs = evaluate(expr.rhs, bindings, state, duration, total_time)
-        if expr.op == "+":
-            return lhs + rhs
-        if expr.op == "-":
-            return lhs - rhs
-        if expr.op == "*":
-            return lhs * rhs
-        if expr.op == "/":
-            if rhs == 0:
-                raise ValidationError("division by zero")
-            return lhs / rhs
-        raise ValidationError(f"unknown operator {expr.op}")
+        return arithmetic(expr.op, lhs, rhs)
     if isinstance(expr, Neg):
         return -evaluate(expr.operand, bindings, state, duration, total_time)
     if isinstance(expr, Special):
@@ -123,21 +120,6 @@ def evaluate(expr: Expr, bindings: Bindings, state: State, duration: Optional[fl
             return total_time
         raise ValidationError(f"{expr.name} (continuous change) is not supported")
     raise ValidationError(f"not a numeric expression: {expr!r}")
-
-
-def compare(op: str, lhs: float, rhs: float, tolerance: float = 0.0) -> bool:
-    """``lhs op rhs``; ``=``, ``<=`` and ``>=`` accept an error of ``tolerance``, ``<`` and ``>`` are strict."""
-    if op == "=":
-        return math.isclose(lhs, rhs, rel_tol=0.0, abs_tol=tolerance)
-    if op == "<=":
-        return lhs <= rhs + tolerance
-    if op == ">=":
-        return lhs >= rhs - tolerance
-    if op == "<":
-        return lhs < rhs
-    if op == ">":
-        return lhs > rhs
-    raise ValidationError(f"unknown comparison {op}")
 
 
 def holds(formula: Formula, bindings: Bindings, state: State, objects_by_type: ObjectsByType,

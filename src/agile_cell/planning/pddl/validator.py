@@ -26,13 +26,10 @@ from agile_cell.planning.pddl.grounding import GroundAction, argument_type_error
 from agile_cell.planning.pddl.model import (
     Assign, Atom, Comparison, Domain, FluentRef, Formula, Not, Problem, TimedLiteral,
 )
-from agile_cell.planning.pddl.state import (
-    State, compare, evaluate, initial_state, objects_by_type, unsatisfied_parts,
-)
+from agile_cell.planning.pddl.operators import ADDITIVE_OPS, assign, compare
+from agile_cell.planning.pddl.state import State, evaluate, initial_state, objects_by_type, unsatisfied_parts
 from agile_cell.planning.pddl.writer import format_atom, format_duration, format_expr, format_formula, \
     format_number
-
-ADDITIVE_OPS = ("increase", "decrease")
 
 
 @dataclass(frozen=True)
@@ -408,16 +405,9 @@ def _updated_value(fluent: FluentRef, changes: List[Tuple[str, float, _Snap]], s
     if len(changes) > 1 and not set(ops) <= set(ADDITIVE_OPS):
         raise _Failure(f"{where}: conflicting effects on {format_expr(fluent)}", snap.step)
     for op, value, change_snap in changes:
-        if op == "increase":
-            current += value
-        elif op == "decrease":
-            current -= value
-        elif op == "scale-up":
-            current *= value
-        elif op == "scale-down":
-            if value == 0:
-                raise _Failure(f"{where}: scale-down of {format_expr(fluent)} by zero", change_snap.step)
-            current /= value
+        if op == "scale-down" and value == 0:
+            raise _Failure(f"{where}: scale-down of {format_expr(fluent)} by zero", change_snap.step)
+        current = assign(op, current, value)
     return current
 
 

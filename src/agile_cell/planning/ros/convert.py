@@ -35,6 +35,7 @@ from agile_cell.planning.knowledge.items import (
 from agile_cell.planning.pddl.model import (
     Action, And, Assign, Atom, BinOp, Comparison, Domain, Expr, FluentRef, Formula, Function, Neg,
     Not, Num, Predicate, Special, TimedCondition, TimedEffect, TypedList)
+from agile_cell.planning.pddl.operators import NEGATED_COMPARISONS
 from rosplan_knowledge_msgs.srv import KnowledgeUpdateServiceArrayRequest, KnowledgeUpdateServiceRequest
 
 _log = logging.getLogger(__name__)
@@ -47,7 +48,6 @@ _COMPARISONS = {">": DomainInequality.GREATER, ">=": DomainInequality.GREATEREQ,
                 "<": DomainInequality.LESS, "<=": DomainInequality.LESSEQ,
                 "=": DomainInequality.EQUALS}
 _COMPARISON_NAMES = {v: k for k, v in _COMPARISONS.items()}
-_FLIPPED = {"<": ">=", "<=": ">", ">": "<=", ">=": "<"}
 _TIMES = {"start": "at_start", "all": "over_all", "end": "at_end"}
 
 VarTypes = Mapping[str, str]  # "?x" -> type, for lifted (operator) formulas
@@ -123,13 +123,6 @@ def ground_formula(msg: DomainFormula, bindings: Mapping[str, str]) -> Tuple[str
     bound = {label(k).lower(): v for k, v in bindings.items()}
     return msg.name.lower(), tuple(bound.get(p.key.lower(), p.key).lower()
                                    for p in msg.typed_parameters)
-
-
-def fact_from_formula(msg: DomainFormula, bindings: Mapping[str, str],
-                      is_negative: bool = False) -> Fact:
-    """The ground Fact of an operator condition/effect formula (see ``ground_formula``)."""
-    name, args = ground_formula(msg, bindings)
-    return Fact(name, args, is_negative)
 
 
 # ---- expressions ---------------------------------------------------------------------------
@@ -308,10 +301,10 @@ def operator_to_msg(action: Action, domain: Optional[Domain] = None) -> DomainOp
                 getattr(op, prefix + "_comparison").append(
                     comparison_to_msg(formula, domain, var_types))
             elif isinstance(formula, Not) and isinstance(formula.operand, Comparison) \
-                    and formula.operand.op in _FLIPPED:
+                    and formula.operand.op in NEGATED_COMPARISONS:
                 c = formula.operand
                 getattr(op, prefix + "_comparison").append(
-                    comparison_to_msg(Comparison(_FLIPPED[c.op], c.lhs, c.rhs), domain, var_types))
+                    comparison_to_msg(Comparison(NEGATED_COMPARISONS[c.op], c.lhs, c.rhs), domain, var_types))
             else:
                 _log.debug("%s: condition %r has no DomainOperator form; left out", action.name,
                            formula)
