@@ -1,4 +1,4 @@
-"""Issue 12's bad inputs against the pure core: every one is refused or answered, within a per-call
+"""Bad inputs against the pure core: every one is refused or answered, within a per-call
 deadline, and a refused update leaves the knowledge exactly as it was (digest before/after)."""
 from __future__ import annotations
 

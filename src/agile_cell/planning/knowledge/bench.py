@@ -1,4 +1,7 @@
-"""Growth of the user-triggerable planning operations with the knowledge size (issue 12).
+"""Growth of the user-triggerable planning operations with the knowledge size.
+
+A user can send the knowledge base any number of items, so each operation must stay near
+linear in it; this benchmark shows how each grows.
 
 CPU times, at n = 10^3, 10^4, 10^5 by default, on a synthetic road domain (trucks driving between
 locations; one chain of drives per truck, so the esterel graph has O(n) edges):
@@ -71,8 +74,7 @@ def _timed(fn: Callable[[], object]) -> float:
     """CPU seconds ``fn`` takes (this process's), with the cyclic garbage collector off meanwhile.
 
     CPU time, not wall time: on a busy machine the wall time of one run counts whatever else the
-    cores ran (under a second pytest worker, one 8000-goal add took 14x its 2000-goal time, the
-    next 4x). The collector: a full collection inside an operation walks every object of the
+    cores ran (a second pytest worker, say), which swamps the growth being measured. The collector: a full collection inside an operation walks every object of the
     process, so its cost is the process's heap (in a pytest worker, whatever earlier tests left),
     not the operation's.
     """
