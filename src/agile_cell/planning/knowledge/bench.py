@@ -74,9 +74,10 @@ def _timed(fn: Callable[[], object]) -> float:
     """CPU seconds ``fn`` takes (this process's), with the cyclic garbage collector off meanwhile.
 
     CPU time, not wall time: on a busy machine the wall time of one run counts whatever else the
-    cores ran (a second pytest worker, say), which swamps the growth being measured. The collector: a full collection inside an operation walks every object of the
-    process, so its cost is the process's heap (in a pytest worker, whatever earlier tests left),
-    not the operation's.
+    cores ran (a second pytest worker, say), which swamps the growth being measured. The
+    collector: a full collection inside an operation walks every object of the process, so its
+    cost is the process's heap (in a pytest worker, whatever earlier tests left), not the
+    operation's.
     """
     was_enabled = gc.isenabled()
     gc.collect()

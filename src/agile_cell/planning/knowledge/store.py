@@ -41,22 +41,23 @@ The store is not thread-safe: the ROS node serialises calls with a lock.
 from __future__ import annotations
 
 import logging
-import math
 import time
 from dataclasses import dataclass, field, replace
 from typing import Callable, Dict, List, Optional, Sequence, Set
 
 from agile_cell.planning.errors import KnowledgeError, ValidationError
 from agile_cell.planning.knowledge.checks import DomainChecks
+from agile_cell.planning.knowledge.facts import (
+    add_fact, add_function, remove_fact, remove_function, remove_timed)
 from agile_cell.planning.knowledge.goals import add_goal, problem_updates, remove_goal
 from agile_cell.planning.knowledge.items import (
-    ASSIGN_OPS, Fact, FunctionValue, Goal, Inequality, Instance, Knowledge, Metric, TimedKnowledge,
+    Fact, FunctionValue, Goal, Inequality, Instance, Knowledge, Metric, TimedKnowledge,
     Update, UpdateType)
-from agile_cell.planning.knowledge.limits import MAX_MAGNITUDE, check_instance_name
+from agile_cell.planning.knowledge.limits import check_instance_name
 from agile_cell.planning.knowledge.matching import (
-    REL_TOL, Key, close, goal_mentions, is_ground, key_matches, low, low_args, normalize)
+    REL_TOL, Key, close, goal_mentions, key_matches, low, low_args, normalize)
 from agile_cell.planning.pddl.model import Comparison, Domain, Expr, FluentRef, Problem
-from agile_cell.planning.pddl.operators import assign, compare_close
+from agile_cell.planning.pddl.operators import compare_close
 from agile_cell.planning.pddl.state import evaluate
 
 __all__ = ["KnowledgeStore", "Listener"]
@@ -205,11 +206,12 @@ class KnowledgeStore:
             try:
                 item = timed.item
                 if isinstance(item, Fact) and item.is_negative:
-                    self._remove_fact(replace(item, is_negative=False))
+                    remove_fact(self._state.facts, replace(item, is_negative=False), self._checks,
+                                self._domain)
                 elif isinstance(item, Fact):
-                    self._add_fact(item)
+                    add_fact(self._state.facts, item, self._checks)
                 else:
-                    self._add_function(replace(item, assign_op="assign"))
+                    add_function(self._state.functions, replace(item, assign_op="assign"), self._checks)
             except KnowledgeError as error:
                 self._state = saved
                 _log.warning("dropped timed literal %s at %.3f: %s", timed.item, timed.time_s, error)
@@ -260,8 +262,8 @@ class KnowledgeStore:
             self._state.timed[timed] = None
             return True
         if isinstance(item, Fact):
-            return self._add_fact(item)
-        return self._add_function(item)
+            return add_fact(self._state.facts, item, self._checks)
+        return add_function(self._state.functions, item, self._checks)
 
     def _remove_knowledge(self, item: Knowledge, initial_time_s: float, now: float) -> bool:
         if isinstance(item, Instance):
@@ -270,10 +272,10 @@ class KnowledgeStore:
             raise KnowledgeError(f"REMOVE_KNOWLEDGE takes an instance, fact or function, not "
                                  f"{type(item).__name__} [hint: use REMOVE_GOAL or REMOVE_METRIC]")
         if initial_time_s > now:
-            return self._remove_timed(item, initial_time_s)
+            return remove_timed(self._state.timed, item, initial_time_s)
         if isinstance(item, Fact):
-            return self._remove_fact(item)
-        return self._remove_function(item)
+            return remove_fact(self._state.facts, item, self._checks, self._domain)
+        return remove_function(self._state.functions, item, self._checks, self._domain)
 
     def _object_type(self, name: str) -> Optional[str]:
         return self._state.instances.get(name) or self._constants.get(name)
@@ -334,76 +336,6 @@ class KnowledgeStore:
         state.functions = {k: v for k, v in state.functions.items() if names.isdisjoint(k[1])}
         state.timed = {t: None for t in state.timed if names.isdisjoint(t.item.args)}
         state.goals = {g: None for g in state.goals if not goal_mentions(g, names)}
-
-    # ---- facts and functions ---------------------------------------------------------------
-
-    def _add_fact(self, fact: Fact) -> bool:
-        self._checks.fact(fact)
-        key = (fact.predicate, fact.args)
-        if self._state.facts.get(key) == fact.is_negative:
-            return False
-        self._state.facts[key] = fact.is_negative  # new, or a polarity flip in place
-        return True
-
-    def _remove_fact(self, pattern: Fact) -> bool:
-        self._checks.fact(pattern, wildcards=True)
-        if is_ground(pattern.predicate, pattern.args, self._domain.predicate(pattern.predicate)):
-            key = (pattern.predicate, pattern.args)
-            if self._state.facts.get(key) != pattern.is_negative:
-                return False
-            del self._state.facts[key]
-            return True
-        doomed = [k for k, negative in self._state.facts.items()
-                  if negative == pattern.is_negative
-                  and key_matches(pattern.predicate, pattern.args, k)]
-        for key in doomed:
-            del self._state.facts[key]
-        return bool(doomed)
-
-    def _add_function(self, value: FunctionValue) -> bool:
-        self._checks.function(value)
-        if value.assign_op not in ASSIGN_OPS:
-            raise KnowledgeError(f"unsupported assign_op '{value.assign_op}' "
-                                 f"(one of {', '.join(ASSIGN_OPS)})")
-        key = (value.function, value.args)
-        old = self._state.functions.get(key)
-        if old is None and value.assign_op != "assign":
-            raise KnowledgeError(f"cannot {value.assign_op} ({' '.join(key[:1] + key[1])}): it "
-                                 f"has no value yet [hint: assign it first]")
-        if value.assign_op == "scale-down" and value.value == 0:
-            raise KnowledgeError(f"scale-down of ({' '.join(key[:1] + key[1])}) by zero")
-        new = assign(value.assign_op, old, value.value)
-        if not (math.isfinite(new) and abs(new) <= MAX_MAGNITUDE):
-            raise KnowledgeError(f"({' '.join(key[:1] + key[1])}) would become {new}, beyond the "
-                                 f"accepted magnitude {MAX_MAGNITUDE:g}")
-        self._state.functions[key] = new
-        return old != new
-
-    def _remove_function(self, pattern: FunctionValue) -> bool:
-        self._checks.function(replace(pattern, value=0.0), wildcards=True)
-        if is_ground(pattern.function, pattern.args, self._domain.function(pattern.function)):
-            return self._state.functions.pop((pattern.function, pattern.args), None) is not None
-        doomed = [k for k in self._state.functions
-                  if key_matches(pattern.function, pattern.args, k)]
-        for key in doomed:
-            del self._state.functions[key]
-        return bool(doomed)
-
-    def _remove_timed(self, pattern: Knowledge, time_s: float) -> bool:
-        kept = {t: None for t in self._state.timed
-                if not (close(t.time_s, time_s) and self._timed_matches(pattern, t.item))}
-        changed = len(kept) != len(self._state.timed)
-        self._state.timed = kept
-        return changed
-
-    @staticmethod
-    def _timed_matches(pattern: Knowledge, item: Knowledge) -> bool:
-        if isinstance(pattern, Fact) and isinstance(item, Fact):
-            return pattern.is_negative == item.is_negative and key_matches(
-                pattern.predicate, pattern.args, (item.predicate, item.args))
-        if isinstance(pattern, FunctionValue) and isinstance(item, FunctionValue):
-            return key_matches(pattern.function, pattern.args, (item.function, item.args))
-        return False
 
     # ---- goals -----------------------------------------------------------------------------
 
