@@ -4,35 +4,21 @@ from __future__ import annotations
 import logging
 import sys
 import threading
-from dataclasses import dataclass
 from typing import Any, List
 
 import rospy
 from std_srvs.srv import Empty, EmptyResponse
 
 from rosplan_knowledge_msgs.msg import DomainOperator, StatusUpdate
-from agile_cell.params import GetParam, ParamError, number, read_params, text
+from agile_cell.params import ParamError
 from agile_cell.planning.errors import KnowledgeError, PlanningError
 from agile_cell.planning.knowledge import KnowledgeStore, Update
 from agile_cell.planning.pddl.parser import load_domain, load_problem
 from agile_cell.planning.ros import convert
+from agile_cell.planning.ros.knowledge_base_config import KnowledgeBaseConfig
 from agile_cell.node_init import init_rospy
 from rosplan_knowledge_msgs.srv import (
     GetAttributeService, GetAttributeServiceResponse, GetDomainAttributeService, GetDomainAttributeServiceResponse, GetDomainNameService, GetDomainNameServiceResponse, GetDomainOperatorDetailsService, GetDomainOperatorDetailsServiceResponse, GetDomainOperatorService, GetDomainOperatorServiceResponse, GetDomainPredicateDetailsService, GetDomainPredicateDetailsServiceResponse, GetDomainTypeService, GetDomainTypeServiceResponse, GetInstanceService, GetInstanceServiceResponse, GetMetricService, GetMetricServiceResponse, KnowledgeQueryService, KnowledgeQueryServiceResponse, KnowledgeUpdateService, KnowledgeUpdateServiceArray, KnowledgeUpdateServiceArrayResponse, KnowledgeUpdateServiceResponse, SetNamedBool, SetNamedBoolResponse)
-
-
-@dataclass(frozen=True)
-class KnowledgeBaseConfig:
-    """The node's ``~`` parameters (see KnowledgeBaseNode)."""
-    domain_path: str = text("", non_empty=True, hint="set it to the PDDL domain file, e.g. in "
-                                                     "launch/includes/knowledge_base.launch")
-    problem_path: str = text("")
-    kb_rate_hz: float = number(10.0, gt=0.0, le=1000.0, param="kb_rate")
-
-    @classmethod
-    def from_params(cls, get_param: GetParam = rospy.get_param) -> "KnowledgeBaseConfig":
-        """Read and validate the parameters (ParamError: one breaks its rule)."""
-        return read_params(cls, get_param)
 
 
 class _RospyLogHandler(logging.Handler):
@@ -292,7 +278,7 @@ def main() -> None:
     handler = _RospyLogHandler(logging.WARNING)
     logging.getLogger("agile_cell.planning").addHandler(handler)
     try:
-        KnowledgeBaseNode(KnowledgeBaseConfig.from_params())
+        KnowledgeBaseNode(KnowledgeBaseConfig.from_params(rospy.get_param))
     except (ParamError, PlanningError, OSError) as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
         sys.exit(1)

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import sys
 import threading
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, List, Optional, Sequence, Tuple
 
@@ -13,7 +12,7 @@ from std_srvs.srv import Empty, EmptyResponse
 
 from rosplan_dispatch_msgs.msg import CompletePlan, EsterelPlan
 from rosplan_knowledge_msgs.msg import KnowledgeItem
-from agile_cell.params import GetParam, ParamError, flag, integer, number, read_params, seconds, text
+from agile_cell.params import ParamError
 from agile_cell.planning.errors import KnowledgeError, PlanningError, PlanParseError
 from agile_cell.planning.esterel import build_esterel_graph
 from agile_cell.planning.knowledge import Fact
@@ -21,33 +20,11 @@ from agile_cell.planning.pddl.model import Atom, Domain, Not, TimedLiteral
 from agile_cell.planning.pddl.parser import load_domain
 from agile_cell.planning.plan import Plan, parse_plan_text_strict
 from agile_cell.planning.ros import convert
-from agile_cell.planning.ros.kb_client import DEFAULT_KNOWLEDGE_BASE, KbClient, KnowledgeBaseCallError
+from agile_cell.planning.ros.parsing_interface_config import ParsingInterfaceConfig
+from agile_cell.planning.ros.kb_client import KbClient, KnowledgeBaseCallError
 from agile_cell.planning.ros.plan_msgs import complete_plan_msg, esterel_plan_msg
 from agile_cell.node_init import init_rospy
 from rosplan_dispatch_msgs.srv import ParsingService, ParsingServiceResponse
-
-PLAN_TYPES = ("esterel", "simple")
-DEFAULT_PLANNER_TOPIC = "/rosplan_planner_interface/planner_output"
-
-
-@dataclass(frozen=True)
-class ParsingInterfaceConfig:
-    """The node's ``~`` parameters (see ParsingInterfaceNode)."""
-    knowledge_base: str = text(DEFAULT_KNOWLEDGE_BASE, empty_is_default=True)
-    domain_path: str = text("")
-    planner_topic: str = text(DEFAULT_PLANNER_TOPIC, empty_is_default=True)
-    plan_topic: str = text("complete_plan", empty_is_default=True)
-    plan_type: str = text("esterel", choices=PLAN_TYPES, lower=True)
-    epsilon_time_s: float = number(0.01, ge=0.0, le=10.0, param="epsilon_time")
-    wait_for_plan_s: float = seconds(2.0, positive=False)
-    use_timed_knowledge: bool = flag(True)
-    max_graph_edges: int = integer(200000, ge=1, le=10 ** 8)
-
-    @classmethod
-    def from_params(cls, get_param: GetParam = rospy.get_param) -> "ParsingInterfaceConfig":
-        """Read and validate the parameters (ParamError: one breaks its rule)."""
-        return read_params(cls, get_param)
-
 
 def check_plan_fits(plan: Plan, domain: Domain) -> None:
     """Raise PlanParseError if an action is not an operator of ``domain`` or has the wrong arity."""
@@ -241,7 +218,7 @@ def main() -> None:
     """Entry point (scripts/parsing_interface)."""
     init_rospy("rosplan_parsing_interface")
     try:
-        node = ParsingInterfaceNode(ParsingInterfaceConfig.from_params())
+        node = ParsingInterfaceNode(ParsingInterfaceConfig.from_params(rospy.get_param))
     except (ParamError, PlanningError) as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
         sys.exit(1)

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import sys
 import threading
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, List, Optional, Set
 
@@ -11,39 +10,17 @@ import rospy
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
-from agile_cell.params import GetParam, ParamError, flag, read_params, text
+from agile_cell.params import ParamError
 from agile_cell.planning.errors import KnowledgeError
 from agile_cell.planning.knowledge import Instance, ProblemSnapshot, write_problem_text
 from agile_cell.planning.ros import convert
+from agile_cell.planning.ros.problem_interface_config import ProblemInterfaceConfig
 from agile_cell.node_init import init_rospy
 from rosplan_dispatch_msgs.srv import ProblemService, ProblemServiceResponse
 from rosplan_knowledge_msgs.srv import (
     GetAttributeService, GetDomainNameService, GetDomainTypeService, GetInstanceService, GetMetricService)
 
 SETUP_TIMEOUT_S = 30.0
-
-
-def _node_name(name: str) -> str:
-    return name.strip("/")
-
-
-@dataclass(frozen=True)
-class ProblemInterfaceConfig:
-    """The node's ``~`` parameters."""
-    knowledge_base: str = text("rosplan_knowledge_base", non_empty=True, then=_node_name)
-    domain_path: str = text("")
-    problem_path: str = text("")
-    problem_topic: str = text("problem_instance", non_empty=True)
-    include_timed_fluents: bool = flag(False)
-    include_negative_facts: bool = flag(True)
-
-    @classmethod
-    def from_params(cls, get_param: GetParam = rospy.get_param) -> "ProblemInterfaceConfig":
-        """Read and validate the parameters (ParamError: one breaks its rule, e.g. an empty name)."""
-        config = read_params(cls, get_param)
-        if not config.knowledge_base:
-            raise ParamError("~knowledge_base", config.knowledge_base, "must name a node, not only slashes")
-        return config
 
 
 class KnowledgeBaseClient:
@@ -190,7 +167,7 @@ def main() -> None:
     """Entry point (scripts/problem_interface)."""
     init_rospy("rosplan_problem_interface")
     try:
-        node = ProblemInterfaceNode(ProblemInterfaceConfig.from_params())
+        node = ProblemInterfaceNode(ProblemInterfaceConfig.from_params(rospy.get_param))
     except (ParamError, KnowledgeError) as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
         sys.exit(1)
