@@ -27,7 +27,7 @@ literals; it rejects an empty ``(:init)``, numbers in exponent notation and time
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional, Protocol, Sequence, Tuple
+from typing import Dict, List, Optional, Protocol, Tuple
 
 from agile_cell.planning.knowledge.items import (
     Fact, FormulaGoal, FunctionValue, Goal, Inequality, Instance, Metric, TimedKnowledge)
@@ -104,19 +104,15 @@ expr_to_pddl = pddl_writer.format_expr
 formula_to_pddl = pddl_writer.format_formula
 
 
-def _call(name: str, args: Sequence[str]) -> str:
-    return "(" + " ".join([name, *args]) + ")"
-
-
 def fact_to_pddl(fact: Fact) -> str:
     """``(p a b)`` or ``(not (p a b))``."""
-    text = _call(fact.predicate, fact.args)
+    text = pddl_writer.format_atom(Atom(fact.predicate, tuple(fact.args)))
     return f"(not {text})" if fact.is_negative else text
 
 
 def function_to_pddl(value: FunctionValue) -> str:
     """``(= (f a) 3)``."""
-    return f"(= {_call(value.function, value.args)} {format_number(value.value)})"
+    return f"(= {expr_to_pddl(FluentRef(value.function, tuple(value.args)))} {format_number(value.value)})"
 
 
 def goal_to_pddl(goal: Goal) -> str:

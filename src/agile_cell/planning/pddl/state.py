@@ -11,6 +11,7 @@ from agile_cell.planning.pddl.model import (
     Problem, Quantified, Special,
 )
 from agile_cell.planning.pddl.operators import arithmetic, compare
+from agile_cell.planning.pddl.writer import format_expr
 
 Bindings = Mapping[str, str]
 ObjectsByType = Mapping[str, Sequence[str]]
@@ -101,7 +102,7 @@ def evaluate(expr: Expr, bindings: Bindings, state: FluentValues, duration: Opti
         fluent = ground_fluent(expr, bindings)
         value = state.value(fluent)
         if value is None:
-            raise ValidationError(f"fluent {_fluent_text(fluent)} is undefined")
+            raise ValidationError(f"fluent {format_expr(fluent)} is undefined")
         return value
     if isinstance(expr, BinOp):
         lhs = evaluate(expr.lhs, bindings, state, duration, total_time)
@@ -174,7 +175,3 @@ def unsatisfied_parts(formula: Formula, bindings: Bindings, state: State, object
     except ValidationError:
         satisfied = False
     return [] if satisfied else [substitute_formula(formula, bindings)]
-
-
-def _fluent_text(fluent: FluentRef) -> str:
-    return "(" + " ".join((fluent.name,) + tuple(fluent.args)) + ")"
