@@ -130,6 +130,19 @@ def param_name(field_name: str, rule: Rule) -> str:
     return "~" + (rule.param or field_name)
 
 
+def params_of(node: str, get_param: GetParam) -> GetParam:
+    """A ``get_param`` that reads the ``~`` parameters of another ``node`` (its namespace).
+
+    A node that depends on a peer's settings reads them into the peer's own config with this, so a
+    bad value is refused by the peer's rules in both nodes.
+    """
+    prefix = node.rstrip("/") + "/"
+
+    def get(name: str, default: Any) -> Any:
+        return get_param(prefix + name[1:] if name.startswith("~") else name, default)
+    return get
+
+
 def read_params(cls: Type[T], get_param: GetParam, **overrides: Any) -> T:
     """An instance of the frozen dataclass ``cls`` from its parameter fields; ``overrides`` replace defaults.
 

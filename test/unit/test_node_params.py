@@ -1,4 +1,4 @@
-"""Every node's numeric ~parameters are finite and in range (issue 12 item 3); valid defaults still load."""
+"""Every node's numeric ~parameters are finite and in range; valid defaults still load."""
 from __future__ import annotations
 
 import math
@@ -6,20 +6,20 @@ from typing import Any, Callable, Dict, List, Tuple
 
 import pytest
 
-from agile_cell.actions.demo.demo_supervisor_node import DemoSupervisorConfig
-from agile_cell.actions.interfaces.cell_actions_node import CellActionsConfig
+from agile_cell.actions.demo.demo_supervisor_config import DemoSupervisorConfig
+from agile_cell.actions.interfaces.cell_actions_config import CellActionsConfig
 from agile_cell.actions.population.config import KnowledgePopulationConfig
 from agile_cell.gear.config import CellNodeConfig
 from agile_cell.params import ParamError, param_name, rules_of
 from agile_cell.planning.ros.action_interface import ActionInterfaceConfig
 from agile_cell.planning.ros.knowledge_base_node import KnowledgeBaseConfig
 from agile_cell.planning.ros.parsing_interface_node import ParsingInterfaceConfig
-from agile_cell.planning.ros.plan_dispatcher_node import PlanDispatcherConfig
+from agile_cell.planning.ros.plan_dispatcher_config import PlanDispatcherConfig
 from agile_cell.planning.ros.planner_interface_node import PlannerInterfaceConfig
-from agile_cell.planning.ros.planning_loop_node import PlanningLoopConfig
+from agile_cell.planning.ros.planning_loop_config import PlanningLoopConfig
 from agile_cell.planning.ros.problem_interface_node import ProblemInterfaceConfig
 from agile_cell.planning.ros.simulated_action_node import SimulatedActionConfig
-from agile_cell.viz.plan_viz_node import PlanVizConfig
+from agile_cell.viz.plan_viz_config import PlanVizConfig
 
 Values = Dict[str, Any]
 # config class -> how a node reads it, given its ~params (the required ones filled in)

@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from agile_cell.actions.interfaces.cell_actions_node import dispatcher_timeouts
+from agile_cell.actions.interfaces.cell_actions_config import dispatcher_timeouts
 from agile_cell.actions.sensor_silence import (SILENT_AFTER_S, DispatchTimeouts, Located, PoseSource, locate,
                                                qc_wait_until_s, silent_since_s)
 

@@ -18,7 +18,7 @@ from std_msgs.msg import String
 
 from rosplan_dispatch_msgs.msg import (
     ActionDispatch, ActionFeedback, CompletePlan, EsterelPlan, EsterelPlanNode)
-from agile_cell.params import GetParam, ParamError, flag, number, read_params, text
+from agile_cell.params import ParamError
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.pddl.model import Domain, Problem
 from agile_cell.planning.pddl.parser import load_domain, load_problem
@@ -27,32 +27,9 @@ from agile_cell.viz.errors import VizError
 from agile_cell.viz.execution import (ExecutionTracker, Executed, as_executed_plan, plan_from_dispatches,
                                       plan_from_esterel)
 from agile_cell.viz.frames import LatestFrameWorker
+from agile_cell.viz.plan_viz_config import PlanVizConfig
 from agile_cell.viz.timeline import PlanTimeline, build_timeline
 from agile_cell.node_init import init_rospy
-
-PLAN_TYPES = ("esterel", "complete")
-
-
-@dataclass(frozen=True)
-class PlanVizConfig:
-    """The node's parameters (see PlanVizNode)."""
-    plan_topic: str = text("/rosplan_parsing_interface/complete_plan")
-    plan_type: str = text("esterel", choices=PLAN_TYPES)
-    action_dispatch_topic: str = text("/rosplan_plan_dispatcher/action_dispatch")
-    action_feedback_topic: str = text("/rosplan_plan_dispatcher/action_feedback")
-    plan_graph_topic: str = text("/rosplan_plan_dispatcher/plan_graph")
-    show_plan_graph: bool = flag(False)
-    output_dir: str = text("")
-    domain_path: str = text("")
-    problem_path: str = text("")
-    title: str = text("plan")
-    dpi: float = number(60.0, ge=10.0, le=300.0)
-
-    @classmethod
-    def from_params(cls, get_param: GetParam) -> "PlanVizConfig":
-        """Read every ``~param`` once (ParamError: one breaks its rule)."""
-        return read_params(cls, get_param)
-
 
 @dataclass(frozen=True)
 class _Frame:

@@ -18,6 +18,7 @@ from std_srvs.srv import Trigger
 
 from agile_cell.actions.duration_model import load_duration_model
 from agile_cell.actions.errors import ActionsError
+from agile_cell.actions.demo.demo_supervisor_config import DemoSupervisorConfig
 from agile_cell.actions.demo.kpi import (ActionTiming, CycleRecord, KpiReport, max_score_of_orders,
                                          parse_score_report)
 from agile_cell.actions.demo.replans import ReplanTimeline
@@ -26,35 +27,12 @@ from agile_cell.actions.messages import order_spec_of
 from agile_cell.msg import PlanningCycle
 from osrf_gear.msg import Order
 from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
-from agile_cell.params import GetParam, ParamError, flag, number, read_params, seconds, text
+from agile_cell.params import ParamError
 from agile_cell.node_init import init_rospy
 
 ENDED_STATES = ("end_game", "done")
 POLL_S = 0.05
 END_LAUNCH_WAIT_S = 30.0
-
-
-@dataclass(frozen=True)
-class DemoSupervisorConfig:
-    """The node's ``~`` parameters (see DemoSupervisorNode)."""
-
-    output_dir: str = text("")
-    trial: str = text("")
-    real_time_factor: Optional[float] = number(None, ge=0.0, le=1.0e6)    # None: not given
-    duration_model_path: str = text("")
-    setup_timeout_s: float = seconds(240.0)
-    max_wall_time_s: float = seconds(1800.0)
-    score_log_wait_s: float = seconds(10.0)
-    population_node: str = text("/knowledge_population", empty_is_default=True)
-    interface_node: str = text("/cell_actions", empty_is_default=True)
-    planning_loop: str = text("/rosplan_planning_loop", empty_is_default=True)
-    plan_dispatcher: str = text("/rosplan_plan_dispatcher", empty_is_default=True)
-    end_launch: bool = flag(False)
-
-    @classmethod
-    def from_params(cls, get_param: GetParam = rospy.get_param) -> "DemoSupervisorConfig":
-        """Read and validate the parameters (ParamError: one breaks its rule)."""
-        return read_params(cls, get_param)
 
 
 @dataclass
@@ -354,7 +332,7 @@ def main() -> None:
     """Entry point (scripts/demo_supervisor)."""
     init_rospy("demo_supervisor")
     try:
-        config = DemoSupervisorConfig.from_params()
+        config = DemoSupervisorConfig.from_params(rospy.get_param)
     except (ParamError, ActionsError) as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
         sys.exit(1)

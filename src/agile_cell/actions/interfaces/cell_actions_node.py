@@ -12,7 +12,6 @@ from __future__ import annotations
 import contextlib
 import sys
 import time
-from dataclasses import dataclass
 from typing import Dict
 
 import rospy
@@ -20,12 +19,12 @@ from std_srvs.srv import Trigger
 
 from agile_cell.actions.interfaces import lookahead
 from agile_cell.actions.interfaces.action_base import ActionHandler, SharedCell
+from agile_cell.actions.interfaces.cell_actions_config import CellActionsConfig, dispatcher_timeouts
 from agile_cell.actions.cell_io import CellIO
 from agile_cell.actions.interfaces.coordination import HaltCoordinator
 from agile_cell.actions.errors import ActionCancelled, ActionFailure, ActionsError
 from agile_cell.actions.model_source import layout_only
 from agile_cell.actions.box_checks import quality_control_sensors
-from agile_cell.actions.sensor_silence import DispatchTimeouts
 from agile_cell.actions.interfaces.qc_check import QcCheck
 from agile_cell.actions.interfaces.ship_box import ShipBox
 from agile_cell.actions.interfaces.shippingbox_move import ShippingboxMove
@@ -35,8 +34,7 @@ from agile_cell.actions.interfaces.ur_pick import UrPick
 from agile_cell.actions.interfaces.ur_place import UrPlace
 from agile_cell.actions.interfaces.ur_take_out import UrTakeOut
 from agile_cell.kinematics.grasp import MotionError
-from agile_cell.params import GetParam, ParamError, read_params, seconds, text
-from agile_cell.planning.dispatch import parse_extra_margins
+from agile_cell.params import ParamError
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.outcomes import ActionStatus
 from agile_cell.planning.ros.action_interface import (ActionInterface, ActionInterfaceConfig, ActionOutcome,
@@ -46,39 +44,6 @@ from agile_cell.node_init import init_rospy
 HANDLERS = (UrMove, UrPick, UrPlace, ShippingboxMove, ShipBox, UrTakeOut, UrDiscard, QcCheck)
 HALTED_REPORT_DELAY_S = 0.3     # wall s a halted action waits so that the failed one reports first
 OPERATORS = tuple(operator for h in HANDLERS for operator in h.operators())
-
-
-@dataclass(frozen=True)
-class CellActionsConfig:
-    """The node's own ``~`` parameters (the base reads its own, see ActionInterface)."""
-
-    resense_service: str = text("/knowledge_population/resense", empty_is_default=True)
-    resense_timeout_s: float = seconds(10.0)
-    setup_timeout_s: float = seconds(120.0)
-    plan_dispatcher: str = text("/rosplan_plan_dispatcher", empty_is_default=True)
-    max_blackout_s: float = seconds(90.0)
-
-    @classmethod
-    def from_params(cls, get_param: GetParam = rospy.get_param) -> "CellActionsConfig":
-        """Read and validate the parameters (ParamError: one breaks its rule)."""
-        return read_params(cls, get_param)
-
-
-def dispatcher_timeouts(dispatcher: str, get_param: GetParam = rospy.get_param) -> DispatchTimeouts:
-    """The plan dispatcher's per-action timeout (its ``~timeout_actions``, ``~action_timeout_factor``,
-    ``~action_timeout_margin_s``, ``~action_timeout_extra_s``; its defaults when it has not set them,
-    and no extra margin when that list is malformed: the dispatcher refuses to start then)."""
-    default = DispatchTimeouts()
-    extra_raw = get_param(f"{dispatcher}/action_timeout_extra_s", [])
-    entries = extra_raw.replace(",", " ").split() if isinstance(extra_raw, str) else list(extra_raw or [])
-    try:
-        extra = tuple(sorted(parse_extra_margins(entries).items()))
-    except ValueError:
-        extra = ()
-    return DispatchTimeouts(factor=float(get_param(f"{dispatcher}/action_timeout_factor", default.factor)),
-                            margin_s=float(get_param(f"{dispatcher}/action_timeout_margin_s", default.margin_s)),
-                            enabled=bool(get_param(f"{dispatcher}/timeout_actions", default.enabled)),
-                            extra_s=extra)
 
 
 class CellActionsNode(ActionInterface):
@@ -131,7 +96,7 @@ class CellActionsNode(ActionInterface):
         self.io = CellIO(cameras=[f"logical_camera_{b}" for b in layout.bins]
                          + [f"logical_camera_belt_{p}" for p in layout.belt_positions],
                          beam_positions=layout.belt_positions, quality_control=quality_control_sensors())
-        self.cell = SharedCell(self.io, layout, timeouts=dispatcher_timeouts(config.plan_dispatcher),
+        self.cell = SharedCell(self.io, layout, timeouts=dispatcher_timeouts(config.plan_dispatcher, rospy.get_param),
                                max_blackout_s=config.max_blackout_s)
         self.cell.set_lookahead(lookahead.next_arm_action_planner(self.cell))
         self.handlers: Dict[str, ActionHandler] = {}
@@ -223,7 +188,7 @@ def main() -> None:
     """Entry point (scripts/cell_actions)."""
     init_rospy("cell_actions")
     try:
-        config = CellActionsConfig.from_params()
+        config = CellActionsConfig.from_params(rospy.get_param)
         node = CellActionsNode(config)
     except (ParamError, ActionsError, PlanningError) as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)

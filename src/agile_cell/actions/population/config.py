@@ -1,14 +1,13 @@
-"""The knowledge population node's ``~`` parameters (a frozen, validated config)."""
+"""The knowledge population node's ``~`` parameters (a frozen, validated config; ROS-free)."""
 from __future__ import annotations
 
 import os
 from dataclasses import dataclass
 
 import rospkg
-import rospy
 
 from agile_cell.params import GetParam, flag, read_params, seconds, text
-from agile_cell.planning.ros.kb_client import DEFAULT_KNOWLEDGE_BASE
+from agile_cell.planning.ros.rosplan_names import DEFAULT_KNOWLEDGE_BASE
 
 
 @dataclass(frozen=True)
@@ -35,6 +34,6 @@ class KnowledgePopulationConfig:
         return os.path.join(rospkg.get_ros_home(), "agile_cell")
 
     @classmethod
-    def from_params(cls, get_param: GetParam = rospy.get_param) -> "KnowledgePopulationConfig":
+    def from_params(cls, get_param: GetParam) -> "KnowledgePopulationConfig":
         """Read and validate the parameters (ParamError: one breaks its rule)."""
         return read_params(cls, get_param)

@@ -580,7 +580,7 @@ def main() -> None:
     """Entry point (scripts/knowledge_population): exit 1 on a bad configuration or setup."""
     init_rospy("knowledge_population")
     try:
-        config = KnowledgePopulationConfig.from_params()
+        config = KnowledgePopulationConfig.from_params(rospy.get_param)
         started = time.monotonic()
         facts, cached = kinematic_facts(NOMINAL_PART, config.cache_dir())
         layout, durations = build_cell_model(load_duration_model(config.duration_model_path), facts)

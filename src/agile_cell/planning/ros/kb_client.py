@@ -12,10 +12,9 @@ from agile_cell.planning.knowledge.items import Fact
 from agile_cell.planning.pddl.model import FluentRef
 from agile_cell.planning.ros import convert
 from agile_cell.planning.ros.operator_grounding import describe_knowledge
+from agile_cell.planning.ros.rosplan_names import DEFAULT_KNOWLEDGE_BASE
 from rosplan_knowledge_msgs.srv import (
     GetAttributeService, GetDomainOperatorDetailsService, GetDomainOperatorService, GetDomainPredicateDetailsService, KnowledgeQueryService, KnowledgeUpdateServiceArray)
-
-DEFAULT_KNOWLEDGE_BASE = "rosplan_knowledge_base"
 
 
 class KnowledgeBaseCallError(PlanningError):

@@ -4,7 +4,7 @@ from __future__ import annotations
 import sys
 import threading
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any, Dict, Optional, Set, Tuple, Union
 
 import rospy
@@ -13,73 +13,23 @@ from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
 from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback, CompletePlan, EsterelPlan
-from agile_cell.params import GetParam, ParamError, Rule, flag, items, number, read_params, read_value, seconds, text
+from agile_cell.params import ParamError
 from agile_cell.planning.dispatch import (ACTION_FAILED, ACTION_PRECONDITION_FALSE, ACTION_SUCCEEDED_TO_GOAL_STATE,
-                                          DispatchResult, EsterelDispatcher, SimpleDispatcher, dispatch_deadline_s,
-                                          parse_extra_margins)
+                                          DispatchResult, EsterelDispatcher, SimpleDispatcher, dispatch_deadline_s)
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.esterel import EsterelGraph, graph_defect, to_dot
 from agile_cell.planning.outcomes import DispatchStatus
 from agile_cell.planning.plan import Plan, PlannedAction, plan_defect
-from agile_cell.planning.ros.kb_client import (DEFAULT_KNOWLEDGE_BASE, KbClient, KnowledgeBaseCallError,
+from agile_cell.planning.ros.kb_client import (KbClient, KnowledgeBaseCallError,
                                                describe_items)
 from agile_cell.planning.ros.operator_grounding import (GroundingError, bind_arguments, describe_knowledge,
                                                         dispatch_conditions, ground_operator)
+from agile_cell.planning.ros.plan_dispatcher_config import PlanDispatcherConfig
 from agile_cell.planning.ros.plan_msgs import cancel_msg, graph_from_esterel_msg, plan_from_complete_plan
 from agile_cell.node_init import init_rospy
 from rosplan_dispatch_msgs.srv import DispatchService, DispatchServiceResponse
 
-PLAN_TYPES = ("esterel", "simple")
-DEFAULT_PLAN_TOPIC = "/rosplan_parsing_interface/complete_plan"
 Dispatcher = Union[EsterelDispatcher, SimpleDispatcher]
-
-
-@dataclass(frozen=True)
-class PlanDispatcherConfig:
-    """The node's ``~`` parameters (see PlanDispatcherNode)."""
-    knowledge_base: str = text(DEFAULT_KNOWLEDGE_BASE, empty_is_default=True)
-    plan_topic: str = text(DEFAULT_PLAN_TOPIC, empty_is_default=True)
-    plan_type: str = text("esterel", choices=PLAN_TYPES, lower=True)
-    action_dispatch_topic: str = text("action_dispatch")
-    action_feedback_topic: str = text("action_feedback")
-    plan_graph_topic: str = text("plan_graph")
-    display_edge_type: bool = flag(False)
-    timeout_actions: bool = flag(True)
-    action_timeout_factor: float = number(2.0, gt=0.0, le=1000.0)
-    action_timeout_margin_s: float = seconds(5.0, positive=False)
-    action_timeout_extra_s: Tuple[str, ...] = items((), split=True)
-    precondition_wait_s: float = seconds(2.0, positive=False)
-    wait_for_planned_start: bool = flag(True)
-    check_over_all: bool = flag(True)
-    time_scale: float = number(1.0, gt=0.0, le=1.0e6)
-    dispatch_rate_hz: float = number(20.0, gt=0.0, le=1000.0, param="dispatch_rate")
-    wait_for_plan_s: float = seconds(2.0, positive=False)
-    cancel_wait_s: float = seconds(2.0, positive=False)
-    subscriber_wait_s: float = seconds(5.0, positive=False)
-
-    @classmethod
-    def from_params(cls, get_param: GetParam = rospy.get_param) -> "PlanDispatcherConfig":
-        """Read and validate the parameters (``~action_timeout_fraction`` f sets the factor to 1 + f).
-
-        Raises:
-            ParamError: a parameter breaks its rule.
-        """
-        config = read_params(cls, get_param)
-        try:
-            parse_extra_margins(config.action_timeout_extra_s)
-        except ValueError as error:
-            raise ParamError("~action_timeout_extra_s", config.action_timeout_extra_s, str(error)) from None
-        fraction = read_value(get_param, "~action_timeout_fraction", None, TIMEOUT_FRACTION)
-        return config if fraction is None else replace(config, action_timeout_factor=1.0 + fraction)
-
-    @property
-    def extra_margins_s(self) -> Dict[str, float]:
-        """Operator -> extra timeout margin (unscaled s), from ``~action_timeout_extra_s``."""
-        return parse_extra_margins(self.action_timeout_extra_s)
-
-
-#: ``~action_timeout_fraction`` (ROSPlan's name): the timeout is (1 + f) x the planned duration.
-TIMEOUT_FRACTION = Rule("number", gt=-1.0, le=999.0, optional=True)
 
 
 @dataclass
@@ -430,7 +380,7 @@ def main() -> None:
     """Entry point (scripts/plan_dispatcher)."""
     init_rospy("rosplan_plan_dispatcher")
     try:
-        node = PlanDispatcherNode(PlanDispatcherConfig.from_params())
+        node = PlanDispatcherNode(PlanDispatcherConfig.from_params(rospy.get_param))
     except (ParamError, PlanningError) as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
         sys.exit(1)

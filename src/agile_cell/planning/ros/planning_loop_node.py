@@ -5,7 +5,6 @@ import sys
 import tempfile
 import threading
 import time
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, FrozenSet, Optional
 
@@ -16,14 +15,15 @@ from std_srvs.srv import Empty, Trigger, TriggerResponse
 from agile_cell.msg import PlanningCycle, WorldChange
 from rosplan_dispatch_msgs.msg import ActionFeedback
 from rosplan_knowledge_msgs.msg import StatusUpdate
-from agile_cell.params import GetParam, ParamError, flag, integer, read_params, seconds, text
+from agile_cell.params import ParamError
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.pddl.parser import load_domain, load_problem
 from agile_cell.planning.plan import parse_plan_text
 from agile_cell.planning.reachability import diagnose_unreachable
 from agile_cell.planning.planning_loop import (CycleReport, DispatchOutcome, LoopStepError, PeerLostError,
                                                PlanningLoop, PlanOutcome, RunOutcome, node_of_service)
-from agile_cell.planning.ros.kb_client import DEFAULT_KNOWLEDGE_BASE, KbClient, KnowledgeBaseCallError
+from agile_cell.planning.ros.kb_client import KbClient, KnowledgeBaseCallError
+from agile_cell.planning.ros.planning_loop_config import PlanningLoopConfig
 from agile_cell.node_init import init_rospy
 from rosplan_dispatch_msgs.srv import DispatchService, ParsingService, PlanningService, ProblemService
 
@@ -31,35 +31,6 @@ SERVICE_PROBE_S = 0.5  # wall s: a failed call's service that does not answer wi
 #: wall s before that probe: a killed peer's listening socket outlives its broken connections for a
 #: moment, and a probe at once could find it still answering (seen on a loaded machine)
 SERVICE_PROBE_DELAY_S = 0.2
-
-
-@dataclass(frozen=True)
-class PlanningLoopConfig:
-    """The node's ``~`` parameters (see PlanningLoopNode)."""
-    knowledge_base: str = text(DEFAULT_KNOWLEDGE_BASE, empty_is_default=True)
-    problem_interface: str = text("rosplan_problem_interface", empty_is_default=True)
-    planner_interface: str = text("rosplan_planner_interface", empty_is_default=True)
-    parsing_interface: str = text("rosplan_parsing_interface", empty_is_default=True)
-    plan_dispatcher: str = text("rosplan_plan_dispatcher", empty_is_default=True)
-    autostart: bool = flag(True)
-    max_replans: int = integer(10, ge=0, le=100000)
-    wait_for_goals: bool = flag(True)
-    output_dir: str = text("")
-    data_path: str = text("")
-    use_planning_params: bool = flag(True)
-    setup_timeout_s: float = seconds(60.0)
-    goal_poll_s: float = seconds(1.0)
-    plan_topic_wait_s: float = seconds(2.0)
-    resense_service: str = text("")
-    domain_path: str = text("")
-    peer_wait_s: float = seconds(20.0)
-    max_peer_losses: int = integer(5, ge=0, le=100000)
-    world_change_topic: str = text("")
-
-    @classmethod
-    def from_params(cls, get_param: GetParam = rospy.get_param) -> "PlanningLoopConfig":
-        """Read and validate the parameters (ParamError: one breaks its rule)."""
-        return read_params(cls, get_param)
 
 
 def _service(node: str, name: str) -> str:
@@ -491,7 +462,7 @@ def main() -> None:
     """Entry point (scripts/planning_loop)."""
     init_rospy("rosplan_planning_loop")
     try:
-        node = PlanningLoopNode(PlanningLoopConfig.from_params())
+        node = PlanningLoopNode(PlanningLoopConfig.from_params(rospy.get_param))
     except (ParamError, PlanningError) as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
         sys.exit(1)
