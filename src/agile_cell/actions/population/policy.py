@@ -224,7 +224,8 @@ class PopulationPolicy:
     def sync_strays(self, now: Mapping[str, Stray]) -> Optional[Step]:
         """Make the KB's strays the boxes' strays ``now``: add those first seen, remove those gone or
         changed (kind, slot blocked). None: the KB has them already."""
-        gone = [name for name, old in self.strays.items() if name not in now or _stray_key(now[name]) != _stray_key(old)]
+        gone = [name for name, old in self.strays.items()
+                if name not in now or _stray_key(now[name]) != _stray_key(old)]
         new = [stray for name, stray in sorted(now.items()) if name not in self.strays or name in gone]
         if not gone and not new:
             return None

@@ -4,44 +4,26 @@ from __future__ import annotations
 import sys
 import threading
 import time
-from dataclasses import dataclass, field
-from typing import Any, Dict, Optional, Set, Tuple, Union
+from typing import Any, Optional, Tuple
 
 import rospy
-from diagnostic_msgs.msg import KeyValue
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
 from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback, CompletePlan, EsterelPlan
 from agile_cell.params import ParamError
-from agile_cell.planning.dispatch import (ACTION_FAILED, ACTION_PRECONDITION_FALSE, ACTION_SUCCEEDED_TO_GOAL_STATE,
-                                          DispatchResult, EsterelDispatcher, SimpleDispatcher, dispatch_deadline_s)
+from agile_cell.planning.dispatch import ACTION_FAILED, ACTION_SUCCEEDED_TO_GOAL_STATE, DispatchResult
 from agile_cell.planning.errors import PlanningError
-from agile_cell.planning.esterel import EsterelGraph, graph_defect, to_dot
-from agile_cell.planning.outcomes import DispatchStatus
-from agile_cell.planning.plan import Plan, PlannedAction, plan_defect
-from agile_cell.planning.ros.kb_client import (KbClient, KnowledgeBaseCallError,
-                                               describe_items)
+from agile_cell.planning.plan import PlannedAction
+from agile_cell.planning.ros.kb_client import KbClient, KnowledgeBaseCallError, describe_items
 from agile_cell.planning.ros.operator_grounding import (GroundingError, bind_arguments, describe_knowledge,
                                                         dispatch_conditions, ground_operator)
+from agile_cell.planning.ros.plan_dispatch import (ActiveDispatch, PlanMailbox, false_conditions, feedback_text,
+                                                   make_dispatcher, own_failure_feedback, read_plan, wait_until)
 from agile_cell.planning.ros.plan_dispatcher_config import PlanDispatcherConfig
-from agile_cell.planning.ros.plan_msgs import cancel_msg, graph_from_esterel_msg, plan_from_complete_plan
+from agile_cell.planning.ros.plan_msgs import cancel_msg
 from agile_cell.node_init import init_rospy
 from rosplan_dispatch_msgs.srv import DispatchService, DispatchServiceResponse
-
-Dispatcher = Union[EsterelDispatcher, SimpleDispatcher]
-
-
-@dataclass
-class _ActiveDispatch:
-    """The dispatch in progress: its dispatcher, plan id and the dispatch messages by action id."""
-    dispatcher: Dispatcher
-    plan_id: int
-    dispatches: Dict[int, ActionDispatch]
-    graph: Optional[EsterelGraph]
-    ended: Set[int] = field(default_factory=set)       # action ids with SUCCEEDED/FAILED feedback
-    cancel_sent: Set[int] = field(default_factory=set)
-
 
 class PlanDispatcherNode:
     """ROSPlan's plan dispatcher (esterel by default, or simple), with ROSPlan's bugs fixed.
@@ -52,8 +34,8 @@ class PlanDispatcherNode:
     dispatching, the action's at-start and over-all conditions (positive, negative and numeric
     comparisons, grounded with its parameters) are checked with the KB's ``query_state``; a condition
     still false after ``~precondition_wait_s`` ends the dispatch with success false (ROSPlan waits forever,
-    #224). ACTION_FAILED feedback ends it with success false (ROSPlan's esterel dispatcher ignores it,
-    #313). With ``~timeout_actions`` (default true) an action running longer than ``factor x planned
+    ROSPlan#224). ACTION_FAILED feedback ends it with success false (ROSPlan's esterel dispatcher ignores
+    it, ROSPlan#313). With ``~timeout_actions`` (default true) an action running longer than ``factor x planned
     duration + margin`` ends it too. When a dispatch ends early, running actions get a ``cancel_action``
     dispatch and the answer waits (``~cancel_wait_s``) for their feedback. ``goal_achieved`` is the KB's
     goals checked with query_state (no goals: true).
@@ -90,9 +72,7 @@ class PlanDispatcherNode:
         * **~plan_graph** (std_msgs/String, latched): the esterel graph as DOT, nodes coloured by state,
           republished on every change.
 
-    ROS Subscribers:
-        * **<plan_topic>** (per ~plan_type); **~action_feedback** (rosplan_dispatch_msgs/ActionFeedback): from the
-          action interfaces.
+    ROS Subscribers: **<plan_topic>** (per ~plan_type); **~action_feedback** (rosplan_dispatch_msgs/ActionFeedback).
 
     ROS Services:
         * **~dispatch_plan** (rosplan_dispatch_msgs/DispatchService): blocking; ``success``, ``goal_achieved``. Busy
@@ -103,32 +83,22 @@ class PlanDispatcherNode:
     """
 
     def __init__(self, config: PlanDispatcherConfig) -> None:
-        self._config = config
+        self.config = config
         self._kb = KbClient(config.knowledge_base)
         self._busy = threading.Lock()
-        self._plan_condition = threading.Condition()
-        self._latest_plan: Optional[Union[EsterelPlan, CompletePlan]] = None
-        self._received = 0
-        self._dispatched_upto = 0
-        self._active: Optional[_ActiveDispatch] = None
+        self._plans = PlanMailbox()
+        self._active: Optional[ActiveDispatch] = None
         self._wake = threading.Event()
-        self._last_dot = ""
         self._dispatch_pub = rospy.Publisher("~" + config.action_dispatch_topic, ActionDispatch, queue_size=100)
         self._feedback_pub = rospy.Publisher("~" + config.action_feedback_topic, ActionFeedback, queue_size=100)
         self._graph_pub = rospy.Publisher("~" + config.plan_graph_topic, String, queue_size=1, latch=True)
         self._feedback_sub = rospy.Subscriber("~" + config.action_feedback_topic, ActionFeedback,
                                               self._on_feedback, queue_size=1000)
         plan_class = EsterelPlan if config.plan_type == "esterel" else CompletePlan
-        self._plan_sub = rospy.Subscriber(config.plan_topic, plan_class, self._on_plan, queue_size=5)
-        self._services = [
-            rospy.Service("~dispatch_plan", DispatchService, self._dispatch_plan),
-            rospy.Service("~cancel_dispatch", Empty, self._cancel_dispatch),
-        ]
+        self._plan_sub = rospy.Subscriber(config.plan_topic, plan_class, self._plans.put, queue_size=5)
+        self._services = [rospy.Service("~dispatch_plan", DispatchService, self._dispatch_plan),
+                          rospy.Service("~cancel_dispatch", Empty, self._cancel_dispatch)]
         rospy.on_shutdown(self.shutdown)
-
-    @property
-    def config(self) -> PlanDispatcherConfig:
-        return self._config
 
     def setup(self, timeout_s: float) -> bool:
         """Wait for the knowledge base's services; False if they do not come up."""
@@ -146,12 +116,6 @@ class PlanDispatcherNode:
 
     # ---- callbacks -----------------------------------------------------------------------
 
-    def _on_plan(self, msg: Union[EsterelPlan, CompletePlan]) -> None:
-        with self._plan_condition:
-            self._latest_plan = msg
-            self._received += 1
-            self._plan_condition.notify_all()
-
     def _on_feedback(self, msg: ActionFeedback) -> None:
         header = getattr(msg, "_connection_header", None) or {}
         if header.get("callerid") == rospy.get_name():
@@ -161,9 +125,7 @@ class PlanDispatcherNode:
             return
         if msg.status in (ACTION_SUCCEEDED_TO_GOAL_STATE, ACTION_FAILED):
             active.ended.add(msg.action_id)
-        message = "; ".join(f"{kv.value}" if kv.key == "message" else f"{kv.key}={kv.value}"
-                            for kv in msg.information)
-        active.dispatcher.on_feedback(msg.action_id, msg.status, message)
+        active.dispatcher.on_feedback(msg.action_id, msg.status, feedback_text(msg.information))
         self._wake.set()
 
     def _cancel_dispatch(self, _req: Any) -> EmptyResponse:
@@ -196,45 +158,28 @@ class PlanDispatcherNode:
 
     # ---- dispatching ---------------------------------------------------------------------
 
-    def _take_plan(self) -> Optional[Union[EsterelPlan, CompletePlan]]:
-        with self._plan_condition:
-            if self._received <= self._dispatched_upto:
-                self._plan_condition.wait_for(lambda: self._received > self._dispatched_upto,
-                                              self._config.wait_for_plan_s)
-            if self._latest_plan is not None and self._received <= self._dispatched_upto:
-                rospy.logwarn("%s: no new plan on %s: dispatching the last plan again", rospy.get_name(),
-                              self._config.plan_topic)
-            self._dispatched_upto = self._received
-            return self._latest_plan
-
     def dispatch_latest(self) -> Optional[DispatchResult]:
         """Dispatch the latest plan; None (logged) if there is none or it is malformed.
 
         A malformed plan (unreadable message, a cycle, a NaN or negative duration or bound) is refused,
-        and stays the latest plan: it is never replaced by an older one (issue 12).
+        and stays the latest plan: an older plan would no longer fit the knowledge base.
         """
-        msg = self._take_plan()
+        msg, again = self._plans.take(self.config.wait_for_plan_s)
+        if again:
+            rospy.logwarn("%s: no new plan on %s: dispatching the last plan again", rospy.get_name(),
+                          self.config.plan_topic)
         if msg is None:
             rospy.logerr("%s: dispatch_plan: no plan received on %s [hint: call "
-                         "/rosplan_parsing_interface/parse_plan first]", rospy.get_name(), self._config.plan_topic)
+                         "/rosplan_parsing_interface/parse_plan first]", rospy.get_name(), self.config.plan_topic)
             return None
-        try:
-            if isinstance(msg, EsterelPlan):
-                graph, dispatches = graph_from_esterel_msg(msg)
-                actions = graph.plan.actions
-                defect = graph_defect(graph)
-            else:
-                plan, dispatches = plan_from_complete_plan(msg)
-                graph, actions = None, plan.actions
-                defect = plan_defect(actions)
-        except PlanningError as error:
-            defect = str(error)
-        if defect is not None:
-            rospy.logerr("%s: dispatch_plan: malformed plan refused: %s", rospy.get_name(), defect)
+        plan = read_plan(msg)
+        if plan.defect is not None:
+            rospy.logerr("%s: dispatch_plan: malformed plan refused: %s", rospy.get_name(), plan.defect)
             return None
-        plan_id = next(iter(dispatches.values())).plan_id if dispatches else 0
-        active = _ActiveDispatch(self._make_dispatcher(graph, actions), plan_id, dispatches, graph)
-        rospy.loginfo("%s: dispatching plan %d: %d actions", rospy.get_name(), plan_id, len(dispatches))
+        dispatcher = make_dispatcher(self.config, plan, rospy.get_time, self._dispatch_action,
+                                     self._check_conditions, self._cancel_action)
+        active = ActiveDispatch(dispatcher, plan.plan_id, plan.dispatches, plan.graph)
+        rospy.loginfo("%s: dispatching plan %d: %d actions", rospy.get_name(), plan.plan_id, len(plan.dispatches))
         self._kb.clear_cache()
         self._wait_for_subscriber()
         self._active = active
@@ -245,33 +190,12 @@ class PlanDispatcherNode:
         finally:
             self._active = None
         log = rospy.loginfo if result.success else rospy.logwarn
-        log("%s: plan %d %s: %s (%.2f s)", rospy.get_name(), plan_id,
-            "succeeded" if result.success else "failed", result.reason, result.elapsed_s / self._config.time_scale)
+        log("%s: plan %d %s: %s (%.2f s)", rospy.get_name(), plan.plan_id,
+            "succeeded" if result.success else "failed", result.reason, result.elapsed_s / self.config.time_scale)
         return result
 
-    def _make_dispatcher(self, graph: Optional[EsterelGraph], actions: Tuple[PlannedAction, ...]) -> Dispatcher:
-        config = self._config
-        scale = config.time_scale
-        extra = {name: s * scale for name, s in config.extra_margins_s.items()}
-        common = dict(clock=lambda: rospy.get_time() * scale, dispatch_fn=self._dispatch_action,
-                      check_conditions_fn=self._check_conditions,
-                      per_action_timeout_factor=config.action_timeout_factor,
-                      timeouts_enabled=config.timeout_actions,
-                      per_action_timeout_margin_s=config.action_timeout_margin_s * scale,
-                      precondition_wait_s=config.precondition_wait_s * scale, cancel_fn=self._cancel_action,
-                      extra_margin_s=extra)
-        if config.timeout_actions:
-            bounds = [e.lower_s for e in graph.edges] if graph is not None else []
-            common["deadline_s"] = dispatch_deadline_s(actions, config.action_timeout_factor,
-                                                       config.action_timeout_margin_s * scale,
-                                                       config.precondition_wait_s * scale, bounds, extra)
-        if graph is not None:
-            return EsterelDispatcher(graph, wait_for_planned_start=config.wait_for_planned_start, **common)
-        plan = Plan(actions=actions, makespan=max((a.end_s for a in actions), default=0.0))
-        return SimpleDispatcher(plan, **common)
-
-    def _run(self, active: _ActiveDispatch) -> DispatchResult:
-        period_s = 1.0 / self._config.dispatch_rate_hz
+    def _run(self, active: ActiveDispatch) -> DispatchResult:
+        period_s = 1.0 / self.config.dispatch_rate_hz
         while True:
             result = active.dispatcher.tick()
             self._publish_graph(active)
@@ -283,39 +207,28 @@ class PlanDispatcherNode:
             self._wake.wait(period_s)
             self._wake.clear()
 
-    def _stop_running_actions(self, active: _ActiveDispatch) -> None:
+    def _stop_running_actions(self, active: ActiveDispatch) -> None:
         """Cancel every dispatched action that has not ended and wait for their feedback (bounded)."""
-        for action_id in active.dispatcher.dispatch_order:
-            if action_id not in active.ended and action_id not in active.cancel_sent:
-                self._cancel_action(active.dispatcher.actions[action_id], active)
-        waiting = active.cancel_sent - active.ended
-        if not waiting:
-            return
-        deadline = time.monotonic() + self._config.cancel_wait_s
-        while active.cancel_sent - active.ended and time.monotonic() < deadline and not rospy.is_shutdown():
+        for action in active.still_running():
+            self._cancel_action(action, active)
+
+        def pause() -> None:
             self._wake.wait(0.02)
             self._wake.clear()
-        left = active.cancel_sent - active.ended
-        if left:
+        if not wait_until(lambda: not active.cancel_sent - active.ended or rospy.is_shutdown(),
+                          self.config.cancel_wait_s, pause):
             rospy.logwarn("%s: no feedback from cancelled action(s) %s within %.1f s", rospy.get_name(),
-                          sorted(left), self._config.cancel_wait_s)
+                          sorted(active.cancel_sent - active.ended), self.config.cancel_wait_s)
 
     def _wait_for_subscriber(self) -> None:
-        deadline = time.monotonic() + self._config.subscriber_wait_s
-        while self._dispatch_pub.get_num_connections() == 0 and time.monotonic() < deadline:
-            time.sleep(0.02)
-        if self._dispatch_pub.get_num_connections() == 0:
+        if not wait_until(lambda: self._dispatch_pub.get_num_connections() > 0, self.config.subscriber_wait_s,
+                          lambda: time.sleep(0.02)):
             rospy.logwarn("%s: no action interface subscribes to %s", rospy.get_name(),
                           self._dispatch_pub.resolved_name)
 
-    def _publish_graph(self, active: _ActiveDispatch) -> None:
-        dispatcher = active.dispatcher
-        if active.graph is None or not isinstance(dispatcher, EsterelDispatcher):
-            return
-        dot = to_dot(active.graph, dispatcher.node_states(), dispatcher.active_edges(),
-                     show_edge_types=self._config.display_edge_type)
-        if dot != self._last_dot:
-            self._last_dot = dot
+    def _publish_graph(self, active: ActiveDispatch) -> None:
+        dot = active.new_dot(self.config.display_edge_type)
+        if dot is not None:
             self._graph_pub.publish(String(data=dot))
 
     # ---- dispatcher callbacks (called with the dispatcher's lock held) --------------------
@@ -327,11 +240,10 @@ class PlanDispatcherNode:
                       action.signature(), action.duration_s, action.start_s)
         self._dispatch_pub.publish(msg)
 
-    def _cancel_action(self, action: PlannedAction, active: Optional[_ActiveDispatch] = None) -> None:
+    def _cancel_action(self, action: PlannedAction, active: Optional[ActiveDispatch] = None) -> None:
         active = active or self._active
-        if active is None or action.action_id in active.cancel_sent:
+        if active is None or not active.claim_cancel(action.action_id):
             return
-        active.cancel_sent.add(action.action_id)
         rospy.loginfo("%s: cancel_action %d %s", rospy.get_name(), action.action_id, action.signature())
         self._dispatch_pub.publish(cancel_msg(active.dispatches[action.action_id]))
 
@@ -342,18 +254,16 @@ class PlanDispatcherNode:
             op = self._kb.operator(msg.name)
             if op is None:
                 return False, f"the domain has no operator '{msg.name}'"
-            grounded = ground_operator(op, bind_arguments(op, msg.parameters))
-            items = dispatch_conditions(grounded, include_over_all=self._config.check_over_all)
+            items = dispatch_conditions(ground_operator(op, bind_arguments(op, msg.parameters)),
+                                        include_over_all=self.config.check_over_all)
             all_true, results = self._kb.query_items(items)
         except (GroundingError, KnowledgeBaseCallError) as error:
             return False, str(error)
         if all_true:
             return True, ""
-        false = [describe_knowledge(item) for item, holds in zip(items, results) if not holds]
-        reason = "false: " + ", ".join(false)
+        reason = false_conditions([describe_knowledge(item) for item in items], results)
         if active.dispatcher.runs[action.action_id].false_since is None:
-            rospy.loginfo("%s: action %d %s waits: %s", rospy.get_name(), action.action_id, action.signature(),
-                          reason)
+            rospy.loginfo("%s: action %d %s waits: %s", rospy.get_name(), action.action_id, action.signature(), reason)
         return False, reason
 
     def goal_achieved(self) -> bool:
@@ -367,14 +277,12 @@ class PlanDispatcherNode:
             rospy.loginfo("%s: goals not achieved: %s", rospy.get_name(), describe_items(false_items))
         return achieved
 
-    def _report_own_failure(self, active: _ActiveDispatch, result: DispatchResult) -> None:
+    def _report_own_failure(self, active: ActiveDispatch, result: DispatchResult) -> None:
         """Publish PRECONDITION_FALSE / FAILED (timeout) for an action the dispatcher itself failed."""
-        action_id = result.failed_action_id
-        if result.success or action_id is None or action_id in active.ended:
-            return
-        status = ACTION_PRECONDITION_FALSE if result.status is DispatchStatus.PRECONDITION_FALSE else ACTION_FAILED
-        self._feedback_pub.publish(ActionFeedback(action_id=action_id, plan_id=active.plan_id, status=status,
-                                                  information=[KeyValue(key="message", value=result.reason)]))
+        feedback = own_failure_feedback(result, active)
+        if feedback is not None:
+            self._feedback_pub.publish(feedback)
+
 
 def main() -> None:
     """Entry point (scripts/plan_dispatcher)."""
