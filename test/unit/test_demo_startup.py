@@ -34,3 +34,16 @@ def test_the_launch_is_the_parent_roslaunch_or_rostest_else_this_node(tmp_path):
     age_s, what = launch_age_s(pid=11, parent=12, proc=str(tmp_path))
     assert what == "this node" and age_s == pytest.approx(3.0, abs=0.05)
     assert launch_age_s(pid=99, parent=98, proc=str(tmp_path)) == (0.0, "this node")
+
+
+def test_the_end_of_a_trial_stops_only_a_parent_roslaunch(tmp_path, monkeypatch):
+    from agile_cell.actions.demo import startup
+    killed = []
+    monkeypatch.setattr(startup.os, "kill", lambda pid, sig: killed.append((pid, sig)))
+    _fake_process(tmp_path, 20, 5.0, ["/usr/bin/python3", "/opt/ros/bin/roslaunch", "agile_cell", "demo.launch"])
+    _fake_process(tmp_path, 21, 5.0, ["/usr/bin/python3", "/opt/ros/bin/rostest", "agile_cell", "x.test"])
+    assert startup.end_parent_launch(21, str(tmp_path)) is startup.LaunchEnd.NOT_ROSLAUNCH
+    assert startup.end_parent_launch(22, str(tmp_path)) is startup.LaunchEnd.UNKNOWN
+    assert killed == []
+    assert startup.end_parent_launch(20, str(tmp_path)) is startup.LaunchEnd.ENDED
+    assert killed == [(20, startup.signal.SIGINT)]

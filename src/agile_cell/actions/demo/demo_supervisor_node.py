@@ -4,12 +4,10 @@ from __future__ import annotations
 import json
 import math
 import os
-import signal
 import sys
 import threading
 import time
-from dataclasses import dataclass
-from typing import Any, Dict, List, Optional, Tuple
+from typing import Optional
 
 import rosgraph
 import rospy
@@ -19,10 +17,9 @@ from std_srvs.srv import Trigger
 from agile_cell.actions.duration_model import load_duration_model
 from agile_cell.actions.errors import ActionsError
 from agile_cell.actions.demo.demo_supervisor_config import DemoSupervisorConfig
-from agile_cell.actions.demo.kpi import (ActionTiming, CycleRecord, KpiReport, max_score_of_orders,
-                                         parse_score_report)
-from agile_cell.actions.demo.replans import ReplanTimeline
-from agile_cell.actions.demo.startup import launch_age_s
+from agile_cell.actions.demo.kpi import KpiReport, parse_score_report
+from agile_cell.actions.demo.progress import TrialProgress, summary_lines
+from agile_cell.actions.demo.startup import LaunchEnd, end_parent_launch, launch_age_s
 from agile_cell.actions.messages import order_spec_of
 from agile_cell.msg import PlanningCycle
 from osrf_gear.msg import Order
@@ -30,17 +27,9 @@ from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 from agile_cell.params import ParamError
 from agile_cell.node_init import init_rospy
 
-ENDED_STATES = ("end_game", "done")
 POLL_S = 0.05
 END_LAUNCH_WAIT_S = 30.0
-
-
-@dataclass
-class _Running:
-    signature: str
-    kind: str
-    planned_s: float
-    dispatched_s: float
+END_WAIT_S = 10.0
 
 
 class DemoSupervisorNode:
@@ -79,26 +68,19 @@ class DemoSupervisorNode:
             self.report.duration_factors = dict(load_duration_model(config.duration_model_path).factors)
         except ActionsError as error:
             rospy.logwarn("%s: %s", rospy.get_name(), error)
-        self._lock = threading.Lock()
+        self.progress = TrialProgress(self.report)
         self._console_lock = threading.Lock()
-        self._state = ""
-        self._go_time_s: Optional[float] = None
-        self._go_wall_s: Optional[float] = None
-        self._orders: List[Any] = []
-        self._running: Dict[Tuple[int, int], _Running] = {}
-        self._gave_up = threading.Event()
-        self._replans = ReplanTimeline()
+        self._go_wall_s: float = math.nan
         self._start_srv = rospy.ServiceProxy("/ariac/start_competition", Trigger)
         self._end_srv = rospy.ServiceProxy("/ariac/end_competition", Trigger)
+        dispatcher = config.plan_dispatcher
         self._subs = [
             rospy.Subscriber("/ariac/competition_state", String, self._on_state, queue_size=10),
             rospy.Subscriber("/ariac/orders", Order, self._on_order, queue_size=100),
             rospy.Subscriber("/ariac/current_score", Float32, self._on_score, queue_size=5),
             rospy.Subscriber(config.planning_loop + "/cycle", PlanningCycle, self._on_cycle, queue_size=50),
-            rospy.Subscriber(config.plan_dispatcher + "/action_dispatch", ActionDispatch, self._on_dispatch,
-                             queue_size=100),
-            rospy.Subscriber(config.plan_dispatcher + "/action_feedback", ActionFeedback, self._on_feedback,
-                             queue_size=100),
+            rospy.Subscriber(dispatcher + "/action_dispatch", ActionDispatch, self._on_dispatch, queue_size=100),
+            rospy.Subscriber(dispatcher + "/action_feedback", ActionFeedback, self._on_feedback, queue_size=100),
         ]
         self._wall_start_s = time.monotonic()
         age_s, self.report.launched_by = launch_age_s()
@@ -106,12 +88,18 @@ class DemoSupervisorNode:
 
     # ---- console -------------------------------------------------------------------------
 
-    def _t(self) -> float:
-        now = rospy.get_rostime().to_sec()
-        return now - self._go_time_s if self._go_time_s is not None else 0.0
+    @staticmethod
+    def _now_s() -> float:
+        return rospy.get_rostime().to_sec()
 
-    def say(self, text: str) -> None:
-        """One console line; whole lines under a lock (callbacks run in several threads)."""
+    def _t(self) -> float:
+        go_s = self.progress.go_time_s
+        return self._now_s() - go_s if go_s is not None else 0.0
+
+    def say(self, text: Optional[str]) -> None:
+        """One console line (None: nothing); whole lines under a lock (callbacks run in several threads)."""
+        if text is None:
+            return
         line = f"[{self._t():7.2f} s] {text}\n"
         with self._console_lock:
             sys.stdout.write(line)
@@ -120,88 +108,28 @@ class DemoSupervisorNode:
     # ---- callbacks -----------------------------------------------------------------------
 
     def _on_state(self, msg: String) -> None:
-        with self._lock:
-            if msg.data == self._state:
-                return
-            self._state = msg.data
-            if msg.data == "go" and self._go_time_s is None:
-                self._go_time_s = rospy.get_rostime().to_sec()
-                self._go_wall_s = time.monotonic()
-        self.say(f"competition state: {msg.data}")
+        line, went = self.progress.on_state(msg.data, self._now_s())
+        if went:
+            self._go_wall_s = time.monotonic()
+        self.say(line)
 
     def _on_order(self, msg: Order) -> None:
-        spec = order_spec_of(msg)
-        with self._lock:
-            if any(seen.order_id == spec.order_id for seen in self._orders):
-                return          # sent again to a connection made as it was announced (ids are unique)
-            self._orders.append(spec)
-            self._replans.on_order(rospy.get_rostime().to_sec())
-        self.say(f"order {spec.order_id}: " + "; ".join(
-            f"{s.shipment_type} ({len(s.products)} products: "
-            f"{', '.join(sorted(set(p.type for p in s.products)))})" for s in spec.shipments))
+        self.say(self.progress.on_order(order_spec_of(msg), self._now_s()))
 
     def _on_score(self, msg: Float32) -> None:
         self.report.current_score = float(msg.data)
 
     def _on_cycle(self, msg: PlanningCycle) -> None:
-        now_s = rospy.get_rostime().to_sec()
-        with self._lock:
-            if msg.phase == "generating":
-                self._replans.on_cycle_start(now_s)
-            elif msg.phase == "failed":
-                self._replans.on_cycle_failed(now_s, msg.cycle, msg.cause, msg.gave_up)
-            elif msg.phase == "done":
-                self._replans.on_run_done()
-        if msg.phase == "planning":
-            self.say(f"planning (cycle {msg.cycle}) ...")
-        elif msg.phase == "parsing":
-            self.report.cycles.append(CycleRecord(msg.cycle, True, msg.plan_makespan_s, msg.planning_time_s))
-            self.say(f"plan found (cycle {msg.cycle}): makespan {msg.plan_makespan_s:.2f} s, planned in "
-                     f"{msg.planning_time_s:.2f} s")
-        elif msg.phase == "failed":
-            if not msg.plan_found and msg.planning_time_s > 0:
-                self.report.cycles.append(CycleRecord(msg.cycle, False, 0.0, msg.planning_time_s))
-            if msg.replanning:
-                self.report.replans += 1
-            self.say(f"cycle {msg.cycle} ended: {msg.message}")
-            if msg.gave_up:
-                with self._lock:
-                    self.report.planning_gave_up = msg.message
-                self._gave_up.set()
-        elif msg.phase == "done":
-            self.say(f"cycle {msg.cycle} done: {msg.message}")
+        self.say(self.progress.on_cycle(msg, self._now_s()))
 
     def _on_dispatch(self, msg: ActionDispatch) -> None:
-        if msg.name == "cancel_action":
-            return
-        signature = "(" + " ".join([msg.name] + [kv.value for kv in msg.parameters]) + ")"
-        now_s = rospy.get_rostime().to_sec()
-        if math.isnan(self.report.startup_s):
-            self.report.startup_s = round(time.monotonic() - self._launch_wall_s, 3)
-        with self._lock:
-            self._running[(msg.plan_id, msg.action_id)] = _Running(signature, msg.name, float(msg.duration), now_s)
-            self._replans.on_dispatch(now_s, msg.plan_id)
-        self.say(f"dispatch #{msg.action_id} {signature} [{msg.duration:.2f} s]")
+        self.say(self.progress.on_dispatch(msg.name, [kv.value for kv in msg.parameters], msg.plan_id,
+                                           msg.action_id, msg.duration, self._now_s(),
+                                           time.monotonic() - self._launch_wall_s))
 
     def _on_feedback(self, msg: ActionFeedback) -> None:
-        if msg.status not in (ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE, ActionFeedback.ACTION_FAILED,
-                              ActionFeedback.ACTION_PRECONDITION_FALSE):
-            return
-        ok = msg.status == ActionFeedback.ACTION_SUCCEEDED_TO_GOAL_STATE
-        now_s = rospy.get_rostime().to_sec()
-        with self._lock:
-            running = self._running.pop((msg.plan_id, msg.action_id), None)
-            if not ok and running is not None:
-                self._replans.on_action_failed(now_s)
-        if running is None:
-            return
-        executed = now_s - running.dispatched_s
-        self.report.timings.append(ActionTiming(running.signature, running.kind, running.planned_s, executed, ok))
-        if ok:
-            self.say(f"done     #{msg.action_id} {running.kind} in {executed:.2f} s (planned {running.planned_s:.2f})")
-        else:
-            why = "; ".join(kv.value for kv in msg.information) or "no reason given"
-            self.say(f"FAILED   #{msg.action_id} {running.kind} after {executed:.2f} s: {why}")
+        self.say(self.progress.on_feedback(msg.plan_id, msg.action_id, msg.status,
+                                           "; ".join(kv.value for kv in msg.information), self._now_s()))
 
     # ---- setup and run ---------------------------------------------------------------------
 
@@ -221,9 +149,10 @@ class DemoSupervisorNode:
                 rospy.logerr("%s: %s does not listen to %s", rospy.get_name(), self.config.interface_node, topic)
                 return False
             time.sleep(0.2)
-        while self._state != "init":
+        while self.progress.state != "init":
             if time.monotonic() > deadline or rospy.is_shutdown():
-                rospy.logerr("%s: the competition is '%s', not 'init'", rospy.get_name(), self._state or "unknown")
+                rospy.logerr("%s: the competition is '%s', not 'init'", rospy.get_name(),
+                             self.progress.state or "unknown")
                 return False
             time.sleep(0.05)
         return True
@@ -235,6 +164,12 @@ class DemoSupervisorNode:
         except (rosgraph.MasterException, OSError):
             return False
         return any(name == topic and node in nodes for name, nodes in subscribers)
+
+    def _end_competition(self) -> None:
+        try:
+            self._end_srv()
+        except (rospy.ServiceException, rospy.ROSException) as error:
+            rospy.logerr("%s: /ariac/end_competition failed: %s", rospy.get_name(), error)
 
     def run(self) -> int:
         """Start the trial and supervise it; the exit code."""
@@ -253,42 +188,33 @@ class DemoSupervisorNode:
         trial_wall_start = time.monotonic()
         ended = False
         while not rospy.is_shutdown():
-            if self._state in ENDED_STATES:
+            if self.progress.ended:
                 ended = True
                 break
-            if self._gave_up.is_set():
+            if self.progress.gave_up.is_set():
                 self.say(f"the planning loop gave up ({self.report.planning_gave_up}): ending the competition")
-                try:
-                    self._end_srv()
-                except (rospy.ServiceException, rospy.ROSException) as error:
-                    rospy.logerr("%s: /ariac/end_competition failed: %s", rospy.get_name(), error)
-                deadline = time.monotonic() + 10.0
-                while self._state not in ENDED_STATES and time.monotonic() < deadline and not rospy.is_shutdown():
+                self._end_competition()
+                deadline = time.monotonic() + END_WAIT_S
+                while not self.progress.ended and time.monotonic() < deadline and not rospy.is_shutdown():
                     time.sleep(POLL_S)
                 break
             if time.monotonic() - trial_wall_start > self.config.max_wall_time_s:
                 self.say(f"no end after {self.config.max_wall_time_s:.0f} wall s: ending the competition")
-                try:
-                    self._end_srv()
-                except (rospy.ServiceException, rospy.ROSException) as error:
-                    rospy.logerr("%s: /ariac/end_competition failed: %s", rospy.get_name(), error)
+                self._end_competition()
                 break
             time.sleep(POLL_S)
         sim_end_s = self._t()
-        trial_wall_s = time.monotonic() - (self._go_wall_s or trial_wall_start)
+        go_wall_s = trial_wall_start if math.isnan(self._go_wall_s) else self._go_wall_s
+        trial_wall_s = time.monotonic() - go_wall_s
         self.report.wall_time_s = round(time.monotonic() - self._wall_start_s, 3)
         self.report.achieved_real_time_factor = round(sim_end_s / trial_wall_s, 3) if trial_wall_s > 0 else math.nan
-        self.report.competition_state = self._state
-        with self._lock:
-            self.report.max_score = max_score_of_orders(self._orders) if self._orders else math.nan
-            self.report.replan_events = self._replans.finish()
+        self.progress.finish()
         self._finish()
-        return 0 if ended and not self._gave_up.is_set() else 1
+        return 0 if ended and not self.progress.gave_up.is_set() else 1
 
     def _finish(self) -> None:
         text = self._score_text()
-        summary = parse_score_report(text) if text else None
-        self.report.score = summary
+        self.report.score = parse_score_report(text) if text else None
         print("\n" + (text or f"(no ARIAC score block; current score {self.report.current_score})\n"), flush=True)
         data = self.report.as_dict()
         if self.config.output_dir:
@@ -297,35 +223,24 @@ class DemoSupervisorNode:
             with open(path, "w", encoding="utf-8") as stream:
                 json.dump(data, stream, indent=2)
             self.say(f"wrote {path}")
-        ratios = data.get("duration_ratios") or {}
-        self.say(f"game score {data['game_score']} / {data['max_score']}, total process time "
-                 f"{data['total_process_time']} s, product travel time {data['product_travel_time']} s, "
-                 f"{data['replans']} replan(s), planning {data['planning_time_s']} s, wall {data['wall_time_s']} s, "
-                 f"start-up {data['startup_s']} s (launch to first dispatch)")
-        if data.get("replan_causes"):
-            self.say(f"  replans: {', '.join(data['replan_causes'])}; latency {data['replan_latency_s']} s "
-                     f"(median {data['replan_latency_median_s']} s)")
-        for kind, stats in ratios.items():
-            self.say(f"  {kind}: executed/planned {stats['ratio']:.3f} over {stats['samples']} "
-                     f"({100 * stats['within_10_percent']:.0f} % within 10 %)")
+        for line in summary_lines(data):
+            self.say(line)
 
     def _score_text(self) -> str:
         """The cell's score.log (it writes it at ``done``), waiting a little for it."""
         if not self.config.output_dir:
             return ""
         path = os.path.join(self.config.output_dir, "score.log")
+        started_epoch_s = time.time() - (time.monotonic() - self._wall_start_s)
         deadline = time.monotonic() + self.config.score_log_wait_s
         while time.monotonic() < deadline and not rospy.is_shutdown():
-            if os.path.isfile(path) and os.path.getmtime(path) >= self._wall_start_epoch():
+            if os.path.isfile(path) and os.path.getmtime(path) >= started_epoch_s:
                 with open(path, encoding="utf-8") as stream:
                     text = stream.read()
                 if "</game_score>" in text:
                     return text
             time.sleep(0.1)
         return ""
-
-    def _wall_start_epoch(self) -> float:
-        return time.time() - (time.monotonic() - self._wall_start_s)
 
 
 def main() -> None:
@@ -341,26 +256,14 @@ def main() -> None:
         rospy.logfatal("%s: setup failed", rospy.get_name())
         sys.exit(1)
     code = supervisor.run()
-    if config.end_launch and end_parent_launch():
+    ended = end_parent_launch() if config.end_launch else None
+    if ended is LaunchEnd.NOT_ROSLAUNCH:
+        rospy.logwarn("%s: ~end_launch: the parent process %d is not roslaunch; not stopping it",
+                      rospy.get_name(), os.getppid())
+    if ended is LaunchEnd.ENDED:
         # roslaunch now shuts every node down, this one too; exiting first would be a "crash"
         deadline = time.monotonic() + END_LAUNCH_WAIT_S
         while not rospy.is_shutdown() and time.monotonic() < deadline:
             time.sleep(POLL_S)
     rospy.signal_shutdown("trial over")
     sys.exit(code)
-
-
-def end_parent_launch() -> bool:
-    """SIGINT to the roslaunch process that started this node (False if the parent is not one)."""
-    parent = os.getppid()
-    try:
-        with open(f"/proc/{parent}/cmdline", "rb") as stream:
-            command = stream.read().split(b"\0")
-    except OSError:
-        return False
-    if not any(os.path.basename(part) == b"roslaunch" for part in command[:2]):
-        rospy.logwarn("%s: ~end_launch: the parent process %d is not roslaunch; not stopping it",
-                      rospy.get_name(), parent)
-        return False
-    os.kill(parent, signal.SIGINT)
-    return True

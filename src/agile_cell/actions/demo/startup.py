@@ -2,7 +2,9 @@
 from Linux's /proc (pure: no rospy). The supervisor measures its start-up KPIs from it."""
 from __future__ import annotations
 
+import enum
 import os
+import signal
 import time
 from typing import Optional, Tuple
 
@@ -43,3 +45,25 @@ def launch_age_s(pid: Optional[int] = None, parent: Optional[int] = None,
             return age_s, os.path.basename(next(w for w in words[:2] if os.path.basename(w) in LAUNCHERS))
     own_s = process_age_s(pid, proc)
     return (own_s if own_s is not None else 0.0), "this node"
+
+
+class LaunchEnd(enum.Enum):
+    """What :func:`end_parent_launch` did."""
+    ENDED = "ended"                     # SIGINT sent to the parent roslaunch
+    NOT_ROSLAUNCH = "not_roslaunch"     # the parent is another program: left alone
+    UNKNOWN = "unknown"                 # the parent's command line cannot be read
+
+
+def end_parent_launch(parent: Optional[int] = None, proc: str = "/proc") -> LaunchEnd:
+    """SIGINT to the roslaunch process that started this node, as Ctrl-C would: roslaunch then stops
+    every node without its "REQUIRED process has died" banner, which stays for real crashes."""
+    parent = os.getppid() if parent is None else parent
+    try:
+        with open(os.path.join(proc, str(parent), "cmdline"), "rb") as stream:
+            command = stream.read().split(b"\0")
+    except OSError:
+        return LaunchEnd.UNKNOWN
+    if not any(os.path.basename(part) == b"roslaunch" for part in command[:2]):
+        return LaunchEnd.NOT_ROSLAUNCH
+    os.kill(parent, signal.SIGINT)
+    return LaunchEnd.ENDED
