@@ -24,10 +24,14 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass, replace
+from pathlib import Path
 from typing import Callable, Optional, Protocol
 
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.outcomes import ReplanCause
+from agile_cell.planning.pddl.parser import load_domain, load_problem
+from agile_cell.planning.plan import parse_plan_text
+from agile_cell.planning.reachability import diagnose_unreachable
 
 _log = logging.getLogger(__name__)
 
@@ -266,3 +270,32 @@ def dispatch_cause(dispatched: DispatchOutcome) -> ReplanCause:
     if dispatched.success:
         return ReplanCause.GOAL_NOT_ACHIEVED
     return ReplanCause.ACTION_FAILED if dispatched.action_failed else ReplanCause.DISPATCH_FAILED
+
+
+def plan_makespan_s(text: str) -> float:
+    """The makespan of a plan's text (0 when it cannot be read: the dispatcher refuses such a plan)."""
+    try:
+        return parse_plan_text(text).makespan
+    except PlanningError:
+        return 0.0
+
+
+def no_plan_diagnosis(domain_path: str, problem_path: Path) -> str:
+    """Why the problem has no plan, to append to the cycle's message: which goals it cannot reach and
+    the facts behind them ("" without a domain or problem file)."""
+    if not domain_path or not problem_path.is_file():
+        return ""
+    try:
+        domain = load_domain(domain_path)
+        diagnosis = diagnose_unreachable(domain, load_problem(problem_path, domain))
+    except (PlanningError, OSError) as error:
+        return f" (no diagnosis: {error})"
+    return f" ({diagnosis.message})"
+
+
+def cycle_line(report: CycleReport) -> str:
+    """The log line of a cycle's phase."""
+    details = ""
+    if report.plan_found:
+        details = f" (plan makespan {report.plan_makespan_s:.3f} s, planned in {report.planning_time_s:.2f} s)"
+    return f"cycle {report.cycle} {report.phase}{details}" + (f": {report.message}" if report.message else "")

@@ -2,180 +2,25 @@
 from __future__ import annotations
 
 import sys
-import tempfile
 import threading
-import time
 from pathlib import Path
 from typing import Any, FrozenSet, Optional
 
 import rospy
 from std_msgs.msg import String
-from std_srvs.srv import Empty, Trigger, TriggerResponse
+from std_srvs.srv import Trigger, TriggerResponse
 
 from agile_cell.msg import PlanningCycle, WorldChange
 from rosplan_dispatch_msgs.msg import ActionFeedback
 from rosplan_knowledge_msgs.msg import StatusUpdate
 from agile_cell.params import ParamError
 from agile_cell.planning.errors import PlanningError
-from agile_cell.planning.pddl.parser import load_domain, load_problem
-from agile_cell.planning.plan import parse_plan_text
-from agile_cell.planning.reachability import diagnose_unreachable
-from agile_cell.planning.planning_loop import (CycleReport, DispatchOutcome, LoopStepError, PeerLostError,
-                                               PlanningLoop, PlanOutcome, RunOutcome, node_of_service)
+from agile_cell.planning.planning_loop import PHASE_FAILED, CycleReport, PlanningLoop, RunOutcome, cycle_line
 from agile_cell.planning.ros.kb_client import KbClient, KnowledgeBaseCallError
 from agile_cell.planning.ros.planning_loop_config import PlanningLoopConfig
+from agile_cell.planning.ros.planning_loop_steps import ServiceSteps, service_name
+from agile_cell.planning.run_interrupts import GoalChange, RunInterrupts
 from agile_cell.node_init import init_rospy
-from rosplan_dispatch_msgs.srv import DispatchService, ParsingService, PlanningService, ProblemService
-
-SERVICE_PROBE_S = 0.5  # wall s: a failed call's service that does not answer within this is gone
-#: wall s before that probe: a killed peer's listening socket outlives its broken connections for a
-#: moment, and a probe at once could find it still answering (seen on a loaded machine)
-SERVICE_PROBE_DELAY_S = 0.2
-
-
-def _service(node: str, name: str) -> str:
-    return rospy.resolve_name(node).rstrip("/") + "/" + name
-
-
-class _ServiceSteps:
-    """The loop's steps as calls of the ROSPlan services (see PlanningLoopNode)."""
-
-    def __init__(self, node: "PlanningLoopNode") -> None:
-        self.node = node
-        config = node.config
-        self.data_dir = Path(config.data_path or tempfile.mkdtemp(prefix="agile_cell_loop_"))
-        self.problem_path = self.data_dir / "problem.pddl"
-        self.plan_path = self.data_dir / "plan.pddl"
-        self.generate_srv = rospy.ServiceProxy(_service(config.problem_interface, "problem_generation_server_params"),
-                                               ProblemService)
-        self.plan_params_srv = rospy.ServiceProxy(_service(config.planner_interface, "planning_server_params"),
-                                                  PlanningService)
-        self.plan_srv = rospy.ServiceProxy(_service(config.planner_interface, "planning_server"), Empty)
-        self.parse_file_srv = rospy.ServiceProxy(_service(config.parsing_interface, "parse_plan_from_file"),
-                                                 ParsingService)
-        self.parse_srv = rospy.ServiceProxy(_service(config.parsing_interface, "parse_plan"), Empty)
-        self.dispatch_srv = rospy.ServiceProxy(_service(config.plan_dispatcher, "dispatch_plan"), DispatchService)
-        self.cancel_srv = rospy.ServiceProxy(_service(config.plan_dispatcher, "cancel_dispatch"), Empty)
-        self.services = [self.generate_srv, self.plan_params_srv, self.plan_srv, self.parse_file_srv,
-                         self.parse_srv, self.dispatch_srv, self.cancel_srv]
-        self.resense_srv = rospy.ServiceProxy(config.resense_service, Trigger) if config.resense_service else None
-
-    @staticmethod
-    def _call(proxy: rospy.ServiceProxy, **kwargs: Any) -> Any:
-        """Call a peer's service; PeerLostError when the service is gone (its node died), LoopStepError
-        for any other failure. Which one is decided by probing the service, never by the text."""
-        try:
-            return proxy(**kwargs)
-        except (rospy.ServiceException, rospy.ROSException) as error:
-            time.sleep(SERVICE_PROBE_DELAY_S)
-            try:
-                proxy.wait_for_service(SERVICE_PROBE_S)
-            except rospy.ROSException:
-                raise PeerLostError(proxy.resolved_name, f"{proxy.resolved_name} is gone: {error}") from error
-            raise LoopStepError(f"{proxy.resolved_name}: {error}") from error
-
-    def wait_for_peer(self, service: str) -> bool:
-        """After a peer was lost: True once every step's service answers again (within ~peer_wait_s)."""
-        node = node_of_service(service)
-        rospy.logwarn("%s: %s is gone; waiting up to %.0f s for it to come back", rospy.get_name(), node,
-                      self.node.config.peer_wait_s)
-        deadline = time.monotonic() + self.node.config.peer_wait_s
-        for proxy in self.services:
-            try:
-                proxy.wait_for_service(max(0.1, deadline - time.monotonic()))
-            except rospy.ROSException:
-                rospy.logerr("%s: %s did not come back within %.0f s", rospy.get_name(),
-                             node_of_service(proxy.resolved_name), self.node.config.peer_wait_s)
-                return False
-        rospy.loginfo("%s: %s is back", rospy.get_name(), node)
-        return True
-
-    def goal_holds(self) -> bool:
-        self.node.begin_cycle()
-        try:
-            achieved, _ = self.node.kb.goals_achieved()
-        except KnowledgeBaseCallError as error:
-            raise LoopStepError(str(error)) from error
-        return achieved
-
-    def generate(self) -> Optional[str]:
-        self.data_dir.mkdir(parents=True, exist_ok=True)
-        response = self._call(self.generate_srv, problem_path=str(self.problem_path), problem_string_response=True)
-        if not response.problem_generated:
-            raise LoopStepError("problem generation failed (see /rosplan_problem_interface's log)")
-        self.node.save_output("problem.pddl", response.problem_string)
-        return response.problem_string or None
-
-    def plan(self) -> PlanOutcome:
-        started = time.monotonic()
-        if self.node.config.use_planning_params:
-            found = self._call(self.plan_params_srv, domain_path="", problem_path=str(self.problem_path),
-                               data_path=str(self.data_dir) + "/", planner_command="",
-                               use_problem_topic=False).plan_found
-            text = self.plan_path.read_text() if found and self.plan_path.is_file() else ""
-        else:
-            seen = self.node.plan_texts_received()
-            self._call(self.plan_srv)
-            text = self.node.wait_plan_text(seen)
-            found = text is not None
-        elapsed = time.monotonic() - started
-        if not found:
-            return PlanOutcome(False, planning_time_s=elapsed,
-                               message="the planner found no valid plan" + self._diagnosis())
-        self.node.save_output("plan.pddl", text or "")
-        try:
-            makespan = parse_plan_text(text or "").makespan
-        except PlanningError:
-            makespan = 0.0
-        return PlanOutcome(True, makespan, elapsed)
-
-    def _diagnosis(self) -> str:
-        """Which goals the problem cannot reach and the facts behind them ("" without ~domain_path)."""
-        if not self.node.config.domain_path or not self.problem_path.is_file():
-            return ""
-        try:
-            domain = load_domain(self.node.config.domain_path)
-            diagnosis = diagnose_unreachable(domain, load_problem(self.problem_path, domain))
-        except (PlanningError, OSError) as error:
-            return f" (no diagnosis: {error})"
-        return f" ({diagnosis.message})"
-
-    def resense(self) -> None:
-        """Ask ~resense_service to make the KB say what the sensors say (before a replan)."""
-        if self.resense_srv is None:
-            return
-        rospy.loginfo("%s: no plan: re-sensing through %s before the replan", rospy.get_name(),
-                      self.resense_srv.resolved_name)
-        try:
-            self.resense_srv.wait_for_service(10.0)
-        except rospy.ROSException as error:
-            raise LoopStepError(f"{self.resense_srv.resolved_name}: {error}") from error
-        response = self._call(self.resense_srv)
-        if not response.success:
-            raise LoopStepError(f"{self.resense_srv.resolved_name}: {response.message}")
-
-    def parse(self) -> None:
-        if self.node.config.use_planning_params:
-            if not self._call(self.parse_file_srv, plan_path=str(self.plan_path)).plan_parsed:
-                raise LoopStepError(f"the plan {self.plan_path} could not be parsed (see the parsing interface's log)")
-        else:
-            self._call(self.parse_srv)
-
-    def dispatch(self) -> DispatchOutcome:
-        self.node.set_dispatching(True)
-        try:
-            response = self._call(self.dispatch_srv)
-        finally:
-            self.node.set_dispatching(False)
-        return DispatchOutcome(response.success, response.goal_achieved,
-                               "" if response.success else self.node.dispatch_failure(),
-                               action_failed=not response.success and self.node.dispatch_action_failed())
-
-    def cancel_dispatch(self) -> None:
-        try:
-            self.cancel_srv()
-        except (rospy.ServiceException, rospy.ROSException) as error:
-            rospy.logwarn("%s: cancel_dispatch failed: %s", rospy.get_name(), error)
 
 
 class PlanningLoopNode:
@@ -230,28 +75,22 @@ class PlanningLoopNode:
     def __init__(self, config: PlanningLoopConfig) -> None:
         self.config = config
         self.kb = KbClient(config.knowledge_base)
-        self._steps = _ServiceSteps(self)
+        self._steps = ServiceSteps(self)
+        self.interrupts = RunInterrupts(config.autostart)
         self._lock = threading.Lock()
         self._trigger = threading.Event()
         self._kb_changed = threading.Event()
         self._stop = threading.Event()
-        self._running = False
-        self._dispatching = False
-        self._goals_changed = False
-        self._world_changed = False
-        self._cycle_goals: Optional[FrozenSet] = None
-        self._last_run_goals: Optional[FrozenSet] = None
         self._plan_condition = threading.Condition()
         self._plan_texts = 0
         self._plan_text: Optional[str] = None
         self._cycle_pub = rospy.Publisher("~cycle", PlanningCycle, queue_size=50, latch=True)
         self._status_sub = rospy.Subscriber(self.kb.prefix + "status/update", StatusUpdate, self._on_kb_update,
                                             queue_size=100)
-        self._plan_sub = rospy.Subscriber(_service(config.planner_interface, "planner_output"), String,
+        self._plan_sub = rospy.Subscriber(service_name(config.planner_interface, "planner_output"), String,
                                           self._on_plan_text, queue_size=5)
-        self._failure: Optional[str] = None
-        self._feedback_sub = rospy.Subscriber(_service(config.plan_dispatcher, "action_feedback"), ActionFeedback,
-                                              self._on_feedback, queue_size=1000)
+        self._feedback_sub = rospy.Subscriber(service_name(config.plan_dispatcher, "action_feedback"),
+                                              ActionFeedback, self._on_feedback, queue_size=1000)
         self._world_sub = (rospy.Subscriber(config.world_change_topic, WorldChange, self._on_world_change,
                                             queue_size=20) if config.world_change_topic else None)
         self._start_srv = rospy.Service("~start", Trigger, self._on_start)
@@ -289,7 +128,7 @@ class PlanningLoopNode:
 
     def _on_start(self, _req: Any) -> TriggerResponse:
         with self._lock:
-            if self._running or self._trigger.is_set():
+            if self.interrupts.running or self._trigger.is_set():
                 return TriggerResponse(success=False, message="a run is already in progress")
             self._trigger.set()
         return TriggerResponse(success=True, message="planning loop started")
@@ -301,51 +140,38 @@ class PlanningLoopNode:
             self._plan_condition.notify_all()
 
     def _on_feedback(self, msg: ActionFeedback) -> None:
-        if msg.status not in (ActionFeedback.ACTION_FAILED, ActionFeedback.ACTION_PRECONDITION_FALSE):
-            return
-        text = "; ".join(kv.value for kv in msg.information if kv.key == "message")
-        with self._lock:
-            if self._dispatching and self._failure is None and text != "cancelled":
-                self._failure = f"action {msg.action_id}: {text or 'failed'}"
+        if msg.status in (ActionFeedback.ACTION_FAILED, ActionFeedback.ACTION_PRECONDITION_FALSE):
+            self.interrupts.on_action_failure(msg.action_id,
+                                              "; ".join(kv.value for kv in msg.information if kv.key == "message"))
 
     def dispatch_failure(self) -> str:
         """Why the last dispatch failed, from the action feedback seen during it ("" if unknown)."""
-        with self._lock:
-            return self._failure or ""
+        return self.interrupts.failure
 
     def dispatch_action_failed(self) -> bool:
         """True if an action reported ACTION_FAILED / PRECONDITION_FALSE (not a cancel) in the last dispatch."""
-        with self._lock:
-            return self._failure is not None
+        return self.interrupts.action_failed
 
     def _on_kb_update(self, _msg: StatusUpdate) -> None:
         self._kb_changed.set()
-        with self._lock:
-            running, dispatching, cycle_goals = self._running, self._dispatching, self._cycle_goals
-        if running and cycle_goals is not None:
-            goals = self._goal_set()
-            if goals is not None and goals != cycle_goals and not self._goals_changed:
-                rospy.loginfo("%s: the goals changed during the cycle", rospy.get_name())
-                self._goals_changed = True
-                if dispatching:
-                    self._steps.cancel_dispatch()
-        elif not running and self.config.autostart and self._last_run_goals is not None:
-            goals = self._goal_set()
-            if goals and goals != self._last_run_goals:
-                rospy.loginfo("%s: new goals: starting a run", rospy.get_name())
-                self._trigger.set()
+        if not self.interrupts.wants_goals():
+            return
+        reaction = self.interrupts.on_goals(self._goal_set())
+        if reaction.change is GoalChange.DURING_CYCLE:
+            rospy.loginfo("%s: the goals changed during the cycle", rospy.get_name())
+        elif reaction.change is GoalChange.NEW_RUN:
+            rospy.loginfo("%s: new goals: starting a run", rospy.get_name())
+            self._trigger.set()
+        if reaction.cancel:
+            self._steps.cancel_dispatch()
 
     def _on_world_change(self, msg: WorldChange) -> None:
-        if not msg.replan:
+        reaction = self.interrupts.on_world_change(msg.replan)
+        if reaction is None:
             return
-        with self._lock:
-            running, dispatching = self._running, self._dispatching
-            if not running or self._world_changed:
-                return
-            self._world_changed = True
         rospy.loginfo("%s: the sensed world changed where the plan relies on it (%s %s): new cycle",
                       rospy.get_name(), msg.kind, msg.subject)
-        if dispatching:
+        if reaction.cancel:
             self._steps.cancel_dispatch()
 
     # ---- helpers for the steps -----------------------------------------------------------
@@ -360,18 +186,10 @@ class PlanningLoopNode:
 
     def begin_cycle(self) -> None:
         """Remember the goals a cycle plans for (called by the first step of every cycle)."""
-        goals = self._goal_set()
-        with self._lock:
-            self._cycle_goals = goals
-            self._goals_changed = False
-            self._world_changed = False
+        self.interrupts.begin_cycle(self._goal_set())
 
     def set_dispatching(self, dispatching: bool) -> None:
-        with self._lock:
-            self._dispatching = dispatching
-            if dispatching:
-                self._failure = None
-        if dispatching and (self._goals_changed or self._world_changed):
+        if self.interrupts.set_dispatching(dispatching):
             self._steps.cancel_dispatch()
 
     def plan_texts_received(self) -> int:
@@ -403,12 +221,8 @@ class PlanningLoopNode:
             replanning=report.replanning, gave_up=report.gave_up,
             cause=report.cause.value if report.cause is not None else ""))
         stopping = self._stop.is_set() or rospy.is_shutdown()
-        log = rospy.logwarn if report.phase == "failed" and not stopping else rospy.loginfo
-        details = ""
-        if report.plan_found:
-            details = f" (plan makespan {report.plan_makespan_s:.3f} s, planned in {report.planning_time_s:.2f} s)"
-        log("%s: cycle %d %s%s%s", rospy.get_name(), report.cycle, report.phase, details,
-            f": {report.message}" if report.message else "")
+        log = rospy.logwarn if report.phase == PHASE_FAILED and not stopping else rospy.loginfo
+        log("%s: %s", rospy.get_name(), cycle_line(report))
 
     # ---- the worker ----------------------------------------------------------------------
 
@@ -416,8 +230,7 @@ class PlanningLoopNode:
         """Block until the KB has goals; False if the node stops first."""
         announced = False
         while not self._stop.is_set() and not rospy.is_shutdown():
-            goals = self._goal_set()
-            if goals:
+            if self._goal_set():
                 return True
             if not announced:
                 rospy.loginfo("%s: waiting for goals in the knowledge base", rospy.get_name())
@@ -434,15 +247,13 @@ class PlanningLoopNode:
             if self.config.wait_for_goals and not self._wait_for_goals():
                 return
             with self._lock:
-                self._running = True
+                self.interrupts.start_run()
                 self._trigger.clear()
             try:
                 outcome = self.run_once()
             finally:
-                with self._lock:
-                    self._running = False
-                    self._cycle_goals = None
-            self._last_run_goals = self._goal_set() or frozenset()
+                self.interrupts.end_run()
+            self.interrupts.last_run_goals = self._goal_set() or frozenset()
             log = rospy.loginfo if outcome.goal_achieved or outcome.stopped else rospy.logwarn
             log("%s: run ended after %d cycle(s), %d replan(s): %s", rospy.get_name(), outcome.cycles,
                 outcome.replans, "goal achieved" if outcome.goal_achieved else outcome.message)
@@ -450,8 +261,8 @@ class PlanningLoopNode:
     def run_once(self) -> RunOutcome:
         """One run of the loop (blocking)."""
         loop = PlanningLoop(self._steps, self.config.max_replans, report=self._report,
-                            goals_changed=lambda: self._goals_changed,
-                            world_changed=lambda: self._world_changed,
+                            goals_changed=lambda: self.interrupts.goals_changed,
+                            world_changed=lambda: self.interrupts.world_changed,
                             should_stop=lambda: self._stop.is_set() or rospy.is_shutdown(),
                             resense=self._steps.resense if self._steps.resense_srv is not None else None,
                             wait_for_peer=self._steps.wait_for_peer, max_peer_losses=self.config.max_peer_losses)
