@@ -1,13 +1,18 @@
 """Knowledge population: what the sensors and orders say, as knowledge-base updates.
 
-:mod:`knowledge` (pure: objects, static facts, durations, sensed facts and goals of
-``pddl/domain.pddl``) and the node :mod:`knowledge_population_node`. May import the shared
-``agile_cell.actions`` modules, ``agile_cell.cell``, ``agile_cell.planning``; not ``sim``,
-``gear``, the other action subpackages. Also :mod:`box_reader` (the boxes' contents), :mod:`exclusions`
-(what the action interfaces found impossible), :mod:`divergence` (pure), :mod:`world_watch`
-(continuous sensing) and :mod:`running_actions` (the dispatched actions, the strays taken out).
+The node :mod:`knowledge_population_node` only wires ROS to: :mod:`populator` (the sequence of reads
+and updates: first fill, re-sense, continuous sensing, orders; no rospy, ports injected),
+:mod:`policy` (pure: strays, moves of the belt back, slots given up, the held part, parts no pick
+reaches, as updates plus typed events the node logs), :mod:`orders_intake` (pure: orders booked into
+slots and goals), :mod:`knowledge` (pure: objects, static facts, durations, sensed facts and goals of
+``pddl/domain.pddl``), :mod:`reports` (pure: the cell model message, log lines), :mod:`sensors`
+(the reads of the cell's sensors), :mod:`box_reader` (the boxes' contents), :mod:`exclusions` (what
+the action interfaces found impossible), :mod:`divergence` (pure), :mod:`world_watch` (continuous
+sensing), :mod:`running_actions` (the dispatched actions, the strays taken out) and :mod:`config`.
+May import the shared ``agile_cell.actions`` modules, ``agile_cell.cell``, ``agile_cell.planning``;
+not ``sim``, ``gear``, the other action subpackages.
 
-What the node makes of the boxes and the parts left:
+What the population makes of the boxes and the parts left:
 
 Box contents: the belt cameras' products in each box are read against its slots
 (:mod:`agile_cell.actions.box_contents`): a good product at a slot's pose fills it; every other

@@ -39,8 +39,8 @@ class ServiceSteps:
         self.data_dir = Path(config.data_path or tempfile.mkdtemp(prefix="agile_cell_loop_"))
         self.problem_path = self.data_dir / "problem.pddl"
         self.plan_path = self.data_dir / "plan.pddl"
-        self.generate_srv = rospy.ServiceProxy(service_name(config.problem_interface, "problem_generation_server_params"),
-                                               ProblemService)
+        self.generate_srv = rospy.ServiceProxy(
+            service_name(config.problem_interface, "problem_generation_server_params"), ProblemService)
         self.plan_params_srv = rospy.ServiceProxy(service_name(config.planner_interface, "planning_server_params"),
                                                   PlanningService)
         self.plan_srv = rospy.ServiceProxy(service_name(config.planner_interface, "planning_server"), Empty)
