@@ -71,7 +71,8 @@ def test_the_first_fill_sends_the_cell_then_the_sensed_state_and_checks_empty_bo
     population = populator(kb, events)
     population.fill_static(population.sensors.box_frames(list(BOX_Y)))
     static = kb.batches[0]
-    assert (UpdateType.ADD_KNOWLEDGE, Instance("shippingbox", "shipping_box_0")) in [(u.update_type, u.item) for u in static]
+    added = [u.item for u in static if u.update_type == UpdateType.ADD_KNOWLEDGE]
+    assert Instance("shippingbox", "shipping_box_0") in added
     assert static[-1].update_type == UpdateType.ADD_METRIC
     assert list(population.registry.records) == ["disk_part_bin1_0"]
     population.fill_sensed(population.world_state(100.0))
