@@ -16,7 +16,9 @@
   <arg name="max_planning_time_s" default="10" doc="anytime planning budget (wall s)"/>
   <arg name="workers" default="0" doc="parallel planner runs (0 = number of cores)"/>
   <arg name="restart_s" default="0" doc="budget of each planner run, then the next seed (0 = no restarts)"/>
-  <arg name="order_search_s" default="0" doc="cell and paper domains: last s of the budget spent reordering the best plan (0 = off)"/>
+  <arg name="order_search_s" default="0" doc="last s of the budget the plan improver of the domain gets (0 = off)"/>
+  <arg name="plan_improvers" default="agile_cell.planning.planner.order_search:CELL_ORDER_SEARCH,agile_cell.planning.planner.order_search:PAPER_ORDER_SEARCH"
+       doc="plan improvers to load, 'package.module:attribute' each, comma-separated ('' = none, as ROSPlan): the cell's and the seed paper's order searches"/>
   <arg name="allowed_planners" default="" doc="program basenames planner commands may run, e.g. 'lpg' ('' = any, as ROSPlan)"/>
   <arg name="plan_type" default="esterel" doc="esterel or simple"/>
   <arg name="use_simulated_actions" default="true" doc="start simulated action interfaces for every operator"/>
@@ -47,6 +49,7 @@
     <arg name="workers" value="$(arg workers)"/>
     <arg name="restart_s" value="$(arg restart_s)"/>
     <arg name="order_search_s" value="$(arg order_search_s)"/>
+    <arg name="plan_improvers" value="$(arg plan_improvers)"/>
     <arg name="allowed_planners" value="$(arg allowed_planners)"/>
   </include>
   <include file="$(find agile_cell)/launch/includes/parsing_interface.launch">

@@ -12,7 +12,9 @@
   <arg name="max_planning_time_s" default="10" doc="wall-clock budget of one planning call"/>
   <arg name="workers" default="0" doc="parallel planner runs (0 = number of cores)"/>
   <arg name="restart_s" default="0" doc="budget of each planner run, then the next seed (0 = no restarts)"/>
-  <arg name="order_search_s" default="0" doc="cell domain: last s of the budget spent reordering the best plan (0 = off)"/>
+  <arg name="order_search_s" default="0" doc="last s of the budget the plan improver of the domain gets (0 = off)"/>
+  <arg name="plan_improvers" default="agile_cell.planning.planner.order_search:CELL_ORDER_SEARCH,agile_cell.planning.planner.order_search:PAPER_ORDER_SEARCH"
+       doc="plan improvers to load, 'package.module:attribute' each, comma-separated ('' = none, as ROSPlan): the cell's and the seed paper's order searches"/>
   <arg name="allowed_planners" default="" doc="program basenames planner commands may run, e.g. 'lpg' ('' = any, as ROSPlan)"/>
 
   <node name="$(arg node_name)" pkg="agile_cell" type="planner_interface" output="screen"
@@ -27,6 +29,7 @@
     <param name="workers" value="$(arg workers)"/>
     <param name="restart_s" value="$(arg restart_s)"/>
     <param name="order_search_s" value="$(arg order_search_s)"/>
+    <param name="plan_improvers" type="str" value="$(arg plan_improvers)"/>
     <param name="allowed_planners" type="str" value="$(arg allowed_planners)"/>
   </node>
 </launch>

@@ -9,7 +9,7 @@ from types import SimpleNamespace
 import pytest
 
 from agile_cell.planning.pddl.parser import load_domain, load_problem
-from agile_cell.planning.plan import parse_plan_text
+from agile_cell.planning.plan import parse_plan_text, retimed_plan
 from agile_cell.planning.planner.anytime import AnytimePlanner, make_checked_planner
 from agile_cell.planning.planner.repair import make_repairer, make_validator, reschedule, with_model_durations
 from agile_cell.planning.outcomes import PlanStatus
@@ -242,3 +242,76 @@ def test_published_plans_carry_the_models_durations_exactly(models, tmp_path):
     assert [(a.start_s, a.duration_s) for a in reread.actions] == \
         [(round(a.start_s, 9), round(a.duration_s, 9)) for a in result.plan.actions]
 
+
+def test_the_portfolio_keeps_the_improvers_plan_when_it_validates_and_is_shorter():
+    template = fake_template(*replays((1, "minicell_n5_seed1")))
+
+    def validate(plan):
+        return SimpleNamespace(valid=True, reason="valid", metric_value=plan.makespan)
+    budgets = []
+
+    def halve(plan, budget_s):
+        budgets.append(budget_s)
+        return retimed_plan(plan, [(a.start_s / 2, a.duration_s / 2) for a in plan.actions])
+    planner = AnytimePlanner(template, validate=validate, max_planning_time_s=20.0, workers=1, seeds=[1],
+                             improve=halve, improve_time_s=5.0)
+    result = planner.plan(DOMAIN, PROBLEM)
+    assert len(budgets) == 1 and 0 < budgets[0] <= 5.0
+    assert result.searched_from is not None and result.metric == pytest.approx(result.searched_from / 2)
+    assert result.improvements[-1].metric == result.metric and result.plan.planner_seed == 1
+    with pytest.raises(ValueError):
+        AnytimePlanner(template, max_planning_time_s=2.0, improve=halve, improve_time_s=2.0)
+
+
+def test_without_a_plan_at_the_search_time_the_planners_go_on():
+    """The planners stop early for the improver only once there is a plan to improve."""
+    template = fake_template("--delay-s", "4", *replays((1, "minicell_n5_seed1")))
+    budgets = []
+
+    def keep(plan, budget_s):
+        budgets.append(budget_s)
+        return plan
+    planner = AnytimePlanner(template, validate=lambda plan: SimpleNamespace(valid=True, reason="", metric_value=1.0),
+                             max_planning_time_s=10.0, workers=1, seeds=[1], improve=keep, improve_time_s=8.0)
+    result = planner.plan(DOMAIN, PROBLEM)
+    assert result.success  # the first plan comes after the planners' early stop (2 s), and is kept
+    assert len(budgets) == 1 and budgets[0] < 8.0 and result.searched_from == 1.0
+
+
+# ---- improvers ------------------------------------------------------------------------------
+
+class HalvingImprover:
+    """A PlanImprover for the domains named ``domain_name``: every plan twice as fast."""
+
+    def __init__(self, domain_name):
+        self.name, self.domain_name, self.budgets = "halving", domain_name, []
+
+    def recognises(self, domain):
+        return domain.name == self.domain_name
+
+    def improve(self, plan, domain, problem, validate, budget_s):
+        self.budgets.append(budget_s)
+        return retimed_plan(plan, [(a.start_s / 2, a.duration_s / 2) for a in plan.actions])
+
+
+def test_the_checked_planner_gives_the_budgets_end_to_the_improver_that_recognises_the_domain(models):
+    domain, problem = models
+    other, mine = HalvingImprover("no such domain"), HalvingImprover(domain.name)
+    template = fake_template(*replays((1, "minicell_n5_seed1")))
+    planner = make_checked_planner(domain, problem, template, max_planning_time_s=20.0, workers=1, seeds=[1],
+                                   repair_plans=False, improvers=(other, mine), improve_s=5.0)
+    plan = parse_plan_text(open(os.path.join(LPG_OUTPUTS, "minicell_n5_seed1", "plan")).read())
+    assert planner.improve_time_s == 5.0
+    assert planner.improve(plan, 1.0).makespan == pytest.approx(plan.makespan / 2)
+    assert other.budgets == [] and mine.budgets == [1.0]
+
+
+def test_the_checked_planner_runs_no_improver_without_a_budget_or_a_match(models):
+    domain, problem = models
+    template = fake_template(*replays((1, "minicell_n5_seed1")))
+    unmatched = make_checked_planner(domain, problem, template, improvers=(HalvingImprover("x"),), improve_s=2.0)
+    unbudgeted = make_checked_planner(domain, problem, template, improvers=(HalvingImprover(domain.name),))
+    assert unmatched.improve is None and unbudgeted.improve is None
+    halved = make_checked_planner(domain, problem, template, max_planning_time_s=4.0,
+                                  improvers=(HalvingImprover(domain.name),), improve_s=3.0)
+    assert halved.improve_time_s == 2.0  # at most half the budget

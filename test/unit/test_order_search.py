@@ -96,31 +96,6 @@ def test_the_search_from_both_starts_returns_a_valid_plan_no_longer_than_either(
     start = constructive_plan(domain, problem)
     assert start is not None and both.makespan <= start.makespan
 
-def test_the_portfolio_keeps_the_improvers_plan_when_it_validates_and_is_shorter():
-    fake = os.path.join(DATA, "planner", "fake_planner.py")
-    replay = os.path.join(DATA, "lpg_outputs", "minicell_n5_seed1")
-    template = " ".join(shlex.quote(w) for w in [sys.executable, fake, "--replay", f"1={replay}"]) + \
-        " -o DOMAIN -f PROBLEM -n 5 -cputime TIMEOUT -seed SEED -out OUTPUT"
-
-    def validate(plan):
-        return SimpleNamespace(valid=True, reason="valid", metric_value=plan.makespan)
-    budgets = []
-
-    def halve(plan, budget_s):
-        budgets.append(budget_s)
-        return retimed_plan(plan, [(a.start_s / 2, a.duration_s / 2) for a in plan.actions])
-    planner = AnytimePlanner(template, validate=validate, max_planning_time_s=20.0, workers=1, seeds=[1],
-                             improve=halve, improve_time_s=5.0)
-    domain_path = os.path.join(DATA, "planner", "minicell_domain.pddl")
-    problem_path = os.path.join(DATA, "planner", "minicell_problem.pddl")
-    result = planner.plan(domain_path, problem_path)
-    assert len(budgets) == 1 and 0 < budgets[0] <= 5.0
-    assert result.searched_from is not None and result.metric == pytest.approx(result.searched_from / 2)
-    assert result.improvements[-1].metric == result.metric and result.plan.planner_seed == 1
-    with pytest.raises(ValueError):
-        AnytimePlanner(template, max_planning_time_s=2.0, improve=halve, improve_time_s=2.0)
-
-
 def _dispatch_with_planned_durations(plan, domain):
     """Run ``plan``'s esterel graph with a fake clock, every action taking its planned duration."""
     from agile_cell.planning.dispatch import ACTION_ENABLED, ACTION_SUCCEEDED_TO_GOAL_STATE, EsterelDispatcher
@@ -163,23 +138,3 @@ def test_the_searched_plan_dispatches_in_an_order_the_validator_accepts(cell):
     assert validate(executed).valid, validate(executed).reason
     assert len(result.executed) == len(searched.actions)
     assert executed.makespan <= searched.makespan + 0.002 * len(searched.actions)
-
-
-def test_without_a_plan_at_the_search_time_the_planners_go_on():
-    """The planners stop early for the improver only once there is a plan to improve."""
-    fake = os.path.join(DATA, "planner", "fake_planner.py")
-    replay = os.path.join(DATA, "lpg_outputs", "minicell_n5_seed1")
-    template = " ".join(shlex.quote(w) for w in [sys.executable, fake, "--delay-s", "4", "--replay",
-                                                 f"1={replay}"]) + \
-        " -o DOMAIN -f PROBLEM -n 5 -cputime TIMEOUT -seed SEED -out OUTPUT"
-    budgets = []
-
-    def keep(plan, budget_s):
-        budgets.append(budget_s)
-        return plan
-    planner = AnytimePlanner(template, validate=lambda plan: SimpleNamespace(valid=True, reason="", metric_value=1.0),
-                             max_planning_time_s=10.0, workers=1, seeds=[1], improve=keep, improve_time_s=8.0)
-    result = planner.plan(os.path.join(DATA, "planner", "minicell_domain.pddl"),
-                          os.path.join(DATA, "planner", "minicell_problem.pddl"))
-    assert result.success  # the first plan comes after the planners' early stop (2 s), and is kept
-    assert len(budgets) == 1 and budgets[0] < 8.0 and result.searched_from == 1.0

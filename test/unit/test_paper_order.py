@@ -7,8 +7,8 @@ import pytest
 from agile_cell.planning.pddl.parser import load_domain, load_problem
 from agile_cell.planning.plan import parse_plan_text
 from agile_cell.planning.planner.bench_suite import PAPER_OPTIMUM_S
-from agile_cell.planning.planner.order_search import (constructive_plan, has_order_search, improve_from_both,
-                                                      improve_order, make_decoder)
+from agile_cell.planning.planner.order_search import (ORDER_SEARCHES, PAPER_ORDER_SEARCH, constructive_plan,
+                                                      improve_from_both, improve_order, make_decoder)
 from agile_cell.planning.planner.paper_order import PaperDecoder, is_paper_domain
 from agile_cell.planning.planner.repair import make_validator, reschedule
 
@@ -27,12 +27,12 @@ def paper():
 
 def test_the_paper_domains_have_a_decoder_and_other_domains_none(paper):
     domain, problem, _, _ = paper
-    assert is_paper_domain(domain) and has_order_search(domain)
+    assert is_paper_domain(domain) and PAPER_ORDER_SEARCH.recognises(domain)
     assert isinstance(make_decoder(domain, problem), PaperDecoder)
     printed = load_domain(os.path.join(PAPER, "domain_as_printed.pddl"))
     assert is_paper_domain(printed)
     mini = load_domain(os.path.join(DATA, "planner", "minicell_domain.pddl"))
-    assert not has_order_search(mini) and make_decoder(mini, problem) is None
+    assert not any(search.recognises(mini) for search in ORDER_SEARCHES) and make_decoder(mini, problem) is None
 
 
 def test_the_optimal_plans_tokens_decode_to_the_optimum(paper):

@@ -25,7 +25,7 @@ import queue
 import threading
 import time
 from dataclasses import dataclass, field, replace
-from typing import Callable, Dict, Iterable, Iterator, List, Optional, Tuple
+from typing import Callable, Dict, Iterable, Iterator, List, Optional, Sequence, Tuple
 
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.outcomes import PlanStatus
@@ -33,7 +33,7 @@ from agile_cell.planning.pddl.model import Domain, Problem
 from agile_cell.planning.plan import Plan, PlannedAction
 from agile_cell.planning.planner.lpg import ANYTIME_LPG_COMMAND, PlannerRun, run_planner
 from agile_cell.planning.planner.command import template_placeholders
-from agile_cell.planning.planner.order_search import has_order_search, improve_from_both
+from agile_cell.planning.planner.improvers import PlanImprover, improver_for
 from agile_cell.planning.planner.repair import make_duration_evaluator, make_repairer, make_validator
 
 _NO_MORE_SEEDS = object()
@@ -371,28 +371,30 @@ class AnytimePlanner:
 
 def make_checked_planner(domain: Domain, problem: Problem, command_template: str = ANYTIME_LPG_COMMAND,
                          max_planning_time_s: float = 10.0, epsilon_s: float = 0.001, repair_plans: bool = True,
-                         order_search_s: float = 0.0, **options) -> AnytimePlanner:
+                         improvers: Sequence[PlanImprover] = (), improve_s: float = 0.0,
+                         **options) -> AnytimePlanner:
     """An AnytimePlanner that validates with the project's PDDL validator and repairs LPG's plans.
 
     ``domain``/``problem`` must be the models of the files later passed to ``plan()``; ``options``
-    go to AnytimePlanner (workers, seeds, on_improvement, stop_at_metric...). ``order_search_s`` > 0
-    (the cell and the paper domains): the last that many seconds of the budget go to ``order_search.improve_from_both``
-    (the search from the constructive plan, then from the shorter of it and the best plan) instead
-    of the planners.
+    go to AnytimePlanner (workers, seeds, on_improvement, stop_at_metric...). ``improve_s`` > 0 and
+    an improver of ``improvers`` that recognises ``domain`` (the first such, see ``improvers.py``):
+    the last that many seconds of the budget (at most half of it) go to that improver instead of
+    the planners.
     """
     validate = make_validator(domain, problem, epsilon_s)
-    order_search_s = min(order_search_s, max_planning_time_s / 2)
-    improve = _order_search(domain, problem, validate) if order_search_s > 0 and has_order_search(domain) else None
+    improve_s = min(improve_s, max_planning_time_s / 2)
+    improver = improver_for(improvers, domain) if improve_s > 0 else None
+    improve = _bound_improver(improver, domain, problem, validate) if improver is not None else None
     return AnytimePlanner(command_template, validate=validate,
                           max_planning_time_s=max_planning_time_s,
                           repair=make_repairer(domain, problem) if repair_plans else None,
                           exact_durations=make_duration_evaluator(domain, problem), improve=improve,
-                          improve_time_s=order_search_s if improve is not None else 0.0, **options)
+                          improve_time_s=improve_s if improve is not None else 0.0, **options)
 
 
-def _order_search(domain: Domain, problem: Problem, validate: Validator) -> Improver:
+def _bound_improver(improver: PlanImprover, domain: Domain, problem: Problem, validate: Validator) -> Improver:
     def improve(plan: Plan, budget_s: float) -> Plan:
-        return improve_from_both(plan, domain, problem, validate, budget_s)
+        return improver.improve(plan, domain, problem, validate, budget_s)
     return improve
 
 

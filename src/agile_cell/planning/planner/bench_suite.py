@@ -40,7 +40,7 @@ from agile_cell.planning.planner.belt_bound import belt_aware_bound
 from agile_cell.planning.planner.bound import lower_bound
 from agile_cell.planning.planner.generate import cell_problem_text
 from agile_cell.planning.planner.lpg import ANYTIME_LPG_COMMAND
-from agile_cell.planning.planner.order_search import constructive_plan, improve_order
+from agile_cell.planning.planner.order_search import ORDER_SEARCHES, constructive_plan, improve_order
 from agile_cell.planning.planner.repair import make_validator
 from agile_cell.planning.planner.walk_bound import walk_aware_bound
 
@@ -94,7 +94,7 @@ def run_problem(problem: SuiteProblem, workers: int, search_share: float, seed: 
     plain = make_checked_planner(domain, model, ANYTIME_LPG_COMMAND, problem.wall_s, workers=workers,
                                  seeds=seeds).plan(problem.domain_path, problem.problem_path)
     searched = make_checked_planner(domain, model, ANYTIME_LPG_COMMAND, problem.wall_s, workers=workers, seeds=seeds,
-                                    order_search_s=search_share * problem.wall_s
+                                    improvers=ORDER_SEARCHES, improve_s=search_share * problem.wall_s
                                     ).plan(problem.domain_path, problem.problem_path)
     by_order = None
     start = constructive_plan(domain, model)

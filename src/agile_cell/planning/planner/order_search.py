@@ -345,11 +345,6 @@ def walk_plan(domain: Domain, problem: Problem, deadline_s: Optional[float] = No
     return decoder.to_plan(result[1], result[2], "walk-aware path") if result is not None else None
 
 
-def has_order_search(domain: Domain) -> bool:
-    """True for the domains the order search knows: the cell's and the seed paper's."""
-    return is_cell_domain(domain) or is_paper_domain(domain)
-
-
 def make_decoder(domain: Domain, problem: Problem, separation_s: float = DEFAULT_SEPARATION_S):
     """The decoder for ``domain`` (``CellDecoder`` or ``paper_order.PaperDecoder``), None for others."""
     if is_cell_domain(domain):
@@ -514,3 +509,24 @@ def improve_from_both(plan: Plan, domain: Domain, problem: Problem, validate: Va
     if rest_s > 0:
         best = improve_order(best, domain, problem, validate, rest_s, seed=seed + 1, clock=clock).plan
     return best
+
+
+@dataclass(frozen=True)
+class OrderSearch:
+    """:func:`improve_from_both` as a ``PlanImprover`` for the domains ``accepts`` recognises."""
+    name: str
+    accepts: Callable[[Domain], bool]
+
+    def recognises(self, domain: Domain) -> bool:
+        return self.accepts(domain)
+
+    def improve(self, plan: Plan, domain: Domain, problem: Problem, validate: Validator, budget_s: float) -> Plan:
+        return improve_from_both(plan, domain, problem, validate, budget_s)
+
+
+CELL_ORDER_SEARCH = OrderSearch("cell order search", is_cell_domain)
+PAPER_ORDER_SEARCH = OrderSearch("paper order search", is_paper_domain)
+#: the improvers of this module, in the order the planner interface tries them
+ORDER_SEARCHES = (CELL_ORDER_SEARCH, PAPER_ORDER_SEARCH)
+#: the specs of ORDER_SEARCHES for the planner interface's ``~plan_improvers`` (the launch files' default)
+IMPROVER_SPECS = tuple(f"{__name__}:{name}" for name in ("CELL_ORDER_SEARCH", "PAPER_ORDER_SEARCH"))

@@ -23,6 +23,7 @@ from agile_cell.planning.pddl.parser import load_domain, parse_problem
 from agile_cell.planning.plan import Plan, format_plan_text
 from agile_cell.planning.planner.anytime import AnytimeResult, make_checked_planner
 from agile_cell.planning.planner.command import disallowed_reason, template_placeholders
+from agile_cell.planning.planner.improvers import ImproverLoadError, PlanImprover, load_improvers
 from agile_cell.planning.planner.lpg import ANYTIME_LPG_COMMAND
 from agile_cell.node_init import init_rospy
 from rosplan_dispatch_msgs.srv import PlanningService, PlanningServiceResponse
@@ -59,18 +60,28 @@ class PlannerInterfaceConfig:
     epsilon_s: float = number(0.001, ge=0.0, le=1.0)
     repair_plans: bool = flag(True)
     allowed_planners: Tuple[str, ...] = items((), split=True)
+    plan_improvers: Tuple[str, ...] = items((), split=True)
     replan_planning_time_s: float = seconds(0.0, positive=False)
     cycle_topic: str = text("")
 
     @classmethod
     def from_params(cls, get_param: GetParam = rospy.get_param) -> "PlannerInterfaceConfig":
-        """Read and validate the parameters (ParamError: one breaks its rule, or ``~planner_command``
-        runs a program that ``~allowed_planners`` does not list)."""
+        """Read and validate the parameters (ParamError: one breaks its rule, ``~planner_command``
+        runs a program that ``~allowed_planners`` does not list, or a ``~plan_improvers`` spec does
+        not load)."""
         config = read_params(cls, get_param)
         refusal = disallowed_reason(config.planner_command, config.allowed_planners)
         if refusal is not None:
             raise ParamError("~planner_command", config.planner_command, refusal)
+        config.improvers()
         return config
+
+    def improvers(self) -> Tuple[PlanImprover, ...]:
+        """The improvers ``~plan_improvers`` names (ParamError: a spec does not load)."""
+        try:
+            return load_improvers(self.plan_improvers)
+        except ImproverLoadError as error:
+            raise ParamError("~plan_improvers", error.spec, error.reason) from None
 
 
 def planning_budget_s(config: PlannerInterfaceConfig, last_cycle: Optional[Any]) -> float:
@@ -138,14 +149,20 @@ class PlannerInterfaceNode:
         * **~workers** (int, number of cores): parallel planner runs.
         * **~restart_s** (float, 0): with a SEED placeholder, each run gets at most this budget and the
           next seed starts after it (restarts); 0: every run gets the remaining budget.
-        * **~order_search_s** (float, 0 = off): the cell and the seed paper's domains: once there is a
-          valid plan, the planners stop this long before the end of the budget (at most half of it) and
-          the best plan's arm work and belt moves are reordered by local search for that time
-          (``planner.order_search``, from the decomposition by order first);
-          the result is published only if the validator accepts it and it is shorter. Only on a
-          full-budget plan: a replan's shorter budget (``~replan_planning_time_s``) is the planners'
-          alone (LPG-td's plans in half of it were poor enough to waste good parts). Off by default
-          here; the demo sets 1.5 (see README, "Plans near a bound").
+        * **~plan_improvers** (list of str, or a comma-separated string; [] = none): the plan
+          improvers to load, each ``package.module:attribute`` naming a ``PlanImprover``
+          (``planner/improvers.py``) that says which domains it recognises. The first that
+          recognises a call's domain improves the best plan in the last ``~order_search_s`` of the
+          budget. None by default, as ROSPlan; the agile_cell launch files load the cell's and the
+          seed paper's order searches (``agile_cell.domains``). A spec that does not load stops the
+          node at start, naming the parameter.
+        * **~order_search_s** (float, 0 = off): the improvers' share of the budget: once there is a
+          valid plan, the planners stop this long before the end of the budget (at most half of it)
+          and the improver that recognises the domain works on the best plan for that time; its
+          plan is published only if the validator accepts it and it is shorter. Only on a
+          full-budget plan: a replan's shorter budget (``~replan_planning_time_s``) is the
+          planners' alone, since half of it leaves the planners too little time for a plan worth
+          improving.
         * **~epsilon_s** (float, 0.001): validator tolerance; **~repair_plans** (bool, true).
         * **~replan_planning_time_s** (float, 0 = as ``~max_planning_time_s``), **~cycle_topic** (str, "":
           none): the budget of a replan, told by the planning loop's cycle reports on ``~cycle_topic``
@@ -176,6 +193,7 @@ class PlannerInterfaceNode:
 
     def __init__(self, config: PlannerInterfaceConfig) -> None:
         self._config = config
+        self._improvers = config.improvers()
         self._planning_lock = threading.Lock()
         self._problem_lock = threading.Lock()
         self._problem_text: Optional[str] = None
@@ -294,7 +312,7 @@ class PlannerInterfaceNode:
                                        epsilon_s=self._config.epsilon_s, repair_plans=self._config.repair_plans,
                                        workers=self._config.workers, work_dir=request.data_path,
                                        on_improvement=on_improvement, restart_s=self._config.restart_s or None,
-                                       order_search_s=self._config.order_search_s
+                                       improvers=self._improvers, improve_s=self._config.order_search_s
                                        if budget_s >= self._config.max_planning_time_s else 0.0)
         try:
             result: AnytimeResult = planner.plan(request.domain_path, request.problem_path,
