@@ -13,7 +13,7 @@
   <arg name="workers" default="0" doc="parallel planner runs (0 = number of cores)"/>
   <arg name="restart_s" default="0" doc="budget of each planner run, then the next seed (0 = no restarts)"/>
   <arg name="order_search_s" default="0" doc="last s of the budget the plan improver of the domain gets (0 = off)"/>
-  <arg name="plan_improvers" default="agile_cell.planning.planner.order_search:CELL_ORDER_SEARCH,agile_cell.planning.planner.order_search:PAPER_ORDER_SEARCH"
+  <arg name="plan_improvers" default="agile_cell.domains.order_search:CELL_ORDER_SEARCH,agile_cell.domains.order_search:PAPER_ORDER_SEARCH"
        doc="plan improvers to load, 'package.module:attribute' each, comma-separated ('' = none, as ROSPlan): the cell's and the seed paper's order searches"/>
   <arg name="allowed_planners" default="" doc="program basenames planner commands may run, e.g. 'lpg' ('' = any, as ROSPlan)"/>
 

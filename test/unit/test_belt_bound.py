@@ -1,14 +1,14 @@
-"""The belt-aware lower bound of the cell model (planner.belt_bound)."""
+"""The belt-aware lower bound of the cell model (domains.bounds.belt_aware)."""
 import os
 
 import pytest
 
+from agile_cell.domains.bounds.arm_work import lower_bound
+from agile_cell.domains.bounds.belt_aware import belt_aware_bound
+from agile_cell.domains.generate import cell_problem_text
+from agile_cell.domains.order_search import constructive_plan, improve_order
 from agile_cell.planning.pddl.parser import load_domain, load_problem, parse_problem
 from agile_cell.planning.plan import parse_plan_text
-from agile_cell.planning.planner.belt_bound import belt_aware_bound
-from agile_cell.planning.planner.bound import lower_bound
-from agile_cell.planning.planner.generate import cell_problem_text
-from agile_cell.planning.planner.order_search import constructive_plan, improve_order
 from agile_cell.planning.planner.repair import make_validator
 
 from planner_files import CELL_DOMAIN, CELL_PLAN, CELL_PROBLEM, PAPER, PICK_S

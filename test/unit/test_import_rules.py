@@ -28,8 +28,12 @@ RULES: Tuple[Tuple[str, Tuple[str, ...], str], ...] = (
                         "osrf_gear", "rosplan_knowledge_msgs", "rosplan_dispatch_msgs"),
      "the simulator is plain python over PyBullet"),
     ("agile_cell.planning", ("agile_cell.sim", "agile_cell.gear", "agile_cell.actions", "agile_cell.kinematics",
-                             "agile_cell.viz", "agile_cell.cell"),
+                             "agile_cell.viz", "agile_cell.cell", "agile_cell.domains"),
      "the planning system knows nothing of this cell"),
+    ("agile_cell.domains", ("rospy", "agile_cell.sim", "agile_cell.gear", "agile_cell.actions", "agile_cell.kinematics",
+                            "agile_cell.viz", "agile_cell.cell", "agile_cell.msg", "agile_cell.srv", "osrf_gear",
+                            "rosplan_knowledge_msgs", "rosplan_dispatch_msgs", "agile_cell.planning.ros"),
+     "the cell's planning models build on the planning core alone, as plain python"),
     ("agile_cell.actions.interfaces", ("agile_cell.sim", "agile_cell.gear"),
      "action interfaces drive the cell through its ROS interface only"),
     ("agile_cell.actions.population", ("agile_cell.sim", "agile_cell.gear"),
@@ -40,7 +44,7 @@ RULES: Tuple[Tuple[str, Tuple[str, ...], str], ...] = (
      "pictures are drawn from plans and the cell description"),
 )
 # Pure cores that plain pytest runs without a ROS master.
-ROS_FREE: Tuple[str, ...] = ("agile_cell.cell", "agile_cell.kinematics", "agile_cell.sim")
+ROS_FREE: Tuple[str, ...] = ("agile_cell.cell", "agile_cell.kinematics", "agile_cell.sim", "agile_cell.domains")
 NODE_MODULE_SUFFIX = "_node"
 
 
@@ -107,6 +111,9 @@ def test_the_rules_catch_a_forbidden_import():
     assert violations("agile_cell.sim.cell", {"agile_cell.actions.naming"})
     assert violations("agile_cell.cell.layout", {"agile_cell.sim.world"})
     assert violations("agile_cell.planning.dispatch", {"agile_cell.kinematics.motion"})
+    assert violations("agile_cell.planning.planner.anytime", {"agile_cell.domains.order_search"})
+    assert violations("agile_cell.domains.order_search", {"rospy"})
+    assert not violations("agile_cell.domains.order_search", {"agile_cell.planning.planner.repair"})
     assert not violations("agile_cell.kinematics.motion", {"agile_cell.cell.layout", "numpy"})
 
 

@@ -1,15 +1,15 @@
-"""The order search on the seed paper's model (planner.paper_order, through order_search)."""
+"""The order search on the seed paper's model (domains.paper_order, through domains.order_search)."""
 import os
 from types import SimpleNamespace
 
 import pytest
 
+from agile_cell.domains.bench_suite import PAPER_OPTIMUM_S
+from agile_cell.domains.order_search import (ORDER_SEARCHES, PAPER_ORDER_SEARCH, constructive_plan,
+                                                      improve_from_both, improve_order, make_decoder)
+from agile_cell.domains.paper_order import PaperDecoder, is_paper_domain
 from agile_cell.planning.pddl.parser import load_domain, load_problem
 from agile_cell.planning.plan import parse_plan_text
-from agile_cell.planning.planner.bench_suite import PAPER_OPTIMUM_S
-from agile_cell.planning.planner.order_search import (ORDER_SEARCHES, PAPER_ORDER_SEARCH, constructive_plan,
-                                                      improve_from_both, improve_order, make_decoder)
-from agile_cell.planning.planner.paper_order import PaperDecoder, is_paper_domain
 from agile_cell.planning.planner.repair import make_validator, reschedule
 
 from planner_files import DATA, PAPER

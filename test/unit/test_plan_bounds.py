@@ -1,12 +1,12 @@
-"""Lower bounds on the makespan (planner.bound) and the cell problem generator (planner.generate)."""
+"""Lower bounds on the makespan (domains.bounds.arm_work) and the cell problem generator (domains.generate)."""
 import os
 
 import pytest
 
+from agile_cell.domains.bounds.arm_work import PickOption, lower_bound, min_visit_cost
+from agile_cell.domains.generate import cell_problem_text, main as generate_main
 from agile_cell.planning.pddl.parser import load_domain, load_problem, parse_problem
 from agile_cell.planning.plan import parse_plan_text
-from agile_cell.planning.planner.bound import PickOption, lower_bound, min_visit_cost
-from agile_cell.planning.planner.generate import cell_problem_text, main as generate_main
 from agile_cell.planning.planner.repair import make_validator
 
 from planner_files import CELL_DOMAIN, CELL_PLAN, CELL_PROBLEM, DATA, PAPER, PICK_S, PLACE_S

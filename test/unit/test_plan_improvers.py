@@ -7,11 +7,11 @@ from pathlib import Path
 
 import pytest
 
+from agile_cell.domains.order_search import (CELL_ORDER_SEARCH, IMPROVER_SPECS, ORDER_SEARCHES,
+                                                      PAPER_ORDER_SEARCH)
 from agile_cell.params import ParamError
 from agile_cell.planning.pddl.parser import load_domain
 from agile_cell.planning.planner.improvers import ImproverLoadError, PlanImprover, improver_for, load_improvers
-from agile_cell.planning.planner.order_search import (CELL_ORDER_SEARCH, IMPROVER_SPECS, ORDER_SEARCHES,
-                                                      PAPER_ORDER_SEARCH)
 from agile_cell.planning.ros.planner_interface_node import PlannerInterfaceConfig
 
 from planner_files import CELL_DOMAIN, DATA, PAPER
@@ -31,13 +31,13 @@ def test_specs_load_the_objects_they_name_in_order():
 
 
 @pytest.mark.parametrize("spec, says", [
-    ("agile_cell.planning.planner.order_search", "is not 'package.module:attribute'"),
-    ("agile_cell.planning.planner.order_search:CELL_ORDER_SEARCH:x", "is not 'package.module:attribute'"),
+    ("agile_cell.domains.order_search", "is not 'package.module:attribute'"),
+    ("agile_cell.domains.order_search:CELL_ORDER_SEARCH:x", "is not 'package.module:attribute'"),
     ("__import__('os').system('true'):x", "is not 'package.module:attribute'"),
     ("no_such_package.improvers:IMPROVER", "cannot import no_such_package.improvers"),
-    ("agile_cell.planning.planner.order_search:NO_SUCH_IMPROVER", "has no attribute NO_SUCH_IMPROVER"),
+    ("agile_cell.domains.order_search:NO_SUCH_IMPROVER", "has no attribute NO_SUCH_IMPROVER"),
     ("agile_cell.planning.planner.improvers:load_improvers", "is not a PlanImprover instance"),
-    ("agile_cell.planning.planner.order_search:OrderSearch", "is not a PlanImprover instance"),
+    ("agile_cell.domains.order_search:OrderSearch", "is not a PlanImprover instance"),
 ])
 def test_a_bad_spec_is_a_typed_error_naming_it(spec, says):
     with pytest.raises(ImproverLoadError) as raised:

@@ -1,16 +1,16 @@
-"""The walk-aware lower bound of the cell model (planner.walk_bound)."""
+"""The walk-aware lower bound of the cell model (domains.bounds.walk_aware)."""
 import os
 
 import pytest
 
+from agile_cell.domains.bounds.arm_work import lower_bound
+from agile_cell.domains.bounds.belt_aware import belt_aware_bound
+from agile_cell.domains.bounds.walk_aware import walk_aware_bound, walk_aware_path
+from agile_cell.domains.generate import cell_problem_text
+from agile_cell.domains.order_search import constructive_plan, improve_from_both, improve_order, walk_plan
 from agile_cell.planning.pddl.parser import load_domain, load_problem, parse_problem
 from agile_cell.planning.plan import parse_plan_text
-from agile_cell.planning.planner.belt_bound import belt_aware_bound
-from agile_cell.planning.planner.bound import lower_bound
-from agile_cell.planning.planner.generate import cell_problem_text
-from agile_cell.planning.planner.order_search import constructive_plan, improve_from_both, improve_order, walk_plan
 from agile_cell.planning.planner.repair import make_validator
-from agile_cell.planning.planner.walk_bound import walk_aware_bound, walk_aware_path
 
 from planner_files import CELL_DOMAIN, CELL_PLAN, CELL_PROBLEM, PAPER, PICK_S, PLACE_S
 

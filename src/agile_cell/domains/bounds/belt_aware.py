@@ -1,6 +1,6 @@
 """A tighter lower bound for the cell model (``pddl/domain.pddl``) that counts the belt's travel.
 
-``bound.cell_lower_bound`` (the bound issue 14 defines) counts the arm's work, its walk and one
+``arm_work.cell_lower_bound`` (the bound issue 14 defines) counts the arm's work, its walk and one
 box's check, belt move and drone flight. It leaves out that the boxes must travel to where the last
 place happens, and that no place overlaps a belt move. This bound adds both, from these facts of the
 domain:
@@ -26,9 +26,9 @@ from __future__ import annotations
 
 from typing import Dict, List, Optional, Set, Tuple
 
-from agile_cell.planning.pddl.model import Problem
-from agile_cell.planning.planner.bound import (MakespanBound, _closure, _facts, _value, cell_demand, cell_lower_bound,
+from agile_cell.domains.bounds.arm_work import (MakespanBound, _closure, _facts, _value, cell_demand, cell_lower_bound,
                                               cell_open_slots, cell_pick_options, cheapest_picks)
+from agile_cell.planning.pddl.model import Problem
 
 INF = float("inf")
 

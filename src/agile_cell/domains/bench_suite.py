@@ -18,8 +18,8 @@ with the whole wall budget:
   the whole budget, no planner.
 
 The last columns give the project's tighter bounds for the cell problems and the gap of the best of
-the three plans to each: ``belt_bound`` (it also counts the belt travel that picks and moves cannot
-hide) and ``walk_bound`` (the arm's walk between places, the belt between them and the bin of each
+the three plans to each: ``belt_aware`` (it also counts the belt travel that picks and moves cannot
+hide) and ``walk_aware`` (the arm's walk between places, the belt between them and the bin of each
 pick, by dynamic programming; "-" where its state space is too large). The aims' gaps stay against
 the issue's bound.
 
@@ -34,15 +34,15 @@ import time
 from dataclasses import dataclass
 from typing import List, Optional, Sequence, Tuple
 
+from agile_cell.domains.bounds.arm_work import lower_bound
+from agile_cell.domains.bounds.belt_aware import belt_aware_bound
+from agile_cell.domains.bounds.walk_aware import walk_aware_bound
+from agile_cell.domains.generate import cell_problem_text
+from agile_cell.domains.order_search import ORDER_SEARCHES, constructive_plan, improve_order
 from agile_cell.planning.pddl.parser import load_domain, load_problem
 from agile_cell.planning.planner.anytime import make_checked_planner
-from agile_cell.planning.planner.belt_bound import belt_aware_bound
-from agile_cell.planning.planner.bound import lower_bound
-from agile_cell.planning.planner.generate import cell_problem_text
 from agile_cell.planning.planner.lpg import ANYTIME_LPG_COMMAND
-from agile_cell.planning.planner.order_search import ORDER_SEARCHES, constructive_plan, improve_order
 from agile_cell.planning.planner.repair import make_validator
-from agile_cell.planning.planner.walk_bound import walk_aware_bound
 
 PAPER_OPTIMUM_S = 62.5  # pddl/paper/README.md (exhaustive A*)
 
@@ -156,7 +156,7 @@ def print_suite(problems: Sequence[SuiteProblem], workers: int, search_share: fl
         if row["by_order_start"] is not None:
             details.append(("", f"by order: constructed {row['by_order_start']:.2f}"))
     print("gaps: against the optimum where known, else the bound (issue 14's aims); the last two: the best of the "
-          "three against the belt-aware bound (belt_bound.py) and the walk-aware one (walk_bound.py). "
+          "three against the belt-aware bound (bounds/belt_aware.py) and the walk-aware one (bounds/walk_aware.py). "
           "LPG+search gain, by technique:")
     for name, text in details:
         print(f"  {name:<14} {text}")

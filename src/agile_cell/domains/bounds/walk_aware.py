@@ -1,7 +1,7 @@
 """The tightest lower bound the project computes for the cell model (``pddl/domain.pddl``): the arm's
 walk between places, the belt between them and which bin each part comes from, by dynamic programming.
 
-``belt_bound`` counts the belt's travel that picks cannot hide, but not where the arm has to be: a
+``belt_aware`` counts the belt's travel that picks cannot hide, but not where the arm has to be: a
 pick happens at a station that reaches a bin, a place at one that reaches the box where the belt
 has it then. This bound follows the goal's places in time order. For problems without held parts
 or strays these facts of the domain hold:
@@ -28,7 +28,7 @@ So the end of the last goal place is at least the sum over the places of
 box, offset and station of each and the bin of each pick: a shortest path over the states (arm
 station, belt offset, slots filled per box and part type, parts taken per bin and part type), one
 layer per place, each state keeping the paths no other beats in both the end of the last place and
-the earliest time the belt may leave. After the last place (into ``x`` at ``o``) ``belt_bound``'s
+the earliest time the belt may leave. After the last place (into ``x`` at ``o``) ``belt_aware``'s
 tail is added (``x``'s check, the belt to the drone and the flights), and no earlier than the belt
 may leave ``o`` (less the check) when another box's flight holds it there. The bound is ``None``
 for other models, for problems with held parts or strays, belt moves away from the drone, or when
@@ -47,9 +47,9 @@ import time
 from dataclasses import dataclass
 from typing import Callable, Dict, List, Optional, Tuple
 
+from agile_cell.domains.bounds.arm_work import MakespanBound, _closure, _facts, _value, cell_open_slots
+from agile_cell.domains.bounds.belt_aware import _belt_moves, _tail_after, shipping_facts
 from agile_cell.planning.pddl.model import Problem
-from agile_cell.planning.planner.belt_bound import _belt_moves, _tail_after, shipping_facts
-from agile_cell.planning.planner.bound import MakespanBound, _closure, _facts, _value, cell_open_slots
 
 INF = float("inf")
 #: no bound (None) when the states could number more than this (stations x offsets x the fill and

@@ -24,12 +24,12 @@ import math
 import random
 from typing import Dict, List, Optional, Sequence, Tuple
 
+from agile_cell.domains.list_schedule import Ground, InterferenceScheduler, arm_units, timed_plan
 from agile_cell.planning.action_literals import ActionLiterals, PlanActionError, apply_effects, evaluate_duration
+from agile_cell.planning.errors import ValidationError
 from agile_cell.planning.pddl.model import Atom, Domain, Problem
 from agile_cell.planning.pddl.state import State, holds, initial_state, objects_by_type
-from agile_cell.planning.errors import ValidationError
 from agile_cell.planning.plan import Plan
-from agile_cell.planning.planner.list_schedule import Ground, InterferenceScheduler, arm_units, timed_plan
 
 Token = Tuple[str, Tuple[str, ...], Optional[str]]  # (action, its non-derived arguments, station or None)
 Unit = Tuple[Token, ...]

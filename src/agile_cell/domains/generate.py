@@ -7,7 +7,7 @@ ride the belt one position apart, the leading one (the first order's) at positio
 belt's offsets run from -1 (the leading box at station 1) to boxes + bins - 2 (the last at the drone); the parts are spread over the bins with a
 quarter spare; the slots cycle over ``types`` part types.
 
-    python -m agile_cell.planning.planner.generate --parts 24 --boxes 4 > /tmp/cell24.pddl
+    python -m agile_cell.domains.generate --parts 24 --boxes 4 > /tmp/cell24.pddl
 """
 from __future__ import annotations
 

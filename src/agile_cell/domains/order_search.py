@@ -25,15 +25,15 @@ import time
 from dataclasses import dataclass
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
+from agile_cell.domains.bounds.walk_aware import walk_aware_path
+from agile_cell.domains.list_schedule import InterferenceScheduler, arm_units, timed_plan
+from agile_cell.domains.paper_order import PaperDecoder, is_paper_domain
+from agile_cell.domains.paper_order import constructive_tokens as paper_constructive_tokens
 from agile_cell.planning.action_literals import PlanActionError, evaluate_duration
 from agile_cell.planning.pddl.model import Domain, FluentRef, Problem
 from agile_cell.planning.pddl.state import initial_state
 from agile_cell.planning.plan import Plan
-from agile_cell.planning.planner.list_schedule import InterferenceScheduler, arm_units, timed_plan
-from agile_cell.planning.planner.paper_order import PaperDecoder, is_paper_domain
-from agile_cell.planning.planner.paper_order import constructive_tokens as paper_constructive_tokens
 from agile_cell.planning.planner.repair import DEFAULT_SEPARATION_S
-from agile_cell.planning.planner.walk_bound import walk_aware_path
 
 Token = Tuple[str, Tuple[str, ...]]  # (action name, the arguments that are not derived)
 Ground = Tuple[str, Tuple[str, ...]]
@@ -299,7 +299,7 @@ def constructive_tokens(decoder: CellDecoder) -> Optional[List[Token]]:
 
 def walk_tokens(decoder: CellDecoder, deadline_s: Optional[float] = None, clock: Callable[[], float] = time.monotonic,
                 upper_s: Optional[float] = None, beam: Optional[int] = None) -> Optional[List[Token]]:
-    """The places of ``walk_bound``'s best path as tokens (each pick a part of the slot's type from the
+    """The places of ``walk_aware``'s best path as tokens (each pick a part of the slot's type from the
     path's bin, each place a goal slot of the box, a belt move before a place at another offset);
     None where the bound is not computed (or ``clock()`` passes ``deadline_s``; ``upper_s``: see
     ``walk_aware_path``)."""
@@ -471,7 +471,7 @@ def improve_order(plan: Plan, domain: Domain, problem: Problem, validate: Valida
 
 #: Share of :func:`improve_from_both`'s budget spent on the search from the constructive plan.
 CONSTRUCTIVE_SHARE = 0.6
-#: states kept per layer of ``walk_bound``'s path when it is only a start (its best 500: on the
+#: states kept per layer of ``walk_aware``'s path when it is only a start (its best 500: on the
 #: default trial's problem the exact path's 91.94 s plan in 0.1 s instead of 0.6 s; 200 gave 92.24)
 WALK_BEAM = 500
 
@@ -485,7 +485,7 @@ def improve_from_both(plan: Plan, domain: Domain, problem: Problem, validate: Va
     nothing is shorter).
 
     ``walk_share`` > 0 (the cell model): the first start is the shorter of that and :func:`walk_plan`
-    (``walk_bound``'s path, the best ``WALK_BEAM`` states a layer) if the path is found within that
+    (``walk_aware``'s path, the best ``WALK_BEAM`` states a layer) if the path is found within that
     share of the budget: on the default trial's problem a 91.94 s plan, 0.03 % over the bound, in
     0.1 s. Off by default: ``order_update`` (order_0 replaced at 25 s) took 127.9-140.4 s in six
     runs with it, 103.5-110.0 s in five of seven without; its plan fills order_0's box first, and the

@@ -15,11 +15,11 @@ import os
 import resource
 import sys
 
+from agile_cell.domains.bench_suite import main_suite
 from agile_cell.package_paths import PackageNotFound, package_file, paper_problem_paths
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.pddl.parser import load_domain, load_problem
 from agile_cell.planning.planner.anytime import make_checked_planner
-from agile_cell.planning.planner.bench_suite import main_suite
 from agile_cell.planning.planner.lpg import ANYTIME_LPG_COMMAND, run_lpg_once
 from agile_cell.planning.planner.repair import make_validator
 

@@ -15,8 +15,8 @@ After the last place (cell model only): its box is checked (``qc_check`` needs i
 by the belt to where the drone collects it unless it can be placed there, and shipped; check, belt
 move and ship exclude each other in time (all read ``belt_at`` over all or need ``checked``), so the
 cheapest such tail over the boxes is added. The bound is ``None`` for other domains. This is the
-bound issue 14 defines; ``belt_bound`` adds the belt's travel before the last place (tighter),
-``walk_bound`` the arm's walk between places as well (tighter still, for problems of a few boxes).
+bound issue 14 defines; ``belt_aware`` adds the belt's travel before the last place (tighter),
+``walk_aware`` the arm's walk between places as well (tighter still, for problems of a few boxes).
 """
 from __future__ import annotations
 
@@ -40,7 +40,7 @@ class MakespanBound:
     moves_s: float
     tail_s: float
     model: str
-    belt_wait_s: float = 0.0  # belt time the arm cannot hide (``belt_bound``; 0 here)
+    belt_wait_s: float = 0.0  # belt time the arm cannot hide (``belt_aware``; 0 here)
 
     def describe(self) -> str:
         wait = f" + belt waits {self.belt_wait_s:.2f}" if self.belt_wait_s else ""
