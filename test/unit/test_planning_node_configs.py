@@ -17,7 +17,7 @@ from agile_cell.params import ParamError
 from agile_cell.planning.ros.parsing_interface_node import (ParsingInterfaceConfig, check_plan_fits,
                                                             timed_literals_from_items)
 from agile_cell.planning.ros.plan_dispatcher_node import PlanDispatcherConfig
-from agile_cell.planning.ros.planner_interface_node import PlannerInterfaceConfig
+from agile_cell.planning.ros.planner_interface_config import PlannerInterfaceConfig
 from agile_cell.planning.ros.planning_loop_node import PlanningLoopConfig
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -106,7 +106,7 @@ def test_a_planner_command_outside_allowed_planners_is_a_bad_parameter():
 
 def test_a_replan_gets_the_replan_budget_once_the_loop_says_it_is_one():
     from types import SimpleNamespace
-    from agile_cell.planning.ros.planner_interface_node import PlannerInterfaceConfig, planning_budget_s
+    from agile_cell.planning.ros.planning_call import planning_budget_s
     config = PlannerInterfaceConfig.from_params(getter({"~max_planning_time_s": 3.0, "~replan_planning_time_s": 1.5}))
     assert planning_budget_s(config, None) == 3.0                                    # no loop: every call
     assert planning_budget_s(config, SimpleNamespace(cycle=0, phase="planning")) == 3.0
@@ -114,3 +114,43 @@ def test_a_replan_gets_the_replan_budget_once_the_loop_says_it_is_one():
     assert planning_budget_s(config, SimpleNamespace(cycle=2, phase="planning")) == 1.5
     off = PlannerInterfaceConfig.from_params(getter({"~max_planning_time_s": 3.0}))
     assert planning_budget_s(off, SimpleNamespace(cycle=2, phase="planning")) == 3.0
+
+
+def test_a_requests_empty_fields_take_the_planner_interfaces_parameters():
+    from agile_cell.planning.ros.planning_call import make_request
+    config = PlannerInterfaceConfig.from_params(getter({"~domain_path": "/d.pddl", "~data_path": "/tmp/p"}))
+    default = make_request(config)
+    assert (default.domain_path, default.problem_path, default.data_path) == ("/d.pddl", "/tmp/p/problem.pddl", "/tmp/p/")
+    assert default.planner_command == ANYTIME_LPG_COMMAND and default.use_problem_topic
+    given = make_request(config, " /e.pddl ", data_path="/tmp/q", planner_command="popf DOMAIN PROBLEM",
+                         use_problem_topic=False)
+    assert (given.domain_path, given.problem_path, given.data_path) == ("/e.pddl", "/tmp/q/problem.pddl", "/tmp/q/")
+    assert given.planner_command == "popf DOMAIN PROBLEM" and not given.use_problem_topic
+
+
+def test_the_problem_comes_from_the_topic_written_to_the_file_or_from_the_file(tmp_path):
+    from agile_cell.planning.errors import PlannerError
+    from agile_cell.planning.ros.planning_call import make_request, problem_text
+    config = PlannerInterfaceConfig.from_params(getter({"~data_path": str(tmp_path)}))
+    request = make_request(config)
+    with pytest.raises(PlannerError, match="no problem received on /topic"):
+        problem_text(request, None, "/topic")
+    assert problem_text(request, "(define (problem p))", "/topic") == "(define (problem p))"
+    assert (tmp_path / "problem.pddl").read_text() == "(define (problem p))"
+    from_file = make_request(config, use_problem_topic=False)
+    assert problem_text(from_file, "ignored", "/topic") == "(define (problem p))"
+
+
+def test_a_call_without_a_domain_or_with_a_refused_planner_is_answered_not_raised():
+    import threading
+    from agile_cell.planning.outcomes import PlanStatus
+    from agile_cell.planning.ros.planning_call import make_request, run_planning_call
+    config = PlannerInterfaceConfig.from_params(getter({"~allowed_planners": "lpg"}))
+
+    def call(request):
+        return run_planning_call(request, config, (), lambda r: "", 1.0, 0.0, threading.Event(),
+                                 lambda *args: None, lambda text: None)
+    assert call(make_request(config)).status is PlanStatus.BAD_INPUT
+    refused = call(make_request(config, "/d.pddl", planner_command="popf DOMAIN PROBLEM"))
+    assert refused.status is PlanStatus.REFUSED and not refused.found and "popf" in refused.message
+

@@ -124,7 +124,7 @@ class CellActionsNode(ActionInterface):
     PDDL_ACTION_NAMES = OPERATORS
 
     def __init__(self, config: CellActionsConfig) -> None:
-        base = ActionInterfaceConfig.from_params(default_names=OPERATORS)
+        base = ActionInterfaceConfig.from_params(rospy.get_param, default_names=OPERATORS)
         super().__init__(base)
         self.cell_config = config
         layout = layout_only()

@@ -4,28 +4,27 @@ from __future__ import annotations
 import sys
 import threading
 import traceback
-from dataclasses import dataclass, replace
-from typing import Any, Dict, List, Optional, Sequence, Set, Tuple, Type, Union
+from dataclasses import dataclass
+from typing import Any, Dict, List, Optional, Set, Tuple, Type, Union
 
 import rospy
 from diagnostic_msgs.msg import KeyValue
 
 from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 from rosplan_knowledge_msgs.msg import DomainOperator
-from agile_cell.params import GetParam, ParamError, read_params, text
+from agile_cell.params import ParamError
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.knowledge import Fact, Update
 from agile_cell.planning.outcomes import ActionStatus
 from agile_cell.planning.pddl.model import Atom, FluentRef, Not
-from agile_cell.planning.ros.kb_client import DEFAULT_KNOWLEDGE_BASE, KbClient, KnowledgeBaseCallError
+from agile_cell.planning.ros.action_interface_config import ActionInterfaceConfig
+from agile_cell.planning.ros.kb_client import KbClient, KnowledgeBaseCallError
 from agile_cell.planning.ros.operator_grounding import (
     GroundingError, GroundOperator, bind_arguments, effect_updates, ground_operator, operator_labels,
     restore_updates, touched_facts, touched_fluents)
 from agile_cell.planning.ros.plan_msgs import CANCEL_ACTION
 from agile_cell.node_init import init_rospy
 
-DEFAULT_DISPATCH_TOPIC = "/rosplan_plan_dispatcher/action_dispatch"
-DEFAULT_FEEDBACK_TOPIC = "/rosplan_plan_dispatcher/action_feedback"
 #: How long a worker waits for the feedback topic to have a subscriber before publishing anyway.
 FEEDBACK_CONNECTION_WAIT_S = 2.0
 
@@ -38,7 +37,7 @@ class DispatchedAction:
         action_id: the plan's action id (ActionDispatch.action_id).
         plan_id: the plan's id (set by the parsing interface; 0 from ROSPlan's parsers).
         name: the operator name, lowercase.
-        parameters: operator parameter label (no ``?``) -> object, e.g. ``{"ur": "ur", "to": "bin1"}``.
+        parameters: operator parameter label (no ``?``) -> object, e.g. ``{"v": "kenny", "to": "wp1"}``.
         args: the objects in the operator's parameter order.
         duration_s: the planned duration.
         dispatch_time_s: the planned start, seconds from the plan start.
@@ -79,45 +78,6 @@ class ActionOutcome:
         return cls(ActionStatus.FAILED, message)
 
 
-def _names(param: str, value: Any) -> Tuple[str, ...]:
-    if value is None or value == "":
-        return ()
-    if isinstance(value, str):
-        return tuple(n for n in value.replace(",", " ").split() if n)
-    if isinstance(value, (list, tuple)):
-        return tuple(str(n).strip() for n in value if str(n).strip())
-    raise ParamError(param, value, "must be an operator name, a comma-separated string or a list")
-
-
-@dataclass(frozen=True)
-class ActionInterfaceConfig:
-    """The ``~`` parameters every action interface reads.
-
-    ``pddl_action_names`` empty and ``all_operators`` True: serve every operator of the domain.
-    """
-    pddl_action_names: Tuple[str, ...] = ()
-    knowledge_base: str = text(DEFAULT_KNOWLEDGE_BASE, empty_is_default=True)
-    action_dispatch_topic: str = text(DEFAULT_DISPATCH_TOPIC)
-    action_feedback_topic: str = text(DEFAULT_FEEDBACK_TOPIC)
-    all_operators: bool = False
-
-    @classmethod
-    def from_params(cls, get_param: GetParam = rospy.get_param, default_names: Sequence[str] = (),
-                    all_operators_by_default: bool = False) -> "ActionInterfaceConfig":
-        """Read ``~pddl_action_name`` (one name) and/or ``~pddl_action_names`` (list), the KB and topics.
-
-        Raises:
-            ParamError: a parameter breaks its rule, or no operator name and ``all_operators_by_default`` False.
-        """
-        names = _names("~pddl_action_name", get_param("~pddl_action_name", "")) + \
-            _names("~pddl_action_names", get_param("~pddl_action_names", []))
-        names = tuple(dict.fromkeys(n.lower() for n in (names or tuple(default_names))))
-        if not names and not all_operators_by_default:
-            raise ParamError("~pddl_action_name", "", "is required [hint: the PDDL operator this interface "
-                             "executes, e.g. _pddl_action_name:=ur_move]")
-        return replace(read_params(cls, get_param), pddl_action_names=names, all_operators=not names)
-
-
 @dataclass
 class _StartRecord:
     applied: List[Update]
@@ -153,15 +113,15 @@ class ActionInterface:
 
     Minimal subclass::
 
-        class PickInterface(ActionInterface):
-            PDDL_ACTION_NAMES = ("ur_pick",)
+        class GotoWaypointInterface(ActionInterface):
+            PDDL_ACTION_NAMES = ("goto_waypoint",)
 
             def execute(self, action):
-                ok = self.robot.pick(action.parameters["piece"], action.parameters["locationb"])
-                return ActionOutcome.of(ok, "" if ok else "vacuum gripper lost the part")
+                ok = self.robot.go_to(action.parameters["to"])
+                return ActionOutcome.of(ok, "" if ok else "move_base aborted the goal")
 
         if __name__ == "__main__":
-            run_action_interface(PickInterface, "rosplan_interface_ur_pick")
+            run_action_interface(GotoWaypointInterface, "rosplan_interface_goto_waypoint")
 
     ROS Parameters:
         * **~pddl_action_name** (str): the operator served; **~pddl_action_names** (list of str) for
@@ -191,7 +151,8 @@ class ActionInterface:
         Raises:
             ParamError: ``config`` not given and a parameter is invalid.
         """
-        self.config = config or ActionInterfaceConfig.from_params(default_names=self.PDDL_ACTION_NAMES)
+        self.config = config or ActionInterfaceConfig.from_params(rospy.get_param,
+                                                                  default_names=self.PDDL_ACTION_NAMES)
         self.kb = KbClient(self.config.knowledge_base)
         self._operators: Dict[str, DomainOperator] = {}
         self._lock = threading.Lock()

@@ -1,122 +1,28 @@
 """The ``/rosplan_planner_interface`` node: anytime LPG-td portfolio, every plan validated, the best published."""
 from __future__ import annotations
 
-import os
 import shlex
 import shutil
 import sys
 import threading
 import time
-from dataclasses import dataclass, replace
-from pathlib import Path
-from typing import Any, Optional, Tuple
+from dataclasses import replace
+from typing import Any, Optional
 
 import rospy
 from std_msgs.msg import String
 from std_srvs.srv import Empty, EmptyResponse
 
 from agile_cell.msg import PlanningCycle
-from agile_cell.params import GetParam, ParamError, flag, integer, items, number, read_params, seconds, text
-from agile_cell.planning.errors import PlannerError, PlanningError
-from agile_cell.planning.outcomes import PlanStatus
-from agile_cell.planning.pddl.parser import load_domain, parse_problem
-from agile_cell.planning.plan import Plan, format_plan_text
-from agile_cell.planning.planner.anytime import AnytimeResult, make_checked_planner
-from agile_cell.planning.planner.command import disallowed_reason, template_placeholders
-from agile_cell.planning.planner.improvers import ImproverLoadError, PlanImprover, load_improvers
-from agile_cell.planning.planner.lpg import ANYTIME_LPG_COMMAND
 from agile_cell.node_init import init_rospy
+from agile_cell.params import ParamError
+from agile_cell.planning.errors import PlanningError
+from agile_cell.planning.plan import Plan
+from agile_cell.planning.planner.command import template_placeholders
+from agile_cell.planning.ros.planner_interface_config import PlannerInterfaceConfig
+from agile_cell.planning.ros.planning_call import (PlanningReport, PlanningRequest, make_request, planning_budget_s,
+                                                   problem_text, run_planning_call)
 from rosplan_dispatch_msgs.srv import PlanningService, PlanningServiceResponse
-
-MAX_WORKERS = 256
-DEFAULT_PROBLEM_TOPIC = "/rosplan_problem_interface/problem_instance"
-DEFAULT_DATA_PATH = "/tmp/agile_cell_planning/"
-
-
-def _directory(path: str) -> str:
-    """``path`` with one trailing ``/`` (ROSPlan's data_path rule)."""
-    return path if path.endswith("/") else path + "/"
-
-
-def _cores(workers: int) -> int:
-    """``workers``, or the number of cores for 0."""
-    return workers or (os.cpu_count() or 1)
-
-
-@dataclass(frozen=True)
-class PlannerInterfaceConfig:
-    """The node's ``~`` parameters (see PlannerInterfaceNode)."""
-    domain_path: str = text("")
-    problem_path: str = text("")
-    data_path: str = text(DEFAULT_DATA_PATH, empty_is_default=True, then=_directory)
-    use_problem_topic: bool = flag(True)
-    problem_topic: str = text(DEFAULT_PROBLEM_TOPIC, empty_is_default=True)
-    planner_topic: str = text("planner_output", empty_is_default=True)
-    planner_command: str = text(ANYTIME_LPG_COMMAND, empty_is_default=True)
-    max_planning_time_s: float = seconds(10.0)
-    workers: int = integer(0, ge=0, le=MAX_WORKERS, then=_cores)
-    restart_s: float = seconds(0.0, positive=False)
-    order_search_s: float = seconds(0.0, positive=False)
-    epsilon_s: float = number(0.001, ge=0.0, le=1.0)
-    repair_plans: bool = flag(True)
-    allowed_planners: Tuple[str, ...] = items((), split=True)
-    plan_improvers: Tuple[str, ...] = items((), split=True)
-    replan_planning_time_s: float = seconds(0.0, positive=False)
-    cycle_topic: str = text("")
-
-    @classmethod
-    def from_params(cls, get_param: GetParam = rospy.get_param) -> "PlannerInterfaceConfig":
-        """Read and validate the parameters (ParamError: one breaks its rule, ``~planner_command``
-        runs a program that ``~allowed_planners`` does not list, or a ``~plan_improvers`` spec does
-        not load)."""
-        config = read_params(cls, get_param)
-        refusal = disallowed_reason(config.planner_command, config.allowed_planners)
-        if refusal is not None:
-            raise ParamError("~planner_command", config.planner_command, refusal)
-        config.improvers()
-        return config
-
-    def improvers(self) -> Tuple[PlanImprover, ...]:
-        """The improvers ``~plan_improvers`` names (ParamError: a spec does not load)."""
-        try:
-            return load_improvers(self.plan_improvers)
-        except ImproverLoadError as error:
-            raise ParamError("~plan_improvers", error.spec, error.reason) from None
-
-
-def planning_budget_s(config: PlannerInterfaceConfig, last_cycle: Optional[Any]) -> float:
-    """A call's wall budget: ``~replan_planning_time_s`` when the planning loop's latest cycle report
-    (a PlanningCycle, or None) says this is a replan (a cycle after the first, or the first one
-    failed), else ``~max_planning_time_s``."""
-    replan = last_cycle is not None and (last_cycle.cycle > 0 or last_cycle.phase == "failed")
-    if replan and config.replan_planning_time_s > 0:
-        return min(config.max_planning_time_s, config.replan_planning_time_s)
-    return config.max_planning_time_s
-
-
-@dataclass(frozen=True)
-class PlanningRequest:
-    """One planning call, with the node's parameters filling what the request leaves empty."""
-    domain_path: str
-    problem_path: str
-    data_path: str
-    planner_command: str
-    use_problem_topic: bool
-
-
-@dataclass(frozen=True)
-class PlanningReport:
-    """The outcome of one planning call: its status, ``plan`` (validated) or None, and why (for people)."""
-    status: PlanStatus
-    plan: Optional[Plan]
-    message: str
-    planning_time_s: float
-    plan_text: str = ""
-
-    @property
-    def found(self) -> bool:
-        return self.status is PlanStatus.SOLVED
-
 
 class PlannerInterfaceNode:
     """ROSPlan's planner interface, running LPG-td 1.4 as an anytime, validating portfolio.
@@ -258,14 +164,7 @@ class PlannerInterfaceNode:
     def request(self, domain_path: str = "", problem_path: str = "", data_path: str = "",
                 planner_command: str = "", use_problem_topic: Optional[bool] = None) -> PlanningRequest:
         """A PlanningRequest: empty fields take the node's parameters."""
-        config = self._config
-        data = _directory(data_path.strip()) if data_path.strip() else config.data_path
-        return PlanningRequest(
-            domain_path=domain_path.strip() or config.domain_path,
-            problem_path=problem_path.strip() or config.problem_path or data + "problem.pddl",
-            data_path=data,
-            planner_command=planner_command.strip() or config.planner_command,
-            use_problem_topic=config.use_problem_topic if use_problem_topic is None else bool(use_problem_topic))
+        return make_request(self._config, domain_path, problem_path, data_path, planner_command, use_problem_topic)
 
     def plan(self, request: PlanningRequest) -> PlanningReport:
         """Plan for ``request`` (serialised: one call at a time); publishes and logs the outcome."""
@@ -285,76 +184,20 @@ class PlannerInterfaceNode:
 
     def _plan(self, request: PlanningRequest, started: float) -> PlanningReport:
         self._status("planning", None, 0.0, f"planning with {request.planner_command}")
-        refusal = disallowed_reason(request.planner_command, self._config.allowed_planners)
-        if refusal is not None:
-            return PlanningReport(PlanStatus.REFUSED, None, refusal, 0.0)
-        if not request.domain_path:
-            return PlanningReport(PlanStatus.BAD_INPUT, None, "no domain [hint: set ~domain_path]", 0.0)
-        try:
-            domain = load_domain(request.domain_path)
-            problem_text = self._problem_for(request)
-            problem = parse_problem(problem_text, domain)
-            Path(request.data_path).mkdir(parents=True, exist_ok=True)
-        except (PlanningError, OSError) as error:
-            return PlanningReport(PlanStatus.BAD_INPUT, None, f"cannot read the domain/problem: {error}", 0.0)
 
         def on_improvement(elapsed_s: float, plan: Plan, metric: float) -> None:
             rospy.loginfo("%s: plan improved at %.2f s: metric %g, makespan %.3f, %d actions (seed %s)",
                           rospy.get_name(), elapsed_s, metric, plan.makespan, len(plan.actions), plan.planner_seed)
             self._status("planning", plan, elapsed_s, f"improved: metric {metric:g} at {elapsed_s:.2f} s")
 
-        budget_s = planning_budget_s(self._config, self._last_cycle)
-        remaining_s = budget_s - (time.monotonic() - started)
-        if remaining_s <= 0:  # the budget runs from the request, reading the problem included
-            return PlanningReport(PlanStatus.NO_PLAN, None, f"the {budget_s:g} s budget "
-                                                            f"was spent reading the domain and problem", 0.0)
-        planner = make_checked_planner(domain, problem, request.planner_command, remaining_s,
-                                       epsilon_s=self._config.epsilon_s, repair_plans=self._config.repair_plans,
-                                       workers=self._config.workers, work_dir=request.data_path,
-                                       on_improvement=on_improvement, restart_s=self._config.restart_s or None,
-                                       improvers=self._improvers, improve_s=self._config.order_search_s
-                                       if budget_s >= self._config.max_planning_time_s else 0.0)
-        try:
-            result: AnytimeResult = planner.plan(request.domain_path, request.problem_path,
-                                                 cancel_event=self._shutdown)
-            rest_s = self._config.max_planning_time_s - (time.monotonic() - started)
-            short = budget_s < self._config.max_planning_time_s
-            if result.plan is None and result.status is PlanStatus.NO_PLAN and short and rest_s > 0 \
-                    and not self._shutdown.is_set():
-                # a replan's short budget found nothing (a loaded machine): the rest of the full budget
-                rospy.logwarn("%s: no plan within the replan budget of %.1f s: planning %.1f s more",
-                              rospy.get_name(), budget_s, rest_s)
-                planner.max_planning_time_s = rest_s
-                result = planner.plan(request.domain_path, request.problem_path, cancel_event=self._shutdown)
-        except PlannerError as error:
-            return PlanningReport(PlanStatus.PLANNER_ERROR, None, f"the planner cannot run: {error}", 0.0)
-        if result.plan is None:
-            return PlanningReport(result.status, None, result.reason, 0.0)
-        text = format_plan_text(result.plan)
-        try:
-            Path(request.data_path, "plan.pddl").write_text(text)
-        except OSError as error:
-            rospy.logwarn("%s: cannot write %splan.pddl: %s", rospy.get_name(), request.data_path, error)
-        return PlanningReport(result.status, result.plan, result.reason, time.monotonic() - started, text)
+        return run_planning_call(request, self._config, self._improvers, self._problem_for,
+                                 planning_budget_s(self._config, self._last_cycle), started, self._shutdown,
+                                 on_improvement, lambda text: rospy.logwarn("%s: %s", rospy.get_name(), text))
 
     def _problem_for(self, request: PlanningRequest) -> str:
-        """The problem text; with the topic it is also written to ``request.problem_path``.
-
-        Raises:
-            PlannerError: no problem received on the topic yet.
-            OSError: the file cannot be read or written.
-        """
-        if not request.use_problem_topic:
-            return Path(request.problem_path).read_text()
         with self._problem_lock:
-            text = self._problem_text
-        if text is None:
-            raise PlannerError(f"no problem received on {self._config.problem_topic} yet [hint: call "
-                               f"/rosplan_problem_interface/problem_generation_server first]")
-        path = Path(request.problem_path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(text)
-        return text
+            latest = self._problem_text
+        return problem_text(request, latest, self._config.problem_topic)
 
     def _status(self, phase: str, plan: Optional[Plan], elapsed_s: float, message: str) -> None:
         self._status_pub.publish(PlanningCycle(
@@ -367,12 +210,13 @@ def main() -> None:
     """Entry point (scripts/planner_interface)."""
     init_rospy("rosplan_planner_interface")
     try:
-        node = PlannerInterfaceNode(PlannerInterfaceConfig.from_params())
+        node = PlannerInterfaceNode(PlannerInterfaceConfig.from_params(rospy.get_param))
     except (ParamError, PlanningError) as error:
         rospy.logfatal("%s: cannot start: %s", rospy.get_name(), error)
         sys.exit(1)
     if not node.setup(10.0):
         sys.exit(1)
-    rospy.loginfo("%s: ready (%s, %.1f s budget, %d worker(s))", rospy.get_name(), node.config.planner_command,
-                  node.config.max_planning_time_s, node.config.workers)
+    rospy.loginfo("%s: ready (%s, %.1f s budget, %d worker(s), plan improvers: %s)", rospy.get_name(),
+                  node.config.planner_command, node.config.max_planning_time_s, node.config.workers,
+                  ", ".join(node.config.plan_improvers) or "none")
     rospy.spin()

@@ -4,42 +4,19 @@ from __future__ import annotations
 import random
 import sys
 import threading
-from dataclasses import dataclass
 from typing import Optional, Set, Tuple
 
 import rospy
 
-from agile_cell.params import MAX_SECONDS, GetParam, ParamError, flag, integer, items, number, read_params
+from agile_cell.params import ParamError
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.outcomes import ActionStatus
-from agile_cell.planning.ros.action_interface import (ActionInterface, ActionInterfaceConfig,
-                                                      ActionOutcome, DispatchedAction)
+from agile_cell.planning.ros.action_interface import ActionInterface, ActionOutcome, DispatchedAction
+from agile_cell.planning.ros.action_interface_config import ActionInterfaceConfig
+from agile_cell.planning.ros.simulated_action_config import SimulatedActionConfig
 from agile_cell.node_init import init_rospy
 
 SETUP_TIMEOUT_S = 30.0
-
-
-def _prefixes(entries: Tuple[str, ...]) -> Tuple[Tuple[str, ...], ...]:
-    """``"UR_Pick ur"`` -> ``("ur_pick", "ur")``; blank entries dropped."""
-    return tuple(tuple(entry.lower().split()) for entry in entries if entry.split())
-
-
-@dataclass(frozen=True)
-class SimulatedActionConfig:
-    """The simulation's ``~`` parameters (see SimulatedActionNode)."""
-    action_duration_s: float = number(-1.0, ge=-1.0, le=MAX_SECONDS, param="action_duration")
-    action_duration_stddev_s: float = number(0.0, ge=0.0, le=MAX_SECONDS, param="action_duration_stddev")
-    action_probability: float = number(1.0, ge=0.0, le=1.0)
-    time_scale: float = number(1.0, gt=0.0, le=1.0e6)
-    fail_action_ids: Tuple[int, ...] = items((), of="integer")
-    fail_once_on_args: Tuple[Tuple[str, ...], ...] = items((), then=_prefixes)
-    restore_on_failure: bool = flag(True)
-    random_seed: Optional[int] = integer(None, ge=0, le=2 ** 32 - 1)
-
-    @classmethod
-    def from_params(cls, get_param: GetParam = rospy.get_param) -> "SimulatedActionConfig":
-        """Read and validate the parameters (ParamError: one breaks its rule)."""
-        return read_params(cls, get_param)
 
 
 class FailurePlan:
@@ -80,8 +57,8 @@ class SimulatedActionNode(ActionInterface):
         * **~action_probability** (float, 1): success probability.
         * **~time_scale** (float, 1): simulated seconds per wall second (20: a 60 s plan in 3 s).
         * **~fail_action_ids** (list of int, []): these action ids fail the first time they are dispatched.
-        * **~fail_once_on_args** (list of str, []): e.g. ``"ur_place"`` or ``"ur_pick ur yellowbox3"``: the
-          first dispatch whose ``name args...`` starts with these words fails (each entry once).
+        * **~fail_once_on_args** (list of str, []): e.g. ``"goto_waypoint"`` or ``"goto_waypoint kenny wp1"``:
+          the first dispatch whose ``name args...`` starts with these words fails (each entry once).
         * **~restore_on_failure** (bool, true): undo the at-start effects of failed/cancelled actions.
         * **~random_seed** (int, none): seed of the duration noise and of the success draws.
     """
@@ -90,8 +67,8 @@ class SimulatedActionNode(ActionInterface):
 
     def __init__(self, config: Optional[ActionInterfaceConfig] = None,
                  simulation: Optional[SimulatedActionConfig] = None) -> None:
-        super().__init__(config or ActionInterfaceConfig.from_params(all_operators_by_default=True))
-        self.simulation = simulation or SimulatedActionConfig.from_params()
+        super().__init__(config or ActionInterfaceConfig.from_params(rospy.get_param, all_operators_by_default=True))
+        self.simulation = simulation or SimulatedActionConfig.from_params(rospy.get_param)
         self._random = random.Random(self.simulation.random_seed)
         self._failures = FailurePlan(self.simulation.fail_action_ids, self.simulation.fail_once_on_args)
 
