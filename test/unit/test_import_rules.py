@@ -6,7 +6,8 @@ from __future__ import annotations
 
 import ast
 import os
-from typing import Dict, Iterator, List, Set, Tuple
+import re
+from typing import Dict, FrozenSet, Iterator, List, Set, Tuple
 
 import pytest
 
@@ -46,6 +47,9 @@ RULES: Tuple[Tuple[str, Tuple[str, ...], str], ...] = (
 # Pure cores that plain pytest runs without a ROS master.
 ROS_FREE: Tuple[str, ...] = ("agile_cell.cell", "agile_cell.kinematics", "agile_cell.sim", "agile_cell.domains")
 NODE_MODULE_SUFFIX = "_node"
+#: the generic planning core, and the domains whose operators it must not name
+GENERIC_PLANNING = "agile_cell.planning"
+CELL_DOMAINS = (os.path.join(SRC, "..", "pddl", "domain.pddl"), os.path.join(SRC, "..", "pddl", "paper", "domain.pddl"))
 
 
 def _modules() -> Iterator[Tuple[str, str]]:
@@ -174,3 +178,46 @@ def test_no_node_module_imports_another_node_module():
     for module, imported in _all_imports().items():
         others = sorted({node for node in map(_node_module_of, imported) if node and node != module})
         assert others == [], f"{module} imports node modules {others}"
+
+
+def cell_operators() -> FrozenSet[str]:
+    """The operator names of the cell's and the seed paper's domains, read from their PDDL files."""
+    names: Set[str] = set()
+    for path in CELL_DOMAINS:
+        with open(path, encoding="utf-8") as handle:
+            names.update(re.findall(r"\(:durative-action\s+([^\s()]+)", handle.read().lower()))
+    return frozenset(names)
+
+
+def operator_literals(source: str, operators: FrozenSet[str]) -> List[Tuple[int, str]]:
+    """(line, operator) for every string literal of ``source`` (docstrings too) that names one of
+    ``operators`` as a whole word (``rosplan_interface_ur_pick`` does not name ``ur_pick``)."""
+    word = re.compile(r"(?<![A-Za-z0-9_])(" + "|".join(sorted(map(re.escape, operators))) + r")(?![A-Za-z0-9_])",
+                      re.IGNORECASE)
+    return sorted({(node.lineno, match.lower()) for node in ast.walk(ast.parse(source))
+                   if isinstance(node, ast.Constant) and isinstance(node.value, str)
+                   for match in word.findall(node.value)})
+
+
+def test_the_cells_operators_are_read_from_its_domains():
+    operators = cell_operators()
+    assert {"ur_pick", "ur_place", "ur_move", "shippingbox_move", "ship_box", "qc_check"} <= operators
+
+
+def test_the_planning_core_names_no_cell_operator():
+    """The generic core knows no domain by its operators: a string naming one (a docstring example
+    too) is coupling the import rules above cannot see. This cell's models live in agile_cell.domains."""
+    operators = cell_operators()
+    found = []
+    for module, path in _modules():
+        if _matches(module, GENERIC_PLANNING):
+            with open(path, encoding="utf-8") as handle:
+                found += [f"{module}:{line} names {name}" for line, name in operator_literals(handle.read(), operators)]
+    assert found == []
+
+
+def test_the_operator_rule_catches_a_literal_and_a_docstring():
+    operators = frozenset({"ur_pick", "ship_box"})
+    assert operator_literals('"""Picks (``UR_Pick``)."""\nx = {"ship_box"}', operators) == [(1, "ur_pick"), (2, "ship_box")]
+    assert operator_literals('x = "rosplan_interface_ur_pick"  # ur_pick', operators) == []
+

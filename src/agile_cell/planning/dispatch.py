@@ -92,7 +92,7 @@ def _condition_outcome(result: ConditionResult) -> Tuple[bool, str]:
 
 
 def parse_extra_margins(entries: Sequence[str]) -> Dict[str, float]:
-    """``("qc_check:40", ...)`` -> ``{"qc_check": 40.0}``: extra timeout margin (s) per operator.
+    """``("goto_waypoint:40", ...)`` -> ``{"goto_waypoint": 40.0}``: extra timeout margin (s) per operator.
 
     Raises:
         ValueError: an entry is not ``operator:seconds`` with a finite, non-negative number, or an

@@ -2,10 +2,10 @@
 
 The internal text format is ROSPlan's (POPF style), one action per line::
 
-    0.000: (ur_move ur yellowbox3 shippingbox2)  [3.000]
+    0.000: (goto_waypoint kenny wp0 wp1)  [3.000]
 
 ``parse_plan_text`` also accepts what planners really print: LPG-td's ``.SOL`` files
-(``0.0003:   (UR_MOVE UR A B) [2.0000])`` with upper case, a stray ``)`` and lines in LPG's
+(``0.0003:   (GOTO_WAYPOINT KENNY WP0 WP1) [2.0000])`` with upper case, a stray ``)`` and lines in LPG's
 internal order), LPG's stdout block (``0.0000: (drive t a b) [D:1.00; C:0.10]``), ``;`` header
 lines and FF-style lines without a duration. It lowercases names, sorts the actions by start
 time (file order breaks ties) and numbers them chronologically from 0.

@@ -124,8 +124,8 @@ class PlanDispatcherNode:
         * **~timeout_actions** (bool, true); **~action_timeout_factor** (float, 2) or
           **~action_timeout_fraction** (float: factor = 1 + fraction); **~action_timeout_margin_s** (float, 5)
         * **~action_timeout_extra_s** (list of "operator:seconds", empty): more margin for operators that may
-          wait on the world (the demo gives ``qc_check`` a sensor blackout's length: a check waits for the
-          quality-control sensors to come back).
+          wait on the world (the demo gives its quality-control check a sensor blackout's length: a check
+          waits for the sensors to come back).
         * **~precondition_wait_s** (float, 2); **~check_over_all** (bool, true)
         * **~wait_for_planned_start** (bool, true); **~time_scale** (float, 1); **~dispatch_rate** (Hz, 20)
         * **~wait_for_plan_s** (float, 2): when the latest plan was already dispatched, wait this long for
