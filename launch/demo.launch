@@ -11,11 +11,11 @@
   <arg name="gui" default="false" doc="show the PyBullet GUI"/>
   <arg name="viz" default="true" doc="draw the live plan picture (plan.png in output_dir)"/>
   <arg name="real_time_factor" default="1.0" doc="sim s per wall s (0 = as fast as it can); planning time counts in sim time, at real time"/>
-  <arg name="max_planning_time_s" default="3" doc="wall s of anytime planning per cycle (LPG finds its best default-trial plan in ~1.2 s)"/>
+  <arg name="max_planning_time_s" default="3" doc="wall s of anytime planning per cycle (LPG-td finds its best default-trial plan well within it)"/>
   <arg name="replan_planning_time_s" default="1.5" doc="wall s of planning for a replan (time from a failure or change to the new plan)"/>
   <arg name="planner_workers" default="0" doc="parallel planner runs (0 = number of cores)"/>
-  <arg name="planner_restart_s" default="0" doc="budget of each planner run, then the next seed (0 = no restarts; 1.5 s runs gave no better default-trial plan at real time on 2 cores: 101.7 vs 100.3)"/>
-  <arg name="planner_order_search_s" default="1.5" doc="last s of the planning budget spent reordering arm work and belt moves, from the constructive plan and then from the best plan (0 = off; default trial: plans of 94-97 s instead of 100-102; README, Plans near a bound)"/>
+  <arg name="planner_restart_s" default="0" doc="budget of each planner run, then the next seed (0 = no restarts: where the runs share the cores with the cell, short runs gave no better plan)"/>
+  <arg name="planner_order_search_s" default="1.5" doc="last s of the planning budget the cell's order search (planning.launch's plan_improvers) spends reordering arm work and belt moves, from the constructive plan and then from the best plan (0 = off; it shortens the default trial's plans: README, Plans near a bound)"/>
   <arg name="duration_model" default="$(find agile_cell)/config/duration_model.yaml" doc="calibrated duration factors"/>
   <arg name="seed" default="0" doc="seed of the sensor noise"/>
   <arg name="max_replans" default="10"/>

@@ -43,7 +43,7 @@ def test_default_problem_counts_the_move_no_belt_move_hides(domain):
     plan = parse_plan_text(open(CELL_PLAN).read())
     assert make_validator(domain, problem)(plan).valid and walk.value_s <= plan.makespan
     assert walk.value_s <= searched_plan(domain, problem).makespan
-    # so no plan of it comes within 3 % of the bound issue 14 defines
+    # so no plan of it comes within 3 % of the reference bound (arm_work)
     assert walk.value_s > 1.03 * lower_bound(domain, problem).value_s
 
 

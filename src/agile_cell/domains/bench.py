@@ -73,7 +73,7 @@ def main() -> int:
     parser.add_argument("--same-wall", action="store_true", help="give the portfolio the budget as wall time")
     parser.add_argument("--quick", action="store_true", help="one short budget (2 s)")
     parser.add_argument("--suite", action="store_true",
-                        help="the issue-14 problems: bound, best makespan, gap, share of each technique")
+                        help="the benchmark problems: bound, best makespan, gap, share of each technique")
     parser.add_argument("--search-share", type=float, default=1 / 3,
                         help="--suite: share of the wall budget given to the order search (default 1/3)")
     args = parser.parse_args()

@@ -1,7 +1,7 @@
 """``bench_planner --suite``: per problem, the lower bound, the best makespan and the gap, and each
 post-processing technique's share of the gain.
 
-Problems (wall budgets of issue 14): the paper problem (10 s; its proven optimum 62.5 too), the
+Problems (each with the wall budget its aim is set for): the paper problem (10 s; its proven optimum 62.5 too), the
 default cell problem (the generator's 12 parts / 2 boxes, the default trial's facts; 5 s, and the
 demo's 3 s), 24 parts / 4 boxes (10 s), 48 parts / 8 boxes (60 s). Each is planned three ways, each
 with the whole wall budget:
@@ -21,7 +21,7 @@ The last columns give the project's tighter bounds for the cell problems and the
 the three plans to each: ``belt_aware`` (it also counts the belt travel that picks and moves cannot
 hide) and ``walk_aware`` (the arm's walk between places, the belt between them and the bin of each
 pick, by dynamic programming; "-" where its state space is too large). The aims' gaps stay against
-the issue's bound.
+the reference bound (``arm_work``).
 
 The plan's ``source`` says which start the order search's best came from (``constructive (by
 order)``, or the planner's plan).
@@ -155,7 +155,7 @@ def print_suite(problems: Sequence[SuiteProblem], workers: int, search_share: fl
             details.append(("", f"walk bound {row['walk_bound'].describe()}"))
         if row["by_order_start"] is not None:
             details.append(("", f"by order: constructed {row['by_order_start']:.2f}"))
-    print("gaps: against the optimum where known, else the bound (issue 14's aims); the last two: the best of the "
+    print("gaps: against the optimum where known, else the bound (the reference of the aims); the last two: the best of the "
           "three against the belt-aware bound (bounds/belt_aware.py) and the walk-aware one (bounds/walk_aware.py). "
           "LPG+search gain, by technique:")
     for name, text in details:

@@ -336,7 +336,7 @@ def walk_plan(domain: Domain, problem: Problem, deadline_s: Optional[float] = No
               clock: Callable[[], float] = time.monotonic, upper_s: Optional[float] = None,
               beam: Optional[int] = None) -> Optional[Plan]:
     """:func:`walk_tokens` decoded and list-scheduled (the cell model); None where they do not apply.
-    On the default trial's problem it is a 91.94 s plan, 0.03 % over the bound (the separations)."""
+    Where the path is exact, the plan is the walk-aware bound plus the dispatcher's separations."""
     decoder = make_decoder(domain, problem)
     if not isinstance(decoder, CellDecoder):
         return None
@@ -471,25 +471,24 @@ def improve_order(plan: Plan, domain: Domain, problem: Problem, validate: Valida
 
 #: Share of :func:`improve_from_both`'s budget spent on the search from the constructive plan.
 CONSTRUCTIVE_SHARE = 0.6
-#: states kept per layer of ``walk_aware``'s path when it is only a start (its best 500: on the
-#: default trial's problem the exact path's 91.94 s plan in 0.1 s instead of 0.6 s; 200 gave 92.24)
+#: states kept per layer of ``walk_aware``'s path when it is only a start: wide enough to keep the
+#: exact path on the default trial's problem, in a fraction of the exact search's time (a narrower
+#: beam gave a longer plan there)
 WALK_BEAM = 500
 
 
 def improve_from_both(plan: Plan, domain: Domain, problem: Problem, validate: Validator, time_budget_s: float,
                       seed: int = 0, clock: Callable[[], float] = time.monotonic, walk_share: float = 0.0) -> Plan:
     """The order search from two starts: ``CONSTRUCTIVE_SHARE`` of the budget from
-    :func:`constructive_plan` (a different basin from a planner's plan: on the default trial's problem
-    1 s of search from it reaches 92-96 s where LPG-td's 100 s plan searched as long reaches 96), the
-    rest from the shorter of that result and ``plan``. Returns the shortest valid plan (``plan`` if
-    nothing is shorter).
+    :func:`constructive_plan` (a different basin from a planner's plan, from which the search reaches
+    shorter plans in the same time), the rest from the shorter of that result and ``plan``. Returns
+    the shortest valid plan (``plan`` if nothing is shorter).
 
     ``walk_share`` > 0 (the cell model): the first start is the shorter of that and :func:`walk_plan`
     (``walk_aware``'s path, the best ``WALK_BEAM`` states a layer) if the path is found within that
-    share of the budget: on the default trial's problem a 91.94 s plan, 0.03 % over the bound, in
-    0.1 s. Off by default: ``order_update`` (order_0 replaced at 25 s) took 127.9-140.4 s in six
-    runs with it, 103.5-110.0 s in five of seven without; its plan fills order_0's box first, and the
-    update takes those parts out again (this trial's update, not a rule)."""
+    share of the budget: a plan at about the walk-aware bound. Off by default: that plan fills the
+    first order's box first, so when that order is replaced soon after (the ``order_update`` trial)
+    the cell takes those parts out again and the trial ends later than without it."""
     started = clock()
     share_end = started + CONSTRUCTIVE_SHARE * time_budget_s
     walk = walk_plan(domain, problem, deadline_s=started + walk_share * time_budget_s, clock=clock,

@@ -14,8 +14,8 @@ end of the last place is at least the sum of the arm's unavoidable work before i
 After the last place (cell model only): its box is checked (``qc_check`` needs it complete), moved
 by the belt to where the drone collects it unless it can be placed there, and shipped; check, belt
 move and ship exclude each other in time (all read ``belt_at`` over all or need ``checked``), so the
-cheapest such tail over the boxes is added. The bound is ``None`` for other domains. This is the
-bound issue 14 defines; ``belt_aware`` adds the belt's travel before the last place (tighter),
+cheapest such tail over the boxes is added. The bound is ``None`` for other domains. It is the
+reference bound the benchmark's aims are set against; ``belt_aware`` adds the belt's travel before the last place (tighter),
 ``walk_aware`` the arm's walk between places as well (tighter still, for problems of a few boxes).
 """
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """A tighter lower bound for the cell model (``pddl/domain.pddl``) that counts the belt's travel.
 
-``arm_work.cell_lower_bound`` (the bound issue 14 defines) counts the arm's work, its walk and one
+``arm_work.cell_lower_bound`` (the benchmark's reference bound) counts the arm's work, its walk and one
 box's check, belt move and drone flight. It leaves out that the boxes must travel to where the last
 place happens, and that no place overlaps a belt move. This bound adds both, from these facts of the
 domain:

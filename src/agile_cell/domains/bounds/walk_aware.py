@@ -36,10 +36,10 @@ the states could be too many (the larger generated problems). Checks other than 
 the belt's end limit and the dispatcher's separations between actions are left out (which only
 makes the bound lower).
 
-The best path is also a plan: ``order_search.walk_plan`` decodes its places (on the default trial's
-problem a valid 91.94 s plan, the bound plus the separations), a start the order search can take
-(``improve_from_both``'s ``walk_share``; a beam of the best states per layer: the same path there
-in 0.1 s). Pure Python.
+The best path is also a plan: ``order_search.walk_plan`` decodes its places (a valid plan, the
+bound plus the separations), a start the order search can take (``improve_from_both``'s
+``walk_share``; a beam of the best states per layer finds the same path on small problems in a
+fraction of the exact search's time). Pure Python.
 """
 from __future__ import annotations
 
@@ -53,8 +53,8 @@ from agile_cell.planning.pddl.model import Problem
 
 INF = float("inf")
 #: no bound (None) when the states could number more than this (stations x offsets x the fill and
-#: take counts; the default trial's problem: 1.8 million, of which under 10,000 are reached in one
-#: layer, 0.5 s) or a layer reaches more than ``max_states`` of them
+#: take counts; a problem of a few boxes stays below it, and only a small share of the space is
+#: reached in one layer) or a layer reaches more than ``max_states`` of them
 MAX_STATE_SPACE = 3_000_000
 MAX_STATES = 200_000
 
@@ -81,10 +81,10 @@ def walk_aware_path(problem: Problem, max_states: int = MAX_STATES, deadline_s: 
                     beam: Optional[int] = None) -> Optional[Tuple[MakespanBound, List[WalkStep]]]:
     """The bound and its best path's places in order (a plan to build on: ``order_search``), or None
     where the bound is not computed or ``clock()`` passes ``deadline_s`` first. ``upper_s`` (a known
-    plan's makespan): paths that cannot end below it are not followed (faster; the default trial's
-    problem: 1.1-1.4 s without, 0.6 s with an upper of 96.4, 0.34 s with 91.95); the result is then
-    the bound only if it lies below ``upper_s``. ``beam``: only the best ``beam`` states of each layer
-    are followed, a heuristic path (no bound; 500: 0.1 s and the exact path's value there)."""
+    plan's makespan): paths that cannot end below it are not followed (faster, the more the closer
+    ``upper_s`` is to the bound); the result is then the bound only if it lies below ``upper_s``.
+    ``beam``: only the best ``beam`` states of each layer are followed, a heuristic path (no bound;
+    much faster, and on small problems a wide enough beam keeps the exact path)."""
     if _facts(problem, "holding") or _facts(problem, "stray_in"):
         return None
     moves = _belt_moves(problem)

@@ -3,15 +3,14 @@
 Within ``max_planning_time_s`` (wall clock) up to ``workers`` planner processes run at once, each
 with the next seed and the remaining time as its budget (TIMEOUT); when one ends early another
 seed starts. With ``restart_s``, each run gets at most that budget and the next seed starts after it
-(restarts: LPG-td's local search finds its best plan for a seed early; default trial, LPG alone on an
-idle core, 10 seeds: nearly every seed's 3 s plan is already there at 1.5 s, so best-of-4 short runs
-beat best-of-2 long ones there; in the demo at real time on 2 cores, where the runs share the cores
-with the cell, they did not: 101.7 vs 100.3). With an improver (``improve``, e.g. the order search of
-``order_search.py``), the planners stop ``improve_time_s`` before the end if there is a valid plan
-by then (else they go on, and the improver gets what is left after the first one) and the improver
-gets the best plan for that time; its plan is kept if it validates and is better. Every plan is validated as
-it appears; an invalid plan is repaired if a repairer is
-given (LPG's stale durations, see ``repair.py``) and its candidates are validated in turn. The best
+(restarts). LPG-td's local search finds most of a seed's best plan early, so on an idle machine
+several short runs can beat fewer long ones; where the runs share the cores with other work they
+may not, so restarts are off unless asked for. With an improver (``improve``: a domain's
+``PlanImprover``, see ``improvers.py``), the planners stop ``improve_time_s`` before the end if
+there is a valid plan by then (else they go on, and the improver gets what is left after the first
+one) and the improver gets the best plan for that time; its plan is kept if it validates and is
+better. Every plan is validated as it appears; an invalid plan is repaired if a repairer is given
+(LPG's stale durations, see ``repair.py``) and its candidates are validated in turn. The best
 valid plan (by the validator's metric value, else the makespan) is kept, and
 ``on_improvement(elapsed_s, plan, metric)`` is called for every improvement. All planners are
 stopped at the deadline. Validation and callbacks run in the caller's thread.
@@ -72,10 +71,10 @@ class AnytimeResult:
     plans_repaired: int = 0
     plans_invalid: int = 0
     cancelled: bool = False
-    #: the best plan's metric before the order search (None: no search ran), and the search's time
+    #: the best plan's metric before the improver (None: no improver ran), and the improver's time
     searched_from: Optional[float] = None
     search_s: float = 0.0
-    #: the makespan of the planner's plan behind the best plan before the search (as printed, before
+    #: the makespan of the planner's plan behind the best plan before the improver (as printed, before
     #: rescheduling or repair)
     raw_makespan: Optional[float] = None
 
@@ -124,7 +123,7 @@ class AnytimePlanner:
                  clock: Callable[[], float] = time.monotonic,
                  exact_durations: Optional[Callable[[Plan], Plan]] = None, restart_s: Optional[float] = None,
                  improve: Optional[Improver] = None, improve_time_s: float = 0.0):
-        if not (math.isfinite(max_planning_time_s) and max_planning_time_s > 0):  # NaN too (issue 12)
+        if not (math.isfinite(max_planning_time_s) and max_planning_time_s > 0):  # NaN compares False
             raise ValueError("max_planning_time_s must be finite and > 0")
         if restart_s is not None and not (math.isfinite(restart_s) and restart_s > 0):
             raise ValueError("restart_s must be finite and > 0 (or None: no restarts)")
