@@ -1,7 +1,6 @@
 """Anytime portfolio (seeds in parallel, validation, repair, best plan) and the LPG plan rescheduler."""
 import os
 import shlex
-import shutil
 import sys
 import threading
 from types import SimpleNamespace

@@ -1,18 +1,15 @@
-"""Local search over a cell plan's action order (domains.order_search) and its place in the portfolio."""
+"""Local search over a cell plan's action order (domains.order_search with the cell_order decoder)."""
 import os
-import sys
-import shlex
 from types import SimpleNamespace
 
 import pytest
 
 from agile_cell.domains.bounds.arm_work import lower_bound
+from agile_cell.domains.cell_order import CellDecoder, is_cell_domain
 from agile_cell.domains.generate import cell_problem_text
-from agile_cell.domains.order_search import (CellDecoder, constructive_plan, improve_from_both,
-                                                      improve_order, is_cell_domain)
+from agile_cell.domains.order_search import constructive_plan, improve_from_both, improve_order
 from agile_cell.planning.pddl.parser import load_domain, load_problem, parse_problem
 from agile_cell.planning.plan import parse_plan_text, retimed_plan
-from agile_cell.planning.planner.anytime import AnytimePlanner
 from agile_cell.planning.planner.repair import make_validator
 
 from planner_files import CELL_DOMAIN, CELL_PLAN, CELL_PROBLEM, DATA

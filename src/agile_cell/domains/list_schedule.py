@@ -7,7 +7,7 @@ Each action starts as early as the earlier actions it interferes with allow (aft
 other reads (conditions, effect values, the duration) or writes. The durations are the caller's
 (static in the cell domain, evaluated in the sequential state in the paper domain: interfering
 actions keep the sequence's order, so a duration is read in the same state in the schedule).
-The order searches of ``order_search`` and ``paper_order`` decode into this; pure Python, no ROS.
+The decoders of ``cell_order`` and ``paper_order`` schedule through this; pure Python, no ROS.
 """
 from __future__ import annotations
 

@@ -12,7 +12,6 @@ from diagnostic_msgs.msg import KeyValue
 
 from rosplan_dispatch_msgs.msg import ActionDispatch, ActionFeedback
 from rosplan_knowledge_msgs.msg import DomainOperator
-from agile_cell.params import ParamError
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.knowledge import Fact, Update
 from agile_cell.planning.outcomes import ActionStatus

@@ -61,7 +61,8 @@ class PlannerInterfaceNode:
           recognises a call's domain improves the best plan in the last ``~order_search_s`` of the
           budget. None by default, as ROSPlan; the agile_cell launch files load the cell's and the
           seed paper's order searches (``agile_cell.domains``). A spec that does not load stops the
-          node at start, naming the parameter.
+          node at start, naming the parameter. Loading imports the module (importlib, no eval): as
+          with ``~planner_command``, whoever sets the parameters chooses the code this node runs.
         * **~order_search_s** (float, 0 = off): the improvers' share of the budget: once there is a
           valid plan, the planners stop this long before the end of the budget (at most half of it)
           and the improver that recognises the domain works on the best plan for that time; its
