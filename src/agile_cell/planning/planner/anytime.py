@@ -3,15 +3,14 @@
 Within ``max_planning_time_s`` (wall clock) up to ``workers`` planner processes run at once, each
 with the next seed and the remaining time as its budget (TIMEOUT); when one ends early another
 seed starts. With ``restart_s``, each run gets at most that budget and the next seed starts after it
-(restarts: LPG-td's local search finds its best plan for a seed early; default trial, LPG alone on an
-idle core, 10 seeds: nearly every seed's 3 s plan is already there at 1.5 s, so best-of-4 short runs
-beat best-of-2 long ones there; in the demo at real time on 2 cores, where the runs share the cores
-with the cell, they did not: 101.7 vs 100.3). With an improver (``improve``, e.g. the order search of
-``order_search.py``), the planners stop ``improve_time_s`` before the end if there is a valid plan
-by then (else they go on, and the improver gets what is left after the first one) and the improver
-gets the best plan for that time; its plan is kept if it validates and is better. Every plan is validated as
-it appears; an invalid plan is repaired if a repairer is
-given (LPG's stale durations, see ``repair.py``) and its candidates are validated in turn. The best
+(restarts). LPG-td's local search finds most of a seed's best plan early, so on an idle machine
+several short runs can beat fewer long ones; where the runs share the cores with other work they
+may not, so restarts are off unless asked for. With an improver (``improve``: a domain's
+``PlanImprover``, see ``improvers.py``), the planners stop ``improve_time_s`` before the end if
+there is a valid plan by then (else they go on, and the improver gets what is left after the first
+one) and the improver gets the best plan for that time; its plan is kept if it validates and is
+better. Every plan is validated as it appears; an invalid plan is repaired if a repairer is given
+(LPG's stale durations, see ``repair.py``) and its candidates are validated in turn. The best
 valid plan (by the validator's metric value, else the makespan) is kept, and
 ``on_improvement(elapsed_s, plan, metric)`` is called for every improvement. All planners are
 stopped at the deadline. Validation and callbacks run in the caller's thread.
@@ -25,7 +24,7 @@ import queue
 import threading
 import time
 from dataclasses import dataclass, field, replace
-from typing import Callable, Dict, Iterable, Iterator, List, Optional, Tuple
+from typing import Callable, Dict, Iterable, Iterator, List, Optional, Sequence, Tuple
 
 from agile_cell.planning.errors import PlanningError
 from agile_cell.planning.outcomes import PlanStatus
@@ -33,7 +32,7 @@ from agile_cell.planning.pddl.model import Domain, Problem
 from agile_cell.planning.plan import Plan, PlannedAction
 from agile_cell.planning.planner.lpg import ANYTIME_LPG_COMMAND, PlannerRun, run_planner
 from agile_cell.planning.planner.command import template_placeholders
-from agile_cell.planning.planner.order_search import has_order_search, improve_from_both
+from agile_cell.planning.planner.improvers import PlanImprover, improver_for
 from agile_cell.planning.planner.repair import make_duration_evaluator, make_repairer, make_validator
 
 _NO_MORE_SEEDS = object()
@@ -72,10 +71,10 @@ class AnytimeResult:
     plans_repaired: int = 0
     plans_invalid: int = 0
     cancelled: bool = False
-    #: the best plan's metric before the order search (None: no search ran), and the search's time
+    #: the best plan's metric before the improver (None: no improver ran), and the improver's time
     searched_from: Optional[float] = None
     search_s: float = 0.0
-    #: the makespan of the planner's plan behind the best plan before the search (as printed, before
+    #: the makespan of the planner's plan behind the best plan before the improver (as printed, before
     #: rescheduling or repair)
     raw_makespan: Optional[float] = None
 
@@ -124,7 +123,7 @@ class AnytimePlanner:
                  clock: Callable[[], float] = time.monotonic,
                  exact_durations: Optional[Callable[[Plan], Plan]] = None, restart_s: Optional[float] = None,
                  improve: Optional[Improver] = None, improve_time_s: float = 0.0):
-        if not (math.isfinite(max_planning_time_s) and max_planning_time_s > 0):  # NaN too (issue 12)
+        if not (math.isfinite(max_planning_time_s) and max_planning_time_s > 0):  # NaN compares False
             raise ValueError("max_planning_time_s must be finite and > 0")
         if restart_s is not None and not (math.isfinite(restart_s) and restart_s > 0):
             raise ValueError("restart_s must be finite and > 0 (or None: no restarts)")
@@ -371,28 +370,30 @@ class AnytimePlanner:
 
 def make_checked_planner(domain: Domain, problem: Problem, command_template: str = ANYTIME_LPG_COMMAND,
                          max_planning_time_s: float = 10.0, epsilon_s: float = 0.001, repair_plans: bool = True,
-                         order_search_s: float = 0.0, **options) -> AnytimePlanner:
+                         improvers: Sequence[PlanImprover] = (), improve_s: float = 0.0,
+                         **options) -> AnytimePlanner:
     """An AnytimePlanner that validates with the project's PDDL validator and repairs LPG's plans.
 
     ``domain``/``problem`` must be the models of the files later passed to ``plan()``; ``options``
-    go to AnytimePlanner (workers, seeds, on_improvement, stop_at_metric...). ``order_search_s`` > 0
-    (the cell and the paper domains): the last that many seconds of the budget go to ``order_search.improve_from_both``
-    (the search from the constructive plan, then from the shorter of it and the best plan) instead
-    of the planners.
+    go to AnytimePlanner (workers, seeds, on_improvement, stop_at_metric...). ``improve_s`` > 0 and
+    an improver of ``improvers`` that recognises ``domain`` (the first such, see ``improvers.py``):
+    the last that many seconds of the budget (at most half of it) go to that improver instead of
+    the planners.
     """
     validate = make_validator(domain, problem, epsilon_s)
-    order_search_s = min(order_search_s, max_planning_time_s / 2)
-    improve = _order_search(domain, problem, validate) if order_search_s > 0 and has_order_search(domain) else None
+    improve_s = min(improve_s, max_planning_time_s / 2)
+    improver = improver_for(improvers, domain) if improve_s > 0 else None
+    improve = _bound_improver(improver, domain, problem, validate) if improver is not None else None
     return AnytimePlanner(command_template, validate=validate,
                           max_planning_time_s=max_planning_time_s,
                           repair=make_repairer(domain, problem) if repair_plans else None,
                           exact_durations=make_duration_evaluator(domain, problem), improve=improve,
-                          improve_time_s=order_search_s if improve is not None else 0.0, **options)
+                          improve_time_s=improve_s if improve is not None else 0.0, **options)
 
 
-def _order_search(domain: Domain, problem: Problem, validate: Validator) -> Improver:
+def _bound_improver(improver: PlanImprover, domain: Domain, problem: Problem, validate: Validator) -> Improver:
     def improve(plan: Plan, budget_s: float) -> Plan:
-        return improve_from_both(plan, domain, problem, validate, budget_s)
+        return improver.improve(plan, domain, problem, validate, budget_s)
     return improve
 
 

@@ -1,6 +1,4 @@
-"""Local search over the order of a plan's arm work and belt moves: the cell model
-(``pddl/domain.pddl``, this module's decoder) and the seed paper's (``pddl/paper``, the decoder of
-``paper_order``); other domains are left alone.
+"""The order search's decoder for the cell model (``pddl/domain.pddl``): tokens, decoding, moves.
 
 A valid plan is abstracted to a sequence of *tokens*: its picks, places, take-outs, clears,
 discards and belt moves in start order (moves of the arm, quality checks and shipments are left
@@ -12,37 +10,32 @@ ship are moved there at the end. Each ground action then starts as early as the 
 interferes with allow (list scheduling, ``repair`` "interference" semantics) with the model's
 durations (static in the cell domain; ``list_schedule``).
 
-:func:`improve_order` does first-improvement hill climbing with plateau moves on the token
-sequence: relocate or swap an arm unit (a pick with its place, a take-out with its discard...) or a
-belt move, swap the parts of two picks or pick an unused part instead, retarget, drop or add a belt
-move. Every new best is checked with the project's validator; the search keeps the best valid
-plan. A plan with an action the decoder does not know is returned as it is.
+:meth:`CellDecoder.neighbour` gives the search's moves: relocate or swap an arm unit (a pick with
+its place, a take-out with its discard...) or a belt move, swap the parts of two picks or pick an
+unused part instead, retarget, drop or add a belt move. :func:`constructive_tokens` is the
+decomposition by order and :func:`walk_tokens` the walk-aware bound's path as tokens;
+``order_search`` runs the search. Pure Python, no ROS.
 """
 from __future__ import annotations
 
 import random
 import time
-from dataclasses import dataclass
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
+from agile_cell.domains.bounds.walk_aware import walk_aware_path
+from agile_cell.domains.list_schedule import InterferenceScheduler, arm_units, timed_plan
 from agile_cell.planning.action_literals import PlanActionError, evaluate_duration
 from agile_cell.planning.pddl.model import Domain, FluentRef, Problem
 from agile_cell.planning.pddl.state import initial_state
 from agile_cell.planning.plan import Plan
-from agile_cell.planning.planner.list_schedule import InterferenceScheduler, arm_units, timed_plan
-from agile_cell.planning.planner.paper_order import PaperDecoder, is_paper_domain
-from agile_cell.planning.planner.paper_order import constructive_tokens as paper_constructive_tokens
 from agile_cell.planning.planner.repair import DEFAULT_SEPARATION_S
-from agile_cell.planning.planner.walk_bound import walk_aware_path
 
 Token = Tuple[str, Tuple[str, ...]]  # (action name, the arguments that are not derived)
 Ground = Tuple[str, Tuple[str, ...]]
-Validator = Callable[[Plan], object]
 
 #: token kinds and how many leading arguments are derived (arm, station) / trailing (offset)
 _ARM_TOKENS = {"ur_pick", "ur_place", "ur_take_out", "ur_clear_slot", "ur_discard"}
 _DERIVED = {"ur_move", "qc_check", "ship_box"}
-_ACQUIRE = {"ur_pick", "ur_take_out", "ur_clear_slot"}
 _RELEASE = {"ur_place", "ur_discard"}
 _AT_BOX = {"ur_place", "ur_take_out", "ur_clear_slot"}
 
@@ -299,7 +292,7 @@ def constructive_tokens(decoder: CellDecoder) -> Optional[List[Token]]:
 
 def walk_tokens(decoder: CellDecoder, deadline_s: Optional[float] = None, clock: Callable[[], float] = time.monotonic,
                 upper_s: Optional[float] = None, beam: Optional[int] = None) -> Optional[List[Token]]:
-    """The places of ``walk_bound``'s best path as tokens (each pick a part of the slot's type from the
+    """The places of ``walk_aware``'s best path as tokens (each pick a part of the slot's type from the
     path's bin, each place a goal slot of the box, a belt move before a place at another offset);
     None where the bound is not computed (or ``clock()`` passes ``deadline_s``; ``upper_s``: see
     ``walk_aware_path``)."""
@@ -330,56 +323,6 @@ def walk_tokens(decoder: CellDecoder, deadline_s: Optional[float] = None, clock:
         tokens.append(("ur_pick", (part, step.kind, step.bin_name)))
         tokens.append(("ur_place", (step.kind, slots.pop(0), step.box)))
     return tokens
-
-
-def walk_plan(domain: Domain, problem: Problem, deadline_s: Optional[float] = None,
-              clock: Callable[[], float] = time.monotonic, upper_s: Optional[float] = None,
-              beam: Optional[int] = None) -> Optional[Plan]:
-    """:func:`walk_tokens` decoded and list-scheduled (the cell model); None where they do not apply.
-    On the default trial's problem it is a 91.94 s plan, 0.03 % over the bound (the separations)."""
-    decoder = make_decoder(domain, problem)
-    if not isinstance(decoder, CellDecoder):
-        return None
-    tokens = walk_tokens(decoder, deadline_s, clock, upper_s, beam)
-    result = decoder.evaluate(tokens) if tokens is not None else None
-    return decoder.to_plan(result[1], result[2], "walk-aware path") if result is not None else None
-
-
-def has_order_search(domain: Domain) -> bool:
-    """True for the domains the order search knows: the cell's and the seed paper's."""
-    return is_cell_domain(domain) or is_paper_domain(domain)
-
-
-def make_decoder(domain: Domain, problem: Problem, separation_s: float = DEFAULT_SEPARATION_S):
-    """The decoder for ``domain`` (``CellDecoder`` or ``paper_order.PaperDecoder``), None for others."""
-    if is_cell_domain(domain):
-        return CellDecoder(domain, problem, separation_s)
-    if is_paper_domain(domain):
-        return PaperDecoder(domain, problem, separation_s)
-    return None
-
-
-def constructive_plan(domain: Domain, problem: Problem) -> Optional[Plan]:
-    """The plan of the decomposition by order (:func:`constructive_tokens` for the cell,
-    ``paper_order.constructive_tokens`` for the paper model), list-scheduled; None for other
-    domains or when the construction does not apply."""
-    decoder = make_decoder(domain, problem)
-    if decoder is None:
-        return None
-    tokens = constructive_tokens(decoder) if isinstance(decoder, CellDecoder) else paper_constructive_tokens(decoder)
-    result = decoder.evaluate(tokens) if tokens is not None else None
-    return decoder.to_plan(result[1], result[2], "constructive (by order)") if result is not None else None
-
-
-@dataclass(frozen=True)
-class SearchResult:
-    """The best valid plan found (``plan`` is the input when nothing better was found)."""
-    plan: Plan
-    start_makespan: float
-    decoded_makespan: Optional[float]
-    evaluations: int
-    improvements: int
-    elapsed_s: float
 
 
 def _cell_neighbour(units: List[Tuple[Token, ...]], decoder: CellDecoder, rng: random.Random) -> List[Tuple[Token, ...]]:
@@ -424,93 +367,3 @@ def _cell_neighbour(units: List[Tuple[Token, ...]], decoder: CellDecoder, rng: r
 
 def _replace(unit: Tuple[Token, ...], index: int, token: Token) -> Tuple[Token, ...]:
     return unit[:index] + (token,) + unit[index + 1:]
-
-
-def improve_order(plan: Plan, domain: Domain, problem: Problem, validate: Validator, time_budget_s: float,
-                  seed: int = 0, clock: Callable[[], float] = time.monotonic,
-                  max_evaluations: Optional[int] = None, patience: int = 300, kick_moves: int = 3) -> SearchResult:
-    """Hill climbing on ``plan``'s token sequence for ``time_budget_s`` (or ``max_evaluations``),
-    restarting from ``kick_moves`` random moves of the best sequence after ``patience`` evaluations
-    without a new best; returns the best plan the validator accepts (``plan`` itself if none is
-    better)."""
-    started = clock()
-    decoder = make_decoder(domain, problem)
-    tokens = decoder.tokens(plan) if decoder is not None else None
-    if tokens is None:
-        return SearchResult(plan, plan.makespan, None, 0, 0, clock() - started)
-    rng = random.Random(seed)
-    units = decoder.units(tokens)
-    best_plan, best_makespan = plan, plan.makespan
-    first = decoder.evaluate(tokens)
-    current_cost = first[0] if first is not None else float("inf")
-    evaluations, improvements = 1, 0
-    if first is not None and first[0] < best_makespan - 1e-6:
-        candidate = decoder.to_plan(first[1], first[2], f"{plan.source} order search".strip())
-        if getattr(validate(candidate), "valid", False):
-            best_plan, best_makespan, improvements = candidate, first[0], 1
-    best_units, stale = units, 0
-    while clock() - started < time_budget_s and (max_evaluations is None or evaluations < max_evaluations):
-        if stale >= patience:  # iterated local search: restart from a random kick of the best sequence
-            units, stale = best_units, 0
-            for _ in range(kick_moves):
-                units = decoder.neighbour(units, rng)
-            kicked = decoder.evaluate([t for unit in units for t in unit])
-            evaluations += 1
-            current_cost = kicked[0] if kicked is not None else float("inf")
-            continue
-        candidate_units = decoder.neighbour(units, rng)
-        result = decoder.evaluate([t for unit in candidate_units for t in unit])
-        evaluations += 1
-        stale += 1
-        if result is None or result[0] > current_cost + 1e-9:
-            continue
-        units, current_cost = candidate_units, result[0]
-        if result[0] < best_makespan - 1e-6:
-            candidate = decoder.to_plan(result[1], result[2], f"{plan.source} order search".strip())
-            if getattr(validate(candidate), "valid", False):
-                best_plan, best_makespan, best_units, stale = candidate, result[0], candidate_units, 0
-                improvements += 1
-    return SearchResult(best_plan, plan.makespan, first[0] if first is not None else None, evaluations,
-                        improvements, clock() - started)
-
-
-#: Share of :func:`improve_from_both`'s budget spent on the search from the constructive plan.
-CONSTRUCTIVE_SHARE = 0.6
-#: states kept per layer of ``walk_bound``'s path when it is only a start (its best 500: on the
-#: default trial's problem the exact path's 91.94 s plan in 0.1 s instead of 0.6 s; 200 gave 92.24)
-WALK_BEAM = 500
-
-
-def improve_from_both(plan: Plan, domain: Domain, problem: Problem, validate: Validator, time_budget_s: float,
-                      seed: int = 0, clock: Callable[[], float] = time.monotonic, walk_share: float = 0.0) -> Plan:
-    """The order search from two starts: ``CONSTRUCTIVE_SHARE`` of the budget from
-    :func:`constructive_plan` (a different basin from a planner's plan: on the default trial's problem
-    1 s of search from it reaches 92-96 s where LPG-td's 100 s plan searched as long reaches 96), the
-    rest from the shorter of that result and ``plan``. Returns the shortest valid plan (``plan`` if
-    nothing is shorter).
-
-    ``walk_share`` > 0 (the cell model): the first start is the shorter of that and :func:`walk_plan`
-    (``walk_bound``'s path, the best ``WALK_BEAM`` states a layer) if the path is found within that
-    share of the budget: on the default trial's problem a 91.94 s plan, 0.03 % over the bound, in
-    0.1 s. Off by default: ``order_update`` (order_0 replaced at 25 s) took 127.9-140.4 s in six
-    runs with it, 103.5-110.0 s in five of seven without; its plan fills order_0's box first, and the
-    update takes those parts out again (this trial's update, not a rule)."""
-    started = clock()
-    share_end = started + CONSTRUCTIVE_SHARE * time_budget_s
-    walk = walk_plan(domain, problem, deadline_s=started + walk_share * time_budget_s, clock=clock,
-                     upper_s=plan.makespan, beam=WALK_BEAM) if walk_share > 0 else None
-    starts = [constructive_plan(domain, problem), walk]
-    valid = [s for s in starts if s is not None and getattr(validate(s), "valid", False)]
-    best = plan
-    if valid:
-        start = min(valid, key=lambda s: s.makespan)
-        if start.makespan < best.makespan - 1e-6:
-            best = start
-        if share_end > clock():
-            searched = improve_order(start, domain, problem, validate, share_end - clock(), seed=seed, clock=clock).plan
-            if searched.makespan < best.makespan - 1e-6:
-                best = searched
-    rest_s = time_budget_s - (clock() - started)
-    if rest_s > 0:
-        best = improve_order(best, domain, problem, validate, rest_s, seed=seed + 1, clock=clock).plan
-    return best

@@ -1,7 +1,7 @@
 """``bench_planner --suite``: per problem, the lower bound, the best makespan and the gap, and each
 post-processing technique's share of the gain.
 
-Problems (wall budgets of issue 14): the paper problem (10 s; its proven optimum 62.5 too), the
+Problems (each with the wall budget its aim is set for): the paper problem (10 s; its proven optimum 62.5 too), the
 default cell problem (the generator's 12 parts / 2 boxes, the default trial's facts; 5 s, and the
 demo's 3 s), 24 parts / 4 boxes (10 s), 48 parts / 8 boxes (60 s). Each is planned three ways, each
 with the whole wall budget:
@@ -18,10 +18,10 @@ with the whole wall budget:
   the whole budget, no planner.
 
 The last columns give the project's tighter bounds for the cell problems and the gap of the best of
-the three plans to each: ``belt_bound`` (it also counts the belt travel that picks and moves cannot
-hide) and ``walk_bound`` (the arm's walk between places, the belt between them and the bin of each
+the three plans to each: ``belt_aware`` (it also counts the belt travel that picks and moves cannot
+hide) and ``walk_aware`` (the arm's walk between places, the belt between them and the bin of each
 pick, by dynamic programming; "-" where its state space is too large). The aims' gaps stay against
-the issue's bound.
+the reference bound (``arm_work``).
 
 The plan's ``source`` says which start the order search's best came from (``constructive (by
 order)``, or the planner's plan).
@@ -34,15 +34,15 @@ import time
 from dataclasses import dataclass
 from typing import List, Optional, Sequence, Tuple
 
+from agile_cell.domains.bounds.arm_work import lower_bound
+from agile_cell.domains.bounds.belt_aware import belt_aware_bound
+from agile_cell.domains.bounds.walk_aware import walk_aware_bound
+from agile_cell.domains.generate import cell_problem_text
+from agile_cell.domains.order_search import ORDER_SEARCHES, constructive_plan, improve_order
 from agile_cell.planning.pddl.parser import load_domain, load_problem
 from agile_cell.planning.planner.anytime import make_checked_planner
-from agile_cell.planning.planner.belt_bound import belt_aware_bound
-from agile_cell.planning.planner.bound import lower_bound
-from agile_cell.planning.planner.generate import cell_problem_text
 from agile_cell.planning.planner.lpg import ANYTIME_LPG_COMMAND
-from agile_cell.planning.planner.order_search import constructive_plan, improve_order
 from agile_cell.planning.planner.repair import make_validator
-from agile_cell.planning.planner.walk_bound import walk_aware_bound
 
 PAPER_OPTIMUM_S = 62.5  # pddl/paper/README.md (exhaustive A*)
 
@@ -94,7 +94,7 @@ def run_problem(problem: SuiteProblem, workers: int, search_share: float, seed: 
     plain = make_checked_planner(domain, model, ANYTIME_LPG_COMMAND, problem.wall_s, workers=workers,
                                  seeds=seeds).plan(problem.domain_path, problem.problem_path)
     searched = make_checked_planner(domain, model, ANYTIME_LPG_COMMAND, problem.wall_s, workers=workers, seeds=seeds,
-                                    order_search_s=search_share * problem.wall_s
+                                    improvers=ORDER_SEARCHES, improve_s=search_share * problem.wall_s
                                     ).plan(problem.domain_path, problem.problem_path)
     by_order = None
     start = constructive_plan(domain, model)
@@ -155,8 +155,8 @@ def print_suite(problems: Sequence[SuiteProblem], workers: int, search_share: fl
             details.append(("", f"walk bound {row['walk_bound'].describe()}"))
         if row["by_order_start"] is not None:
             details.append(("", f"by order: constructed {row['by_order_start']:.2f}"))
-    print("gaps: against the optimum where known, else the bound (issue 14's aims); the last two: the best of the "
-          "three against the belt-aware bound (belt_bound.py) and the walk-aware one (walk_bound.py). "
+    print("gaps: against the optimum where known, else the bound (the reference of the aims); the last two: the best of the "
+          "three against the belt-aware bound (bounds/belt_aware.py) and the walk-aware one (bounds/walk_aware.py). "
           "LPG+search gain, by technique:")
     for name, text in details:
         print(f"  {name:<14} {text}")
