@@ -87,14 +87,15 @@ def subprocess_programs() -> Dict[str, List[str]]:
 
 
 def text_sources() -> Iterator[Tuple[Path, str]]:
-    """Shell scripts, launch/test XML, the Makefile, CI and the README's code blocks."""
+    """Shell scripts, launch/test XML, the Makefile, CI and the code blocks of the README and docs/."""
     paths = sorted(REPO.glob("scripts/*.sh")) + sorted(REPO.glob("launch/*.launch")) + \
         sorted(REPO.glob("test/rostest/*.test")) + [REPO / "Makefile", REPO / ".ci" / "run", REPO / "setup.bash"]
     for path in paths:
         text = re.sub(r"<!--.*?-->", "", path.read_text(encoding="utf-8"), flags=re.S)  # XML comments
         yield path, "\n".join(line for line in text.splitlines() if not line.lstrip().startswith("#"))
-    readme = (REPO / "README.md").read_text(encoding="utf-8")
-    yield REPO / "README.md", "\n".join(re.findall(r"```(?:bash|sh)?\n(.*?)```", readme, flags=re.S))
+    for page in [REPO / "README.md", *sorted(REPO.glob("docs/*.md"))]:
+        text = page.read_text(encoding="utf-8")
+        yield page, "\n".join(re.findall(r"```(?:bash|sh)?\n(.*?)```", text, flags=re.S))
 
 
 def named_programs() -> Dict[str, List[str]]:
