@@ -11,16 +11,16 @@ export ROS_HOME="$RESULTS/ros_home"
 # The kinematics' planning facts (agile_cell.actions.kinematics_cache: named by a hash of the
 # code they come from, so never stale) outlive the test run, as they do for `make demo` in
 # ~/.ros: only the first run on a machine, or the first after a change to the kinematics,
-# computes them (9-14 s of the first end-to-end test's start-up).
+# computes them (docs/performance.md, "Start-up").
 KINEMATICS_CACHE="${XDG_CACHE_HOME:-$HOME/.cache}/agile_cell/kinematics"
 mkdir -p "$KINEMATICS_CACHE" "$ROS_HOME" && ln -sfn "$KINEMATICS_CACHE" "$ROS_HOME/agile_cell"
 # Compiled bytecode goes to a cache of its own, outside the checkout (which stays clean), and
 # outlives the run, even where the environment says not to write any (PYTHONDONTWRITEBYTECODE):
 # some 150 python processes start in a run (every node of every rostest, the pytest workers) and,
-# with no bytecode written, each compiled every module of the project it imported again (importing
-# the knowledge base node took 0.69 CPU-s, 0.37 from the cache). With a prefix Python reads no
-# other bytecode, so the first run also compiles rospy, numpy and the rest once. Each cached file
-# is checked against its source: none is stale.
+# with no bytecode written, each would compile every module of the project it imports again
+# (docs/performance.md, "Start-up"). With a prefix Python reads no other bytecode, so the first
+# run also compiles rospy, numpy and the rest once. Each cached file is checked against its
+# source: none is stale.
 unset PYTHONDONTWRITEBYTECODE
 export PYTHONPYCACHEPREFIX="${XDG_CACHE_HOME:-$HOME/.cache}/agile_cell/pycache"
 # Third-party IPC domains are read in place from the checkout's ../shared (never copied in).
@@ -39,9 +39,9 @@ fi
 
 echo "==================== rostest (ROS wiring) ===================="
 # Two lanes (AGILE_CELL_ROSTEST_LANES=1: one): the end-to-end demo_* tests one after the other in
-# one, the smaller tests in the other (two end-to-end tests at once on 2 cores took longer: 333 s
-# for the rostests against 284 s). Each rostest starts its own master on a free port; their
-# logs and results are per test, so nothing is shared but the CPU.
+# one, the smaller tests in the other (two end-to-end tests at once on 2 cores take longer than
+# one after the other). Each rostest starts its own master on a free port; their logs and results
+# are per test, so nothing is shared but the CPU.
 run_one() {  # run_one NAME: one rostest; writes RESULTS/NAME.result "PASS|FAIL <s> <why>"
   local name="$1" start why
   start=$(date +%s)
@@ -67,8 +67,8 @@ for t in test/rostest/*.test; do
   case "$name" in demo_*) heavy+=("$name") ;; *) light+=("$name") ;; esac
 done
 # demo_agility last in its lane: its gear places have the longest motion searches (a CPU-time
-# budget), so it is the test the other lane's load hurts most (under it a place search took 15 wall
-# s and the place timed out: 21 points instead of 23); by then the light lane has finished.
+# budget), so it is the test the other lane's load hurts most (a place search slowed by it can time
+# out and cost points); by then the light lane has finished.
 ordered=(); for name in "${heavy[@]}"; do [ "$name" = demo_agility.test ] || ordered+=("$name"); done
 for name in "${heavy[@]}"; do [ "$name" = demo_agility.test ] && ordered+=("$name"); done
 heavy=("${ordered[@]}")
