@@ -24,6 +24,9 @@ NOISE_TOPICS: FrozenSet[str] = frozenset({"/rosout", "/rosout_agg", "/clock", "/
 #: services every rospy node (or tf2 listener) offers
 NOISE_SERVICE_SUFFIXES: Tuple[str, ...] = ("/get_loggers", "/set_logger_level", "/tf2_frames")
 NOISE_NODES: FrozenSet[str] = frozenset({"/rosout"})
+#: one colour per publisher, so a reader can follow a node's topics through the crossings
+TOPIC_COLOURS: Tuple[str, ...] = ("#1f5fa8", "#2e8b57", "#8b3a8b", "#b8860b", "#c0392b", "#00838f", "#5d4037",
+                                  "#3949ab", "#6b8e23", "#ad1457", "#37474f")
 #: the action topics of one actionlib action
 ACTION_SUFFIXES: Tuple[str, ...] = ("/goal", "/cancel", "/status", "/feedback", "/result")
 _NODE_IMPORT = re.compile(r"^from (agile_cell\.[\w.]+) import main$", re.M)
@@ -230,7 +233,7 @@ def _node_label(node: LaunchedNode, module: str, services: Sequence[str], unread
 
 def to_dot(graph: Graph, title: str = "") -> str:
     """DOT text of ``graph``: one cluster per package; a topic bundle is an edge (one reader) or a
-    small node with an edge to each reader; service calls are dashed."""
+    small node with an edge to each reader, in its publisher's colour; service calls are dashed."""
     lines = ["digraph architecture {",
              '  graph [rankdir=TB, fontname="Helvetica", fontsize=14, nodesep=0.3, ranksep=0.5, newrank=true, '
              f'labelloc=t, label={_quote(title)}];',
@@ -252,16 +255,20 @@ def to_dot(graph: Graph, title: str = "") -> str:
             lines.append(f"{indent}{_quote(node.name)} [label={label}];")
         if cluster:
             lines.append("  }")
+    names = sorted(node.name for node in graph.nodes)
+    colours = {name: TOPIC_COLOURS[i % len(TOPIC_COLOURS)] for i, name in enumerate(names)}
     for index, ((writers, readers), topics) in enumerate(sorted(graph.topics.items())):
+        colour = colours.get(writers[0], TOPIC_COLOURS[0])
+        pen = f'color="{colour}", fontcolor="{colour}"'
         if len(writers) == 1 and len(readers) == 1:
-            lines.append(f"  {_quote(writers[0])} -> {_quote(readers[0])} [label={_lines(topics)}];")
+            lines.append(f"  {_quote(writers[0])} -> {_quote(readers[0])} [{pen}, label={_lines(topics)}];")
             continue
         bundle = f"topics_{index}"
-        lines.append(f'  {bundle} [shape=plain, style="", fontsize=9, fontcolor="#2a4a6a", label={_lines(topics)}];')
-        lines += [f"  {_quote(w)} -> {bundle} [arrowhead=none];" for w in writers]
-        lines += [f"  {bundle} -> {_quote(r)};" for r in readers]
+        lines.append(f'  {bundle} [shape=plain, style="", fontsize=9, fontcolor="{colour}", label={_lines(topics)}];')
+        lines += [f"  {_quote(w)} -> {bundle} [{pen}, arrowhead=none];" for w in writers]
+        lines += [f"  {bundle} -> {_quote(r)} [{pen}];" for r in readers]
     for (caller, provider), why in sorted(graph.calls.items()):
-        lines.append(f'  {_quote(caller)} -> {_quote(provider)} [style=dashed, constraint=false, color="#b05000", '
-                     f"fontcolor=\"#b05000\", label={_quote('calls: ' + ', '.join(why))}];")
+        lines.append(f'  {_quote(caller)} -> {_quote(provider)} [style=dashed, constraint=false, color="#666666", '
+                     f"fontcolor=\"#666666\", label={_quote('calls: ' + ', '.join(why))}];")
     lines.append("}")
     return "\n".join(lines) + "\n"
