@@ -12,7 +12,7 @@ from pathlib import Path
 
 from agile_cell.viz.architecture import (NOISE_TOPICS, LaunchedNode, SystemState, build_graph, cluster_of,
                                          collapse, node_module, to_dot)
-from agile_cell.viz.architecture_capture import launched_nodes
+from agile_cell.viz.architecture_capture import launched_nodes, parse_options
 
 REPO = Path(__file__).resolve().parents[2]
 SVG = REPO / "docs" / "architecture.svg"
@@ -88,3 +88,8 @@ def test_the_dot_text_renders():
     done = subprocess.run(["dot", "-Tsvg"], input=dot_text.encode(), capture_output=True, timeout=60, check=False)
     assert done.returncode == 0, done.stderr.decode()
     assert b"~update" in done.stdout and b"pkg/knowledge_base" in done.stdout   # its own services as ~name
+
+
+def test_the_command_line_passes_launch_args_on():
+    options = parse_options(["--out", "x.svg", "viz:=false", "__name:=draw"])
+    assert options.launch_args == ["viz:=false"] and options.out == Path("x.svg")

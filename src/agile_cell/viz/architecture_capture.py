@@ -12,17 +12,18 @@ from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import signal
 import socket
 import subprocess
 import sys
 import tempfile
 import time
+import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
 from agile_cell.viz.architecture import LaunchedNode, SystemState, build_graph, node_module, to_dot
-from agile_cell.viz.cli import ros_free_argv
 from agile_cell.viz.errors import VizError
 
 REPO = Path(__file__).resolve().parents[3]
@@ -90,7 +91,9 @@ def capture(launch_path: Path, launch_args: Sequence[str], timeout_s: float
         deadline = time.monotonic() + timeout_s
         while not _answers(master):
             _check(deadline, core, "roscore", scratch)
-        launch = subprocess.Popen(["roslaunch", str(launch_path), *launch_args, "output_dir:=" + str(scratch / "out")],
+        # the demo's outputs (score.log, kpi.json, ...) go to the scratch folder, not the user's
+        outputs = [f"output_dir:={scratch / 'out'}"] if "output_dir" in _declared_args(launch_path) else []
+        launch = subprocess.Popen(["roslaunch", str(launch_path), *launch_args, *outputs],
                                   env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
         wanted = {n.name for n in nodes}
         while not wanted <= SystemState.from_master(master.getSystemState()).nodes():
@@ -102,12 +105,18 @@ def capture(launch_path: Path, launch_args: Sequence[str], timeout_s: float
             latest = SystemState.from_master(master.getSystemState())
             if latest != state:
                 state, settled = latest, time.monotonic()
-        return nodes, state, _private_params(master, sorted(wanted))
+        params = _private_params(master, sorted(wanted))
     finally:
         if launch is not None:
             _stop(launch)
         _stop(core)
         log.close()
+    shutil.rmtree(scratch, ignore_errors=True)  # kept, with its log, only when the capture failed
+    return nodes, state, params
+
+
+def _declared_args(launch_path: Path) -> List[str]:
+    return [arg.get("name", "") for arg in ElementTree.parse(launch_path).getroot().iter("arg")]
 
 
 def _answers(master: object) -> bool:
@@ -134,14 +143,20 @@ def render_svg(dot_text: str, out_svg: Path) -> None:
         raise VizError(f"dot failed: {done.stderr.decode('utf-8', 'replace').strip()[:300]}")
 
 
-def main(argv: Optional[List[str]] = None) -> int:
-    parser = argparse.ArgumentParser(prog="draw_architecture", description=__doc__.split("\n\n")[0])
+def parse_options(argv: Sequence[str]) -> argparse.Namespace:
+    """The command line; ``name:=value`` words are the launch file's args (ROS's ``__x:=`` dropped)."""
+    parser = argparse.ArgumentParser(prog="draw_architecture",
+                                     description="Draw docs/architecture.svg from a running launch file.")
     parser.add_argument("--launch", type=Path, default=REPO / "launch" / "demo.launch")
     parser.add_argument("--out", type=Path, default=REPO / "docs" / "architecture.svg")
     parser.add_argument("--dot", type=Path, help="also write the DOT text here")
     parser.add_argument("--timeout-s", type=float, default=120.0, help="wall s for the nodes to register")
     parser.add_argument("launch_args", nargs="*", help="name:=value arguments of the launch file")
-    options = parser.parse_args(ros_free_argv(sys.argv[1:] if argv is None else argv))
+    return parser.parse_args([word for word in argv if not word.startswith("__")])
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    options = parse_options(sys.argv[1:] if argv is None else argv)
     try:
         nodes, state, params = capture(options.launch, options.launch_args, options.timeout_s)
         modules = {n.name: node_module(REPO / "scripts", n.executable) if n.package == "agile_cell" else ""
