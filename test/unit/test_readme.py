@@ -1,7 +1,8 @@
 """The README's and docs/'s commands are real and their links lead somewhere.
 
 Every ``roslaunch agile_cell X.launch a:=v`` names a launch file that declares those args, every
-``rosrun agile_cell X`` is a script that answers ``--help``, every ``make X`` is a Makefile target;
+``rosrun agile_cell X`` is a script that answers ``--help``, every ``make X`` is a Makefile target,
+every ``python -m agile_cell.X`` is a module of src/;
 every relative link resolves (to a file, and to a heading when it has an anchor); the README stays
 short and no page points at an issue number. (The programs themselves are proven by the
 bootstrap's final check and test_dependencies; the ROSPlan tutorial's service calls run in
@@ -35,7 +36,7 @@ def _commands(text: str) -> List[str]:
     """Command lines of a page (code blocks and inline code), continuation lines joined."""
     blocks = "\n".join(re.findall(r"```(?:bash|sh)?\n(.*?)```", text, flags=re.S)).replace("\\\n", " ")
     lines = [line.split("#")[0].strip() for line in blocks.splitlines()]
-    inline = re.findall(r"`((?:make|rosrun|roslaunch) [^`]+)`", text)
+    inline = re.findall(r"`((?:make|rosrun|roslaunch|python -m) [^`]+)`", text)
     return [line for line in lines + inline if line]
 
 
@@ -78,6 +79,17 @@ def test_rosrun_scripts_answer_help(script):
     assert path.is_file(), f"a page rosruns {script}, which is not in scripts/"
     done = subprocess.run([sys.executable, str(path), "--help"], capture_output=True, text=True, timeout=60)
     assert done.returncode == 0 and "usage" in done.stdout.lower(), done.stderr[-2000:]
+
+
+def _python_modules() -> List[str]:
+    return sorted({m for _, line in _all_commands() for m in re.findall(r"python -m (agile_cell[\w.]*)", line)})
+
+
+@pytest.mark.parametrize("module", _python_modules())
+def test_python_m_commands_name_modules_that_exist(module):
+    path = REPO / "src" / Path(*module.split("."))
+    assert path.with_suffix(".py").is_file() or (path / "__main__.py").is_file(), \
+        f"a page runs python -m {module}, which is not in src/"
 
 
 def test_make_targets_exist():
