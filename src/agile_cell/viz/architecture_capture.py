@@ -2,11 +2,12 @@
 and write the architecture picture (agile_cell.viz.architecture) as SVG.
 
 ``draw_architecture [--launch launch/demo.launch] [--out docs/architecture.svg] [--dot FILE]
-[--timeout-s 120]`` starts ``roscore`` on a free port (so it never meets another run's nodes), then
-``roslaunch`` with its logs and outputs in a scratch folder, waits until every node roslaunch's own
-loader says the file starts is registered and the registrations have settled, reads the master's system state and the nodes'
-parameters, stops both and renders with graphviz ``dot``. The trial starts too (the demo
-supervisor starts it), but only the registrations are read, so a run takes the nodes' start-up.
+[--timeout-s 120] [name:=value ...]`` starts ``roscore`` on a free port (so it never meets another
+run's nodes), then ``roslaunch`` with its logs and outputs in a scratch folder, waits until every
+node roslaunch's own loader says the file starts is registered and the registrations have settled,
+reads the master's system state and the nodes' parameters, stops both and renders with graphviz
+``dot``. The trial starts too (the demo supervisor starts it), but only the registrations are read,
+so a run lasts the nodes' start-up.
 """
 from __future__ import annotations
 
