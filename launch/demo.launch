@@ -15,7 +15,7 @@
   <arg name="replan_planning_time_s" default="1.5" doc="wall s of planning for a replan (time from a failure or change to the new plan)"/>
   <arg name="planner_workers" default="0" doc="parallel planner runs (0 = number of cores)"/>
   <arg name="planner_restart_s" default="0" doc="budget of each planner run, then the next seed (0 = no restarts: where the runs share the cores with the cell, short runs gave no better plan)"/>
-  <arg name="planner_order_search_s" default="1.5" doc="last s of the planning budget the cell's order search (planning.launch's plan_improvers) spends reordering arm work and belt moves, from the constructive plan and then from the best plan (0 = off; it shortens the default trial's plans: README, Plans near a bound)"/>
+  <arg name="planner_order_search_s" default="1.5" doc="last s of the planning budget the cell's order search (planning.launch's plan_improvers) spends reordering arm work and belt moves, from the constructive plan and then from the best plan (0 = off; docs/plans_and_bounds.md)"/>
   <arg name="duration_model" default="$(find agile_cell)/config/duration_model.yaml" doc="calibrated duration factors"/>
   <arg name="seed" default="0" doc="seed of the sensor noise"/>
   <arg name="max_replans" default="10"/>

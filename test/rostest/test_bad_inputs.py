@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""rostest: issue 12's bad inputs against the wired planning system (see bad_inputs.test).
+"""rostest: bad inputs against the wired planning system (see bad_inputs.test).
 
 Every service call has a deadline (a hang fails the test); a refused KB update leaves every instance,
 fact, function, timed literal, goal and the metric as they were.

@@ -1,4 +1,4 @@
-"""The esterel builder before issue 12 (quadratic scans), kept as an oracle: the indexed builder
+"""The plain esterel builder (quadratic scans, as ROSPlan builds), kept as an oracle: the indexed builder
 of agile_cell.planning.esterel must produce the same graphs."""
 from __future__ import annotations
 

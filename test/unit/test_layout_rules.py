@@ -1,4 +1,4 @@
-"""Issue 9's layout rules, checked on the source text: one name per node, one rostest wait, long files say why."""
+"""The layout rules, checked on the source text: one name per node, one rostest wait, long files say why."""
 from __future__ import annotations
 
 import ast

@@ -3,8 +3,8 @@
 :func:`agile_cell.actions.model_source.build_cell_model` needs, for every station, what the arm
 reaches (:func:`agile_cell.kinematics.reach.reachable_places`) and how long its motions take
 (:func:`~agile_cell.kinematics.durations.estimate_durations`). Computing them plans some hundred
-collision-checked motions: about 7 s on one core, which every launch of the knowledge population
-paid before the competition could start. They depend on nothing but the code of
+collision-checked motions, seconds of CPU that every launch of the knowledge population
+would pay before the competition could start. They depend on nothing but the code of
 ``agile_cell.kinematics`` and ``agile_cell.cell`` (the one description of the cell) and the part
 type, so they are stored in a JSON file named by a SHA-256 of exactly those source files: any
 change to the geometry, the kinematics or the motion rules names another file, and a stale

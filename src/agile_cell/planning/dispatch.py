@@ -14,7 +14,7 @@ what the callbacks are given. Differences from ROSPlan, all deliberate:
   waiting out a sensor blackout) fails the dispatch.
 * SUCCEEDED is accepted even if ENABLED was never received.
 * With ``deadline_s`` (see ``dispatch_deadline_s``) the whole dispatch fails once it has run that long,
-  whatever the actions report (issue 12: a dispatch must never block its service call unboundedly).
+  whatever the actions report: a service call that dispatches must never block its caller unboundedly.
   Malformed plans (cycles, NaN or negative durations: ``esterel.graph_defect``, ``plan.plan_defect``)
   are refused by the node before a dispatcher is made.
 """

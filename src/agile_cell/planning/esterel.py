@@ -108,7 +108,7 @@ def _conditions_of(action: ActionLiterals, node_type: int) -> List[Tuple[Atom, b
 
 class _Builder:
     """Builds the graph in O(n log n + E): per-atom and per-fluent indexes of the nodes seen so far
-    replace ROSPlan's scans of every earlier node (issue 12: 200 actions took 1.2 s, 1000 took 13 s).
+    replace ROSPlan's scans of every earlier node, which make the build quadratic in the plan's length.
 
     E is the number of (node, earlier node) pairs that share an atom or fluent in a conflicting role,
     so a plan whose actions all touch one atom still has a quadratic graph: that is its size, not
@@ -285,7 +285,7 @@ def graph_defect(graph: EsterelGraph) -> Optional[str]:
 
     Refused: a node id that is not its index, an edge naming a missing node, an action node without
     its action, a start or duration that is not finite and >= 0, a NaN or negative lower bound, a
-    NaN upper bound, and a cycle (a dispatcher would wait forever for its nodes; issue 12).
+    NaN upper bound, and a cycle (a dispatcher would wait forever for its nodes).
     """
     count = len(graph.nodes)
     for index, node in enumerate(graph.nodes):

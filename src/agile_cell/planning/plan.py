@@ -189,7 +189,7 @@ def parse_plan_text_strict(text: str, source: str = "") -> Plan:
 
     The text may be empty, or hold only blank and ``;`` comment lines: an empty plan (the goal
     already holds; the planner interface then publishes ""). Text with other lines but no action
-    line is not a plan (issue 12: a garbage file gave ``plan_parsed: true`` with 0 actions).
+    line is not a plan: garbage must not read as an empty plan (``plan_parsed: true`` with 0 actions).
 
     Raises:
         PlanParseError: no action line among other text, or a malformed action line.
