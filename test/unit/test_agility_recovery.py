@@ -1,7 +1,7 @@
 """Agility: giving up slots no good part is left for (insufficient products), pure logic."""
 from agile_cell.actions.orders import Slot
 from agile_cell.actions.box_contents import Stray
-from agile_cell.actions.parts import PartRecord
+from agile_cell.actions.part_registry import PartRecord
 from agile_cell.actions.population.knowledge import bridging_slots, good_supply, loosen_strays, short_slots
 from agile_cell.planning.knowledge.items import Fact, UpdateType
 

@@ -2,7 +2,7 @@
 import pytest
 
 from agile_cell.cell import layout
-from agile_cell.cell.parts import part_shape
+from agile_cell.cell.part_types import part_shape
 from agile_cell.gear.markers import CUBE, CYLINDER, cell_markers
 
 IDENTITY = (0.0, 0.0, 0.0, 1.0)

@@ -9,7 +9,7 @@ import os
 
 import pytest
 
-from agile_cell.cell.parts import PART_TYPES, part_shape
+from agile_cell.cell.part_types import PART_TYPES, part_shape
 from agile_cell.kinematics import motion, pick_sweep
 from agile_cell.kinematics.clearance import bin_frame, box_frame_at
 from agile_cell.kinematics.grasp import max_grasp_shift_m, rotation_about_z, translation

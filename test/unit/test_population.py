@@ -11,7 +11,7 @@ from agile_cell.actions.cell_model import BeltModel, CellLayout, Durations
 from agile_cell.actions.errors import PopulationError
 from agile_cell.cell.poses import compose, invert, relative, rotate_vector, rpy_to_quat, yaw_of_quat
 from agile_cell.actions.orders import OrderBook, OrderSpec, ProductSpec, ShipmentSpec
-from agile_cell.actions.parts import PartRegistry, PartSighting, nearest_sighting
+from agile_cell.actions.part_registry import PartRegistry, PartSighting, nearest_sighting
 from agile_cell.actions.population.knowledge import (
     WorldState, add_updates, fact_updates, order_knowledge, part_knowledge, sensed_knowledge,
     sensed_updates, static_knowledge, total_time_metric)

@@ -6,7 +6,7 @@ from agile_cell.actions.box_contents import Stray
 from agile_cell.actions.cell_model import BeltModel
 from agile_cell.actions.model_source import layout_only
 from agile_cell.actions.orders import OrderBook, OrderSpec, ProductSpec, ShipmentSpec, Slot
-from agile_cell.actions.parts import PartRecord
+from agile_cell.actions.part_registry import PartRecord
 from agile_cell.actions.population import orders_intake
 from agile_cell.actions.population.knowledge import WorldState
 from agile_cell.actions.population.policy import (STUCK_AFTER_PLACES, BeltBackward, GiveUpReason, HeldPartStuck,

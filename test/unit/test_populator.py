@@ -10,7 +10,7 @@ from agile_cell.actions.cell_model import Durations
 from agile_cell.actions.errors import PopulationError
 from agile_cell.actions.model_source import layout_only
 from agile_cell.actions.orders import OrderSpec, ProductSpec, ShipmentSpec
-from agile_cell.actions.parts import PartSighting
+from agile_cell.actions.part_registry import PartSighting
 from agile_cell.actions.population.box_reader import BoxesRead
 from agile_cell.actions.population.policy import Event, Level, Note
 from agile_cell.actions.population.populator import Populator

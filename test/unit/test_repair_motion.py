@@ -17,7 +17,7 @@ import pytest
 from agile_cell.actions.duration_model import ACTION_KINDS, DurationModel, duration_kind, load_duration_model
 from agile_cell.actions.model_source import build_cell_model
 from agile_cell.cell import layout, naming
-from agile_cell.cell.parts import part_shape
+from agile_cell.cell.part_types import part_shape
 from agile_cell.kinematics import arm_poses, clearance, discard as discard_motion, grasp as grasp_math, motion, ur10
 from agile_cell.kinematics.durations import TAKE_SAMPLE_XY_IN_BOX
 from agile_cell.kinematics.pick_grasps import grasp_shifts

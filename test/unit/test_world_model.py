@@ -1,7 +1,7 @@
 """The population's CellModel message: plain types -> message -> plain types is lossless."""
 from agile_cell.actions.messages import cell_model_msg, world_model_of
 from agile_cell.actions.orders import Slot
-from agile_cell.actions.parts import PartRecord
+from agile_cell.actions.part_registry import PartRecord
 from agile_cell.actions.world_model import BoxInfo, WorldModel
 
 

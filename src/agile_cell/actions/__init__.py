@@ -9,7 +9,7 @@
 
 Shared by them, here: :mod:`cell_model` (the planning model of the cell: stations, belt
 offsets, durations), :mod:`model_source` (that model from ``agile_cell.cell`` and the
-kinematics), :mod:`duration_model`, :mod:`parts` (sensed-part registry), :mod:`orders` (slots,
+kinematics), :mod:`duration_model`, :mod:`part_registry` (sensed-part registry), :mod:`orders` (slots,
 box assignment), :mod:`sensing` (camera images -> parts and box contents), :mod:`world_model`
 (the latched ``/knowledge_population/cell_model`` topic's content), :mod:`messages` (message <-> plain
 types), :mod:`cell_io` (the cell's topics, services and TF), :mod:`errors`.

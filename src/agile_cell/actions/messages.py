@@ -10,7 +10,7 @@ from geometry_msgs.msg import Pose as PoseMsg
 
 from agile_cell.actions.box_contents import Stray
 from agile_cell.actions.orders import OrderSpec, ProductSpec, ShipmentSpec, Slot
-from agile_cell.actions.parts import PartRecord
+from agile_cell.actions.part_registry import PartRecord
 from agile_cell.actions.sensing import CameraView
 from agile_cell.actions.world_model import BoxInfo, WorldModel
 from agile_cell.cell.poses import Pose

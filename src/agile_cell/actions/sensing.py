@@ -14,7 +14,7 @@ from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Set, Tuple
 from agile_cell.cell.poses import (Pose, compose, distance, planar_distance, relative,
                                    yaw_difference)
 from agile_cell.actions.orders import Slot
-from agile_cell.actions.parts import PartSighting
+from agile_cell.actions.part_registry import PartSighting
 from agile_cell.cell import layout as cell_layout
 from agile_cell.cell.pose_rules import DISTANCE_THRESHOLD_M, MAX_PART_TILT_RAD
 from agile_cell.cell.poses import rotate_vector

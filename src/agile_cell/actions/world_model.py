@@ -17,7 +17,7 @@ from typing import Mapping, Optional, Tuple
 
 from agile_cell.actions.box_contents import Stray
 from agile_cell.actions.orders import Slot
-from agile_cell.actions.parts import PartRecord
+from agile_cell.actions.part_registry import PartRecord
 
 CELL_MODEL_TOPIC = "/knowledge_population/cell_model"
 HELD_TYPE_TOPIC = "/cell_actions/held_type"

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from typing import List, Sequence, Tuple
 
-from agile_cell.cell.parts import part_shape
+from agile_cell.cell.part_types import part_shape
 
 Point = Tuple[float, float]
 CIRCLE_SIDES = 24

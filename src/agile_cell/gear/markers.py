@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from typing import List, Mapping, Tuple
 
 from agile_cell.cell import layout
-from agile_cell.cell.parts import part_shape
+from agile_cell.cell.part_types import part_shape
 from agile_cell.cell.poses import Pose, Quat, Vec3, rotate_vector
 
 WORLD_FRAME = "world"

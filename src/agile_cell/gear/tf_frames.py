@@ -23,7 +23,7 @@ from tf2_msgs.msg import TFMessage
 from agile_cell.gear.conversions import (WORLD_FRAME, camera_model_transforms, frame_name,
                                          transform_msg)
 from agile_cell.gear.publishers import Images, sync_publisher
-from agile_cell.cell import ur10
+from agile_cell.cell import ur10_spec
 from agile_cell.gear.timing import PeriodicSchedule
 from agile_cell.sim.cell import Cell
 
@@ -47,7 +47,7 @@ class CellTf:
         poses.update(self.cell.sensor_poses())
         transforms = [transform_msg(WORLD_FRAME, frame_name(name), xyz, quat, stamp_s)
                       for name, (xyz, quat) in poses.items()]
-        transforms.append(transform_msg(WORLD_FRAME, ur10.RAIL_ROOT_LINK, ur10.RAIL_ORIGIN_XYZ,
+        transforms.append(transform_msg(WORLD_FRAME, ur10_spec.RAIL_ROOT_LINK, ur10_spec.RAIL_ORIGIN_XYZ,
                                         (0.0, 0.0, 0.0, 1.0), stamp_s))
         return transforms
 

@@ -1,7 +1,7 @@
-"""Suction grasps in plain numpy: part sizes (``cell.parts``), pose conversions, where the cup
+"""Suction grasps in plain numpy: part sizes (``cell.part_types``), pose conversions, where the cup
 goes on a part, and how a held part sits on the cup (:class:`GraspOffset`).
 
-Frames (as in :mod:`agile_cell.cell.parts` and :mod:`agile_cell.kinematics.ur10`):
+Frames (as in :mod:`agile_cell.cell.part_types` and :mod:`agile_cell.kinematics.ur10`):
 
 * a part's frame is the centre of its bottom face, z along the part's axis (up when it lies
   as spawned); its top face is ``height_m`` along that z;
@@ -18,9 +18,9 @@ from typing import Sequence, Tuple, Union
 
 import numpy as np
 
-from agile_cell.cell.parts import PartShape, UnknownPartType, part_shape
+from agile_cell.cell.part_types import PartShape, UnknownPartType, part_shape
 from agile_cell.cell.poses import Quat
-from agile_cell.cell.ur10 import SUCTION_CUP_RADIUS_M
+from agile_cell.cell.ur10_spec import SUCTION_CUP_RADIUS_M
 
 Pose = Tuple[Sequence[float], Sequence[float]]
 PoseLike = Union[np.ndarray, Pose]
@@ -40,7 +40,7 @@ RELEASE_HEIGHT_M = 0.005
 
 
 def part_size(part_type: str) -> PartShape:
-    """The shape of ``part_type`` (``cell.parts``); raises MotionError for an unknown type."""
+    """The shape of ``part_type`` (``cell.part_types``); raises MotionError for an unknown type."""
     try:
         return part_shape(part_type)
     except UnknownPartType as error:

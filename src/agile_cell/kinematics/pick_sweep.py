@@ -22,7 +22,7 @@ from typing import List, Optional, Sequence, Tuple
 import numpy as np
 
 from agile_cell.cell import layout
-from agile_cell.cell.parts import PART_TYPES, part_shape
+from agile_cell.cell.part_types import PART_TYPES, part_shape
 from agile_cell.kinematics import motion
 from agile_cell.kinematics.clearance import bin_frame, box_frame_at
 from agile_cell.kinematics.grasp import MotionError, rotation_about_z, translation

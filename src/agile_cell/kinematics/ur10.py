@@ -1,6 +1,6 @@
 """UR10 kinematics on the cell's linear rail, in plain numpy (no ROS, no PyBullet).
 
-The arm's numbers (DH, joint names and limits, the cup) are :mod:`agile_cell.cell.ur10`'s,
+The arm's numbers (DH, joint names and limits, the cup) are :mod:`agile_cell.cell.ur10_spec`'s,
 re-exported here. Frames follow the URDF written from the same numbers:
 
 * ``base_link`` is the standard UR Denavit-Hartenberg base frame (z up, the arm
@@ -23,12 +23,12 @@ from typing import List, Optional, Sequence
 import numpy as np
 
 from agile_cell.cell import layout
-from agile_cell.cell.ur10 import (A2, A3, ARM_JOINT_NAMES, BASE_YAW_RAD, D1, D4, D5, D6, DH_A, DH_ALPHA, DH_D,
+from agile_cell.cell.ur10_spec import (A2, A3, ARM_JOINT_NAMES, BASE_YAW_RAD, D1, D4, D5, D6, DH_A, DH_ALPHA, DH_D,
                                   JOINT_NAMES, RAIL_JOINT_NAME, RAIL_ORIGIN_XYZ, SUCTION_CUP_LENGTH_M,
                                   SUCTION_CUP_RADIUS_M, TOOL0_TO_SUCTION_FACE_M, TWO_PI)  # re-exported
-from agile_cell.cell import ur10 as _arm
+from agile_cell.cell import ur10_spec as _arm
 
-# The limits of ``cell.ur10`` as numpy arrays (rail first), and the six arm joints' alone.
+# The limits of ``cell.ur10_spec`` as numpy arrays (rail first), and the six arm joints' alone.
 LOWER_LIMITS = np.array(_arm.LOWER_LIMITS)
 UPPER_LIMITS = np.array(_arm.UPPER_LIMITS)
 VELOCITY_LIMITS = np.array(_arm.VELOCITY_LIMITS)

@@ -23,11 +23,11 @@ from typing import Dict, List, Optional, Sequence, Tuple
 import numpy as np
 import pybullet as p
 
-from agile_cell.cell import ur10
+from agile_cell.cell import ur10_spec
 from agile_cell.sim.errors import CommandError, SimError
 from agile_cell.sim.robot_urdf import EFFORT_LIMITS, SUCTION_LINK, TOOL0_LINK, URDF_PATH
 
-JOINT_NAMES: Tuple[str, ...] = ur10.JOINT_NAMES
+JOINT_NAMES: Tuple[str, ...] = ur10_spec.JOINT_NAMES
 # Rail centred, arm folded over the rail facing the bins, suction cup pointing down.
 HOME_POSITIONS: Tuple[float, ...] = (0.0, 0.0, -2.2, 2.3, -math.pi / 2 - 0.1, -math.pi / 2, 0.0)
 
@@ -168,7 +168,7 @@ def smooth_move_points(start: Sequence[float], goal: Sequence[float],
         raise CommandError(f"speed_fraction must be in (0, 1], got {speed_fraction}")
     delta = np.abs(np.asarray(goal, dtype=float) - np.asarray(start, dtype=float))
     # A rest-to-rest cubic peaks at 1.5 times its mean speed.
-    duration_s = max(1.5 * float(np.max(delta / (np.asarray(ur10.VELOCITY_LIMITS) * REFERENCE_SPEED_FRACTION)))
+    duration_s = max(1.5 * float(np.max(delta / (np.asarray(ur10_spec.VELOCITY_LIMITS) * REFERENCE_SPEED_FRACTION)))
                      / speed_fraction, _MIN_SEGMENT_S)
     return [TrajectoryPoint(duration_s, tuple(float(v) for v in goal), (0.0,) * len(JOINT_NAMES))]
 
@@ -183,7 +183,7 @@ class Ur10OnRail:
 
     JOINT_NAMES: Tuple[str, ...] = JOINT_NAMES
 
-    def __init__(self, client: int, base_xyz: Sequence[float] = ur10.RAIL_ORIGIN_XYZ, urdf_path: str = URDF_PATH, home_positions: Sequence[float] = HOME_POSITIONS) -> None:
+    def __init__(self, client: int, base_xyz: Sequence[float] = ur10_spec.RAIL_ORIGIN_XYZ, urdf_path: str = URDF_PATH, home_positions: Sequence[float] = HOME_POSITIONS) -> None:
         self.client = client
         self.base_xyz = tuple(float(v) for v in base_xyz)
         self.body_id = p.loadURDF(urdf_path, self.base_xyz, (0.0, 0.0, 0.0, 1.0), useFixedBase=True,
@@ -204,9 +204,9 @@ class Ur10OnRail:
                          contactStiffness=SUCTION_CUP_STIFFNESS_N_PER_M, contactDamping=SUCTION_CUP_DAMPING_N_S_PER_M,
                          lateralFriction=SUCTION_CUP_FRICTION, physicsClientId=client)
         self._name_to_slot = {name: slot for slot, name in enumerate(JOINT_NAMES)}
-        self._lower, self._upper = np.array(ur10.LOWER_LIMITS), np.array(ur10.UPPER_LIMITS)
-        self._speed_limits = np.asarray(ur10.VELOCITY_LIMITS) * REFERENCE_SPEED_FRACTION
-        self._motor_speed_limits = np.asarray(ur10.VELOCITY_LIMITS) * MOTOR_SPEED_FRACTION
+        self._lower, self._upper = np.array(ur10_spec.LOWER_LIMITS), np.array(ur10_spec.UPPER_LIMITS)
+        self._speed_limits = np.asarray(ur10_spec.VELOCITY_LIMITS) * REFERENCE_SPEED_FRACTION
+        self._motor_speed_limits = np.asarray(ur10_spec.VELOCITY_LIMITS) * MOTOR_SPEED_FRACTION
         self._lower_values, self._upper_values = self._lower.tolist(), self._upper.tolist()
         self._motor_speed_values: List[float] = self._motor_speed_limits.tolist()
         self._plans: List[_Plan] = []

@@ -15,7 +15,7 @@ import xml.etree.ElementTree as ElementTree
 from dataclasses import dataclass
 from typing import Dict, List, Optional, Sequence, Tuple
 
-from agile_cell.cell import layout, ur10
+from agile_cell.cell import layout, ur10_spec
 from agile_cell.cell.poses import Vec3
 
 URDF_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "urdf", "ur10_rail.urdf")
@@ -65,7 +65,7 @@ def _along_z(z_from: float, z_to: float, radius: float) -> Shape:
 
 def link_specs() -> List[LinkSpec]:
     """Every link, root first, in the joint order of :func:`joint_specs`."""
-    d4, d5 = ur10.D4, ur10.D5
+    d4, d5 = ur10_spec.D4, ur10_spec.D5
     grey, blue, dark = (0.7, 0.7, 0.7), (0.35, 0.55, 0.85), (0.2, 0.2, 0.2)
     return [
         LinkSpec(RAIL_LINK, 100.0, (Shape((0.0, 0.0, -0.1), (0.0, 0.0, 0.0), box=(0.2, RAIL_LENGTH_M, 0.1)),),
@@ -75,14 +75,14 @@ def link_specs() -> List[LinkSpec]:
         LinkSpec("shoulder_link", 7.778, (_along_z(-0.08, 0.08, 0.075),
                                           Shape((0.0, 0.0, 0.0), (HALF_PI, 0.0, 0.0), cylinder=(0.075, 0.18))),
                  blue),
-        LinkSpec("upper_arm_link", 12.93, (_along_x(0.0, ur10.A2, 0.06),), grey),
-        LinkSpec("forearm_link", 3.87, (_along_x(0.0, ur10.A3, 0.045), Shape(
+        LinkSpec("upper_arm_link", 12.93, (_along_x(0.0, ur10_spec.A2, 0.06),), grey),
+        LinkSpec("forearm_link", 3.87, (_along_x(0.0, ur10_spec.A3, 0.045), Shape(
             (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), cylinder=(0.055, 0.12))), blue),
         LinkSpec("wrist_1_link", 1.96, (_along_z(-d4, 0.04, 0.045),), grey),
         LinkSpec("wrist_2_link", 1.96, (_along_z(-d5, 0.045, 0.045),), blue),
         LinkSpec("wrist_3_link", 0.202, (_along_z(-0.045, 0.0, 0.045),), grey),
         LinkSpec(TOOL0_LINK, 0.01, (), grey),
-        LinkSpec(SUCTION_LINK, 0.1, (_along_z(-ur10.SUCTION_CUP_LENGTH_M, 0.0, ur10.SUCTION_CUP_RADIUS_M),),
+        LinkSpec(SUCTION_LINK, 0.1, (_along_z(-ur10_spec.SUCTION_CUP_LENGTH_M, 0.0, ur10_spec.SUCTION_CUP_RADIUS_M),),
                  dark),
     ]
 
@@ -106,14 +106,14 @@ class JointSpec:
 
 def joint_specs() -> List[JointSpec]:
     """The rail joint, the six UR10 joints (DH-derived origins) and the two fixed tool joints."""
-    lower, upper, speed = ur10.LOWER_LIMITS, ur10.UPPER_LIMITS, ur10.VELOCITY_LIMITS
-    d, a, alpha = ur10.DH_D, ur10.DH_A, ur10.DH_ALPHA
+    lower, upper, speed = ur10_spec.LOWER_LIMITS, ur10_spec.UPPER_LIMITS, ur10_spec.VELOCITY_LIMITS
+    d, a, alpha = ur10_spec.DH_D, ur10_spec.DH_A, ur10_spec.DH_ALPHA
     # The rail runs along world +y whatever the base yaw (the axis is given in the child frame).
-    rail_axis = _clean((math.sin(ur10.BASE_YAW_RAD), math.cos(ur10.BASE_YAW_RAD), 0.0))
-    joints = [JointSpec(ur10.RAIL_JOINT_NAME, "prismatic", RAIL_LINK, "base_link", (0.0, 0.0, 0.0),
-                        (0.0, 0.0, ur10.BASE_YAW_RAD), rail_axis,
+    rail_axis = _clean((math.sin(ur10_spec.BASE_YAW_RAD), math.cos(ur10_spec.BASE_YAW_RAD), 0.0))
+    joints = [JointSpec(ur10_spec.RAIL_JOINT_NAME, "prismatic", RAIL_LINK, "base_link", (0.0, 0.0, 0.0),
+                        (0.0, 0.0, ur10_spec.BASE_YAW_RAD), rail_axis,
                         float(lower[0]), float(upper[0]), float(speed[0]), EFFORT_LIMITS[0])]
-    for i, name in enumerate(ur10.ARM_JOINT_NAMES):
+    for i, name in enumerate(ur10_spec.ARM_JOINT_NAMES):
         # Origin = Tx(a_{i-1}) Rx(alpha_{i-1}) Tz(d_i): the previous DH tail, then this joint's offset.
         prev_a = a[i - 1] if i > 0 else 0.0
         prev_alpha = alpha[i - 1] if i > 0 else 0.0
@@ -125,7 +125,7 @@ def joint_specs() -> List[JointSpec]:
     joints.append(JointSpec("wrist_3_link-tool0_fixed_joint", "fixed", "wrist_3_link", TOOL0_LINK,
                             (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)))
     joints.append(JointSpec("vacuum_gripper_joint", "fixed", TOOL0_LINK, SUCTION_LINK,
-                            (0.0, 0.0, ur10.TOOL0_TO_SUCTION_FACE_M), (0.0, 0.0, 0.0)))
+                            (0.0, 0.0, ur10_spec.TOOL0_TO_SUCTION_FACE_M), (0.0, 0.0, 0.0)))
     return joints
 
 

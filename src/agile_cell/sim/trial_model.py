@@ -20,7 +20,7 @@ from collections import Counter
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Tuple
 
-from agile_cell.cell.parts import PART_TYPES
+from agile_cell.cell.part_types import PART_TYPES
 from agile_cell.cell.poses import Quat, Vec3, rpy_to_quat
 from agile_cell.sim.part_moves import PartMove
 

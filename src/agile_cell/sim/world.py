@@ -7,7 +7,7 @@ Frames (world, metres):
 * box frame ``shipping_box_K``: centre of the base's top surface, x across the belt, y along
   the belt, z up. The box body's PyBullet base pose *is* this frame (its inertial frame sits
   there too), so ``getBasePositionAndOrientation(box)`` returns the box frame directly.
-* part frame: centre of the part's bottom face (see :mod:`agile_cell.sim.parts`).
+* part frame: centre of the part's bottom face (see :mod:`agile_cell.sim.part_bodies`).
 
 Nothing is spawned after construction; :meth:`World.remove_box` (the drone) and
 :meth:`World.teleport_part` (the drop challenge) are the only non-physical moves.
@@ -21,7 +21,7 @@ import pybullet as p
 
 from agile_cell.cell import layout
 from agile_cell.cell.poses import Pose, Quat, Vec3
-from agile_cell.sim import parts
+from agile_cell.sim import part_bodies
 from agile_cell.sim.errors import SimError
 
 
@@ -76,7 +76,7 @@ class PartBody:
     name: str
     type: str
     body_id: int
-    shape: parts.PartShape
+    shape: part_bodies.PartShape
 
 
 def connect(gui: bool = False, physics_dt_s: float = 0.001) -> int:
@@ -273,14 +273,14 @@ class World:
         """
         if name in self.parts or name in self.removed_parts:
             raise SimError(f"duplicate part name '{name}'")
-        body = parts.create_part_body(self.client, part_type, frame_xyz, quat)
+        body = part_bodies.create_part_body(self.client, part_type, frame_xyz, quat)
         # A part at rest sleeps (Bullet: under ~0.1 m/s for 2 s): the engine skips it until a
         # moving body touches it (the arm, a box, another part) and wakes it. Most parts rest in
         # the bins most of the time; this halves the cost of a physics step. Whatever moves a
         # part without touching it wakes it first (Conveyor.apply).
         p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING,
                          physicsClientId=self.client)
-        part = PartBody(name, part_type, body, parts.part_shape(part_type))
+        part = PartBody(name, part_type, body, part_bodies.part_shape(part_type))
         self.parts[name] = part
         self._part_by_body[body] = part
 
@@ -310,7 +310,7 @@ class World:
         """World pose of a part frame."""
         part = self._part(name)
         xyz, quat = p.getBasePositionAndOrientation(part.body_id, physicsClientId=self.client)
-        return parts.part_frame_pose(xyz, quat, part.shape)
+        return part_bodies.part_frame_pose(xyz, quat, part.shape)
 
     def box_pose(self, name: str) -> Pose:
         """World pose of a box frame."""
@@ -400,7 +400,7 @@ class World:
     def teleport_part(self, name: str, frame_xyz: Sequence[float], quat: Sequence[float]) -> None:
         """Put a part frame at a world pose, at rest (ARIAC's drop challenge)."""
         part = self._part(name)
-        com_xyz, com_quat = parts.body_pose_for_part_frame(frame_xyz, quat, part.shape)
+        com_xyz, com_quat = part_bodies.body_pose_for_part_frame(frame_xyz, quat, part.shape)
         p.resetBasePositionAndOrientation(part.body_id, com_xyz, com_quat,
                                           physicsClientId=self.client)
         p.resetBaseVelocity(part.body_id, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)

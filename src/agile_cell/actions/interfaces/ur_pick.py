@@ -22,7 +22,7 @@ from agile_cell.actions.interfaces.suction import grasp_and_lift
 from agile_cell.actions.interfaces.action_base import ActionHandler, HeldPart, SharedCell, StopFn
 from agile_cell.actions.cell_io import now_s
 from agile_cell.actions.errors import ActionCancelled, ActionFailure
-from agile_cell.actions.parts import PartRecord, nearest_sighting
+from agile_cell.actions.part_registry import PartRecord, nearest_sighting
 from agile_cell.actions.sensing import bin_sightings
 from agile_cell.actions.sensor_silence import Located, PoseSource, locate
 from agile_cell.kinematics.grasp import MotionError

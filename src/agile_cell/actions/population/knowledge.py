@@ -28,7 +28,7 @@ from agile_cell.actions.cell_model import BeltModel, CellLayout, Durations
 from agile_cell.actions.box_contents import Stray
 from agile_cell.actions.errors import PopulationError
 from agile_cell.actions.orders import Slot
-from agile_cell.actions.parts import PartRecord
+from agile_cell.actions.part_registry import PartRecord
 from agile_cell.planning.knowledge.items import Fact, FunctionValue, Instance, Update, UpdateType
 from agile_cell.planning.pddl.model import Metric, Special
 

@@ -20,7 +20,7 @@ from typing import Callable, Dict, Iterable, List, Mapping, Optional, Sequence, 
 from agile_cell.actions.box_contents import Stray
 from agile_cell.actions.cell_model import BeltModel
 from agile_cell.actions.orders import Slot
-from agile_cell.actions.parts import PartRecord
+from agile_cell.actions.part_registry import PartRecord
 from agile_cell.actions.population.exclusions import PlaceExclusions
 from agile_cell.actions.population.knowledge import (WorldState, add_updates, backward_moves, good_supply,
                                                      loosen_strays, needs_backward_moves, removal_updates,

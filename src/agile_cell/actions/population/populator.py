@@ -13,7 +13,7 @@ from typing import Callable, Dict, Iterable, List, Mapping, Optional, Protocol, 
 from agile_cell.actions.cell_model import BeltModel, CellLayout, Durations
 from agile_cell.actions.errors import PopulationError
 from agile_cell.actions.orders import OrderBook, OrderSpec, Slot
-from agile_cell.actions.parts import PartRecord, PartRegistry
+from agile_cell.actions.part_registry import PartRecord, PartRegistry
 from agile_cell.actions.population import orders_intake, reports
 from agile_cell.actions.population.knowledge import (
     DYNAMIC_PREDICATES, WorldState, add_updates, in_bin_changes, part_knowledge, sensed_knowledge, sensed_updates,

@@ -11,7 +11,7 @@ from agile_cell.actions.duration_model import load_duration_model
 from agile_cell.actions.kinematics_cache import CacheOutcome, kinematic_facts
 from agile_cell.actions.model_source import NOMINAL_PART, build_cell_model
 from agile_cell.actions.orders import OrderBook
-from agile_cell.actions.parts import PartRegistry
+from agile_cell.actions.part_registry import PartRegistry
 from agile_cell.actions.population.config import KnowledgePopulationConfig
 from agile_cell.actions.world_model import BoxInfo, WorldModel
 from agile_cell.cell import naming

@@ -9,7 +9,7 @@ import rospy
 from agile_cell.actions.cell_io import CellIO
 from agile_cell.actions.cell_model import CellLayout
 from agile_cell.actions.errors import PopulationError
-from agile_cell.actions.parts import PartSighting
+from agile_cell.actions.part_registry import PartSighting
 from agile_cell.actions.population.box_reader import BoxReader
 from agile_cell.actions.sensing import bin_sightings
 

@@ -17,7 +17,7 @@ from typing import AbstractSet, Dict, FrozenSet, List, Mapping, Optional, Sequen
 import rospy
 from std_msgs.msg import String
 
-from agile_cell.actions.parts import PartRegistry, PartSighting
+from agile_cell.actions.part_registry import PartRegistry, PartSighting
 from agile_cell.actions.population.box_reader import BoxesRead
 from agile_cell.actions.population.running_actions import RunningActions
 from agile_cell.actions.population.divergence import (BIN_KINDS, Divergence, DivergenceConfirmer,

@@ -5,7 +5,7 @@ Frame convention: a part's *frame* is the centre of its bottom face, z along the
 surface has frame z = surface z, so an order pose ``xyz: [x, y, 0]`` in the box frame means
 "lying on the box base at x, y".
 
-The simulator builds its bodies from this table (``sim.parts``), the motion planner its grasps
+The simulator builds its bodies from this table (``sim.part_bodies``), the motion planner its grasps
 and clearance spheres (``kinematics.grasp``) and the trial loader its checks (``sim.trial``).
 """
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The five ARIAC product shapes (the table in ``agile_cell.cell.parts``) as PyBullet bodies.
+"""The five ARIAC product shapes (the table in ``agile_cell.cell.part_types``) as PyBullet bodies.
 
 Frame convention: a part's *frame* is the centre of its bottom face, z along the part's axis
 (up when it lies as spawned). A part resting on a surface therefore has frame z = surface z,
@@ -15,8 +15,8 @@ from typing import Sequence, Tuple
 
 import pybullet as p
 
-from agile_cell.cell.parts import PartShape, UnknownPartType
-from agile_cell.cell.parts import part_shape as _cell_part_shape
+from agile_cell.cell.part_types import PartShape, UnknownPartType
+from agile_cell.cell.part_types import part_shape as _cell_part_shape
 from agile_cell.cell.poses import Quat, Vec3
 from agile_cell.sim.errors import SimError
 
@@ -27,7 +27,7 @@ MARK_SIZE_M = 0.008
 
 
 def part_shape(part_type: str) -> PartShape:
-    """The shape of ``part_type`` (``cell.parts``); raises SimError for an unknown type."""
+    """The shape of ``part_type`` (``cell.part_types``); raises SimError for an unknown type."""
     try:
         return _cell_part_shape(part_type)
     except UnknownPartType as error:
