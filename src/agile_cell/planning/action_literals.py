@@ -15,6 +15,7 @@ from agile_cell.planning.errors import PddlError, PlanningError, ValidationError
 from agile_cell.planning.pddl.grounding import expr_reads, ground
 from agile_cell.planning.pddl.model import (And, Assign, Atom, Comparison, Domain, DurationConstraint, FluentRef,
                                             Formula, Imply, Not, Or, Quantified)
+from agile_cell.planning.pddl.operators import assign as updated_value
 from agile_cell.planning.pddl.state import State, evaluate
 
 TIMES = ("start", "all", "end")
@@ -166,19 +167,8 @@ def apply_effects(state: State, action: ActionLiterals, time: str, duration_s: f
     state.facts.difference_update(action.dels.get(time, ()))
     state.facts.update(action.adds.get(time, ()))
     for assign, value in values:
-        current = state.fluents.get(assign.fluent)
-        if assign.op == "assign":
-            state.fluents[assign.fluent] = value
-            continue
-        if current is None:
-            raise PlanActionError(f"{assign.op} of the undefined fluent ({assign.fluent.name} ...)")
-        if assign.op == "increase":
-            state.fluents[assign.fluent] = current + value
-        elif assign.op == "decrease":
-            state.fluents[assign.fluent] = current - value
-        elif assign.op == "scale-up":
-            state.fluents[assign.fluent] = current * value
-        elif assign.op == "scale-down" and value != 0:
-            state.fluents[assign.fluent] = current / value
-        else:
-            raise PlanActionError(f"cannot apply {assign.op} by {value} to ({assign.fluent.name} ...)")
+        try:
+            state.fluents[assign.fluent] = updated_value(assign.op, state.fluents.get(assign.fluent), value)
+        except ValidationError as error:
+            raise PlanActionError(f"effect on ({assign.fluent.name} ...) of ({action.name} "
+                                  f"{' '.join(action.args)}): {error}") from error
