@@ -1,4 +1,5 @@
-"""The layout rules, checked on the source text: one name per node, one rostest wait, long files say why."""
+"""The layout rules, checked on the source text: one name per node, one rostest wait, small files,
+no project history in the code."""
 from __future__ import annotations
 
 import ast
@@ -11,7 +12,10 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 SRC = ROOT / "src"
 MAX_LINES = 600
-LONG_FILE_REASON = "# Over 600 lines: "
+#: a node module only wires ROS to pure code, so it stays short
+MAX_NODE_MODULE_LINES = 300
+#: history belongs in CHANGELOG.md and commit messages; a comment says why the code is as it is
+HISTORY = re.compile(r"\bissue [0-9]+|\bas before\b", re.I)
 ROSPLAN_PREFIX = "rosplan_"   # ROSPlan's nodes keep ROSPlan's names: script X runs node rosplan_X
 #: rostest nodes written as outside clients would be (no project code, not even the test helpers), and why
 STANDALONE_CLIENTS = {"test_ariac_client.py": "an ARIAC 2018 team's client: rospy and ARIAC's messages only"}
@@ -88,8 +92,23 @@ def test_rostests_share_one_wait_for():
     assert copies == []
 
 
-def test_files_over_600_lines_say_why_at_their_top():
-    for path in sorted(SRC.rglob("*.py")):
-        lines = path.read_text().splitlines()
-        if len(lines) > MAX_LINES:
-            assert lines[0].startswith(LONG_FILE_REASON), f"{path.relative_to(ROOT)}: {len(lines)} lines"
+def test_no_source_file_is_over_600_lines():
+    long_files = [f"{path.relative_to(ROOT)}: {count} lines" for path in sorted(SRC.rglob("*.py"))
+                  if (count := len(path.read_text().splitlines())) > MAX_LINES]
+    assert long_files == []
+
+
+def test_node_modules_only_wire():
+    long_nodes = [f"{path.relative_to(ROOT)}: {count} lines" for path in sorted(SRC.rglob("*_node.py"))
+                  if (count := len(path.read_text().splitlines())) > MAX_NODE_MODULE_LINES]
+    assert long_nodes == []
+
+
+def test_code_carries_no_project_history():
+    folders = [SRC, ROOT / "scripts", ROOT / "test", ROOT / "launch"]
+    found = [f"{path.relative_to(ROOT)}:{number}: {line.strip()}"
+             for folder in folders for path in sorted(folder.rglob("*")) if path.is_file()
+             and path.suffix in ("", ".py", ".sh", ".launch", ".test")
+             for number, line in enumerate(path.read_text(errors="replace").splitlines(), 1)
+             if HISTORY.search(line)]
+    assert found == []
