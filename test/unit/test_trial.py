@@ -286,7 +286,7 @@ def test_models_to_spawn_are_placed_in_their_bins_named_as_gear_names_them():
 
 
 @pytest.mark.parametrize("frame, pose, problem", [
-    ("shipping_box_0::box_base", "{xyz: [0, 0, 0.1]}", "binN::link"),
+    ("conveyor_belt::conveyor_belt_fixed", "{xyz: [0, 0, 0.1]}", "binN::link"),
     ("world", "{xyz: [0.5, 0.0, 1.0]}", "over no bin"),
     ("bin3::link", "{xyz: [0, 0, -0.1]}", "below the floor"),
 ])
@@ -457,8 +457,6 @@ def test_invalid_trials_raise_trial_error_with_the_dotted_key(text, key):
 @pytest.mark.parametrize("text, key", [
     ("models_to_spawn: {bin2::link: {models: {r: {type: piston_rod_part, pose: {xyz: [0, 0, 0.1]}}}}}\n",
      "models_to_spawn"),
-    ("options: {fill_demo_shipment: true}\n", "options.fill_demo_shipment"),
-    ("options: {start_box_at_belt_center: true}\n", "options.start_box_at_belt_center"),
     (ORDER_HEAD + "    products: {p1: {type: gear_part, pose: {xyz: [0.3, 0, 0]}}}\n",
      "orders.order_0.products.p1.pose.xyz"),
     (ORDER_HEAD + "    products: {p1: {type: gear_part, pose: {}}, p2: {type: gear_part, pose: {}}}\n",

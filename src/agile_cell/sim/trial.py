@@ -37,9 +37,9 @@ from agile_cell.sim.gear_naming import py2_ranks
 from agile_cell.sim.part_moves import parse_part_moves
 from agile_cell.sim.trial_bins import grid_to_bin, parse_models_over_bins, parse_models_to_spawn, place_parts
 from agile_cell.sim.trial_checks import DuplicateKeyError, StrictLoader, TrialChecks, describe, join
-from agile_cell.sim.trial_model import (ANNOUNCEMENT_CONDITIONS, DEFAULT_SHIPPING_BOXES, DEFAULT_TIME_LIMIT_S,
-                                        PRODUCT_TYPES, BeltModel, BoxStart, DropRegion, OrderSpec, PartPlacement,
-                                        ProductSpec, SensorBlackout, Trial, TrialOptions)
+from agile_cell.sim.trial_model import (ANNOUNCEMENT_CONDITIONS, BELT_CENTER_SHIPPING_BOXES, DEFAULT_SHIPPING_BOXES,
+                                        DEFAULT_TIME_LIMIT_S, PRODUCT_TYPES, BeltModel, BoxPart, BoxStart, DropRegion,
+                                        OrderSpec, PartPlacement, ProductSpec, SensorBlackout, Trial, TrialOptions)
 
 # An order product's real footprint (cell.footprints) must stay this far inside the shipping box's
 # outer edges (its walls; a warning otherwise: ARIAC runs it).
@@ -50,13 +50,6 @@ BOX_INNER_HALF_Y_M = SHIPPING_BOX_OUTER_M[1] / 2.0 - BOX_WALL_MARGIN_M   # 0.32
 _BOX_NAME_RE = re.compile(r"^shipping_box_\d+$")
 _ORDER_ID_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 _MODEL_NAME_RE = re.compile(r"^(?P<type>[a-z_]+?)_(?P<id>\d+)$")
-
-#: options a trial may set to true that change nothing here (a warning says so)
-_IGNORED_OPTIONS: Dict[str, str] = {
-    "fill_demo_shipment": "GEAR's test aid (the first order's products dropped into shipping_box_0) "
-                          "is not simulated",
-    "start_box_at_belt_center": "the boxes and where they start come from shipping_boxes",
-}
 
 _UNSUPPORTED_ARIAC_KEYS: Dict[str, str] = {
     "sensors": "the cell's sensors are fixed (user sensor files are not read)",
@@ -128,20 +121,25 @@ class _TrialParser(TrialChecks):
         random_seed = self.parse_random_seed(root.get("random_seed"))
         pending = parse_models_over_bins(self, root.get("models_over_bins")) + \
             parse_models_to_spawn(self, root.get("models_to_spawn"))
-        for name, what in _IGNORED_OPTIONS.items():
-            if getattr(options, name):
-                self.warn(join("options", name), f"ignored by this cell: {what}")
         if root.get("models_to_spawn") and not options.spawn_extra_models:
             self.warn("models_to_spawn", "not spawned: options.spawn_extra_models is false (as in ARIAC)")
         # ids are taken whether or not the parts are inserted (as gear.py does); ARIAC inserts
         # models_over_bins only with insert_models_over_bins, models_to_spawn with spawn_extra_models
         inserted = {"models_over_bins": options.insert_models_over_bins,
                     "models_to_spawn": options.spawn_extra_models}
-        bin_parts = tuple(part for part, entry in zip(place_parts(self, pending, top_rank, random_seed), pending)
-                          if inserted[entry.section])
+        placed = [(part, entry) for part, entry in zip(place_parts(self, pending, top_rank, random_seed), pending)
+                  if inserted[entry.section]]
+        bin_parts = tuple(part for part, _ in placed if part.bin in BIN_NAMES)
+        shipping_boxes = self.parse_shipping_boxes(root, options)
+        box_parts = self.box_parts([(part, entry.key) for part, entry in placed if part.bin not in BIN_NAMES],
+                                   shipping_boxes)
         belt_models = self.parse_belt_models(root.get("belt_models"))
-        faulty = self.parse_faulty_products(root.get("faulty_products"), bin_parts, belt_models,
+        faulty = self.parse_faulty_products(root.get("faulty_products"),
+                                            [part.name for part in bin_parts + box_parts], belt_models,
                                             options.insert_models_over_bins or options.spawn_extra_models)
+        orders_map = root.get("orders") or {}
+        first_rank = py2_ranks(orders_map)
+        first_order_id = min(first_rank, key=first_rank.get) if first_rank else ""
         return Trial(
             path=self.path,
             time_limit_s=self.parse_time_limit(root.get("time_limit", DEFAULT_TIME_LIMIT_S)),
@@ -151,13 +149,27 @@ class _TrialParser(TrialChecks):
             faulty_products=faulty,
             drop_regions=self.parse_drops(root.get("drops")),
             sensor_blackout=self.parse_sensor_blackout(root.get("sensor_blackout")),
-            shipping_boxes=self.parse_shipping_boxes(root, options),
+            shipping_boxes=shipping_boxes,
             random_seed=random_seed,
             belt_models=belt_models,
             warnings=tuple(self.warnings),
             part_moves=parse_part_moves(self, root.get("part_moves"), [part.name for part in bin_parts],
                                         BIN_NAMES, grid_to_bin),
+            box_parts=box_parts,
+            first_order_id=first_order_id,
         )
+
+    def box_parts(self, placed: Sequence[Tuple[PartPlacement, str]],
+                  boxes: Sequence[BoxStart]) -> Tuple[BoxPart, ...]:
+        """The named parts spawned in shipping boxes; the box must start on the belt."""
+        names = {box.name for box in boxes}
+        parts = []
+        for part, key in placed:
+            if part.bin not in names:
+                raise self.fail(key, f"spawns in {part.bin}, which is not on the belt "
+                                     f"(boxes: {', '.join(sorted(names)) or 'none'})")
+            parts.append(BoxPart(part.name, part.type, part.bin, part.xyz_in_bin, part.rpy))
+        return tuple(parts)
 
     def parse_time_limit(self, value: Any) -> float:
         limit = self.number(value, "time_limit")
@@ -269,13 +281,13 @@ class _TrialParser(TrialChecks):
                 models.append(BeltModel(model_type, time_s, xyz, rpy))
         return tuple(models)
 
-    def parse_faulty_products(self, value: Any, bin_parts: Sequence[PartPlacement],
+    def parse_faulty_products(self, value: Any, part_names: Sequence[str],
                               belt_models: Sequence[BeltModel], bins_inserted: bool) -> Tuple[str, ...]:
         if value is None:
             return ()
         if not isinstance(value, list):
             raise self.fail("faulty_products", f"expected a list of model names, got {describe(value)}")
-        bin_names = {part.name for part in bin_parts}
+        bin_names = set(part_names)
         belt_types = {model.type for model in belt_models}
         names: List[str] = []
         for index, name in enumerate(value):
@@ -287,7 +299,7 @@ class _TrialParser(TrialChecks):
                                      f"(a product type, '_', an id)")
             if bins_inserted and name not in bin_names and match.group("type") not in belt_types:
                 # ARIAC runs it: a faulty name that matches no spawned part simply marks nothing
-                self.warn(key, f"'{name}' names no part in the bins (it marks nothing)")
+                self.warn(key, f"'{name}' names no part in the bins or boxes (it marks nothing)")
             if name in names:
                 raise self.fail(key, f"'{name}' is listed twice")
             names.append(name)
@@ -335,7 +347,9 @@ class _TrialParser(TrialChecks):
 
     def parse_shipping_boxes(self, root: Mapping[str, Any], options: TrialOptions) -> Tuple[BoxStart, ...]:
         if "shipping_boxes" not in root:
-            return DEFAULT_SHIPPING_BOXES if options.insert_shipping_boxes else ()
+            if not options.insert_shipping_boxes:
+                return ()
+            return BELT_CENTER_SHIPPING_BOXES if options.start_box_at_belt_center else DEFAULT_SHIPPING_BOXES
         value = root["shipping_boxes"]
         if not options.insert_shipping_boxes:
             raise self.fail("shipping_boxes", "given while options.insert_shipping_boxes is false")

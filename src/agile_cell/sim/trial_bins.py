@@ -19,7 +19,8 @@ Two sections make them: ``models_over_bins`` (GEAR's grids per bin and type, plu
   ``faulty_products`` name the parts GEAR would make faulty (qual1b's ``piston_rod_part_91`` is
   its eighth rod, bin1's second).
 * ``models_to_spawn`` poses in ``binN::link`` (GEAR's bin model: the bin frame turned half a
-  turn about z) or ``world`` (over a bin) become bin parts.
+  turn about z) or ``world`` (over a bin) become bin parts; poses in ``shipping_box_<n>::box_base``
+  (the box frame) become parts in that box (:class:`~agile_cell.sim.trial_model.BoxPart`).
 
 Each function takes the trial parser's :class:`~agile_cell.sim.trial_checks.TrialChecks`.
 """
@@ -46,11 +47,19 @@ BIN_GRID_ORIGIN_XY: Tuple[float, float] = (-GEAR_BIN_DEPTH_M / 2.0, -GEAR_BIN_WI
 GEAR_BIN_DROP_M = 0.08                    # gear.py spawns bin grids this far above the bin origin
 
 _BIN_LINK_RE = re.compile(r"^(?P<bin>bin\d+)::link$")
+_BOX_BASE_RE = re.compile(r"^(?P<box>shipping_box_\d+)::box_base$")
+
+
+def box_of_frame(frame: str) -> Optional[str]:
+    """The box a ``models_to_spawn`` frame ``shipping_box_<n>::box_base`` names, else None."""
+    match = _BOX_BASE_RE.match(frame)
+    return match.group("box") if match is not None else None
 
 
 class PendingPart(NamedTuple):
-    """A bin part before it is named: where it lies, the key it came from and GEAR's rank of it in
-    its section (the top-level key ``section``)."""
+    """A bin (or box) part before it is named: where it lies, the key it came from and GEAR's rank
+    of it in its section (the top-level key ``section``). ``bin`` is a box name for a part spawned
+    in a shipping box; its ``xyz``/``rpy`` are then in the box frame."""
     bin: str
     type: str
     xyz: Vec3
@@ -123,7 +132,13 @@ def parse_models_to_spawn(checks: TrialChecks, value: Any) -> List[PendingPart]:
             checks.check_keys(model_map, model_key, ("type", "pose"), required=("type", "pose"))
             product_type = checks.product_type(model_map["type"], join(model_key, "type"))
             xyz, rpy = checks.pose(model_map["pose"], join(model_key, "pose"))
-            bin_name, xyz_in_bin, rpy_in_bin = spawn_frame_to_bin(checks, str(frame), xyz, rpy, frame_key)
+            box = box_of_frame(str(frame))
+            if box is not None:
+                if xyz[2] < 0.0:
+                    raise checks.fail(join(model_key, "pose.xyz"), f"puts a part {-xyz[2]:.3f} m below the base of {box}")
+                bin_name, xyz_in_bin, rpy_in_bin = box, xyz, rpy
+            else:
+                bin_name, xyz_in_bin, rpy_in_bin = spawn_frame_to_bin(checks, str(frame), xyz, rpy, frame_key)
             pending.append(PendingPart(bin_name, product_type, xyz_in_bin, rpy_in_bin, model_key,
                                        (frame_rank[str(frame)], 0, model_rank[str(label)], 0), "models_to_spawn"))
     return pending
@@ -147,7 +162,8 @@ def spawn_frame_to_bin(checks: TrialChecks, frame: str, xyz: Vec3, rpy: Vec3,
         moved = world_to_bin(bin_name, xyz)
         turned = rpy        # yaw about the world's z is yaw about the floor's normal to 2 %; the part falls
     else:
-        raise checks.fail(key, f"frame '{frame}': this cell spawns models in binN::link (bin1..bin5) or world")
+        raise checks.fail(key, f"frame '{frame}': this cell spawns models in binN::link (bin1..bin5), "
+                               f"shipping_box_<n>::box_base or world")
     if moved[2] < 0.0:
         raise checks.fail(key, f"puts a part {-moved[2]:.3f} m below the floor of {bin_name}")
     return bin_name, (round(moved[0], 12), round(moved[1], 12), round(moved[2], 12)), turned
@@ -169,7 +185,8 @@ def place_parts(checks: TrialChecks, pending: Sequence[PendingPart], section_ran
     named = dict(zip(order, names))
     parts = []
     for index, entry in enumerate(pending):
-        check_in_bin(checks, named[index], entry.type, entry.xyz, entry.rpy, entry.key)
+        if entry.bin in BIN_NAMES:
+            check_in_bin(checks, named[index], entry.type, entry.xyz, entry.rpy, entry.key)
         parts.append(PartPlacement(named[index], entry.type, entry.bin, entry.xyz, entry.rpy))
     for bin_name in BIN_NAMES:
         checks.check_no_overlap([(p.name, p.type, p.xyz_in_bin, p.rpy) for p in parts if p.bin == bin_name],

@@ -97,6 +97,18 @@ class PartPlacement:
 
 
 @dataclass(frozen=True)
+class BoxPart:
+    """A product that starts in a shipping box (GEAR's ``models_to_spawn`` in the frame
+    ``shipping_box_<n>::box_base``): model name, type, box and its part frame's pose in the box
+    frame. GEAR's development-mode tests score such boxes without any arm work."""
+    name: str
+    type: str
+    box: str
+    xyz_in_box: Vec3
+    rpy: Vec3
+
+
+@dataclass(frozen=True)
 class BoxStart:
     """A shipping box on the belt at the start: name (``shipping_box_0``) and logical belt position."""
     name: str
@@ -152,6 +164,10 @@ class TrialOptions:
 
 DEFAULT_SHIPPING_BOXES: Tuple[BoxStart, ...] = (
     BoxStart("shipping_box_0", "bin1"), BoxStart("shipping_box_1", "bin2"))
+# GEAR's start_box_at_belt_center: shipping_box_0 at the middle of the belt and shipping_box_1
+# at its upstream end (the drone collects at the other end).
+BELT_CENTER_SHIPPING_BOXES: Tuple[BoxStart, ...] = (
+    BoxStart("shipping_box_0", "bin3"), BoxStart("shipping_box_1", "left_nomansland"))
 
 
 @dataclass(frozen=True)
@@ -171,6 +187,8 @@ class Trial:
     belt_models: Tuple[BeltModel, ...] = field(default=())
     warnings: Tuple[str, ...] = field(default=())
     part_moves: Tuple[PartMove, ...] = field(default=())     # agile_cell extension (sim.part_moves)
+    box_parts: Tuple[BoxPart, ...] = field(default=())
+    first_order_id: str = ""            # the orders mapping's first key in gear.py's walk
 
     @property
     def has_time_limit(self) -> bool:
@@ -194,6 +212,14 @@ class Trial:
     def is_faulty(self, model_name: str) -> bool:
         """True if the model (``disk_part_3`` or ``bin1|disk_part_3``) is listed as faulty."""
         return model_name.rsplit("|", 1)[-1] in self.faulty_products
+
+    def demo_shipment(self) -> Tuple[ProductSpec, ...]:
+        """GEAR's ``fill_demo_shipment``: the products of the order ``gear.py`` lists first (its
+        Python 2 dict order, ``first_order_id``) that drop into shipping_box_0 at the start; ()
+        without the option, orders or boxes."""
+        if not (self.options.fill_demo_shipment and self.first_order_id and self.shipping_boxes):
+            return ()
+        return self.order(self.first_order_id).products
 
     def parts_in_bin(self, bin_name: str) -> Tuple[PartPlacement, ...]:
         return tuple(part for part in self.bin_parts if part.bin == bin_name)
