@@ -9,7 +9,7 @@
   <arg name="score_log_path" default="" doc="also write the end-of-trial score block here"/>
   <arg name="print_score" default="true" doc="print the end-of-trial score block on stdout"/>
   <arg name="exit_on_done" default="false" doc="stop the node (and, required, the launch) at 'done'"/>
-  <arg name="development_mode" default="true" doc="offer ARIAC's development-mode extras"/>
+  <arg name="development_mode" default="true" doc="GEAR's development mode: submit_shipment, current_score, material_locations, clear_shipping_box (the node alone defaults to competition mode, as GEAR does)"/>
   <arg name="seed" default="0" doc="seed of the sensor noise"/>
   <arg name="rviz" default="false" doc="open RViz (config/cell.rviz; needs a display)"/>
   <arg name="robot_state" default="$(arg rviz)" doc="robot_state_publisher: the arm's links in TF"/>

@@ -32,7 +32,7 @@ def test_config_defaults_match_the_documented_ones():
     config = CellNodeConfig.from_params(params(), DEFAULT_TRIAL)
     assert config.trial_path == DEFAULT_TRIAL
     assert (config.gui, config.real_time_factor, config.physics_dt_s) == (False, 1.0, 0.001)
-    assert (config.exit_on_done, config.development_mode, config.score_log_path) == (False, True, "")
+    assert (config.exit_on_done, config.development_mode, config.score_log_path) == (False, False, "")
     assert config.clock_period_s == pytest.approx(0.002)
     assert config.coarse_clock_period_s == pytest.approx(0.01)      # gazebo_ros's 100 Hz
     assert config.gripper_state_period_s == pytest.approx(0.002)
@@ -42,10 +42,10 @@ def test_config_defaults_match_the_documented_ones():
 def test_config_reads_launch_style_values():
     config = CellNodeConfig.from_params(
         params(trial=" /tmp/t.yaml ", gui="true", real_time_factor=0, seed=3.0, exit_on_done=True,
-               score_log_path="/tmp/score.log", development_mode=False, print_score="false"),
+               score_log_path="/tmp/score.log", development_mode=True, print_score="false"),
         DEFAULT_TRIAL)
     assert config.trial_path == "/tmp/t.yaml"
-    assert config.gui and config.exit_on_done and not config.development_mode
+    assert config.gui and config.exit_on_done and config.development_mode
     assert config.real_time_factor == 0.0 and not config.paced
     assert config.seed == 3 and config.score_log_path == "/tmp/score.log"
     assert not config.print_score

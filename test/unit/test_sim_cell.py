@@ -12,6 +12,7 @@ from agile_cell.cell import layout
 from agile_cell.sim.arm import JOINT_NAMES, TrajectoryPoint
 from agile_cell.sim.cell import Cell, DropChallenge
 from agile_cell.sim.errors import SimError
+from agile_cell.sim.scorer import SubmitStatus
 from agile_cell.sim.trial import load_trial, load_trial_text
 from agile_cell.sim.trial_model import DropRegion
 from agile_cell.sim.world import World, connect, from_frame, to_frame
@@ -137,13 +138,13 @@ def test_wanted_products_order_is_announced_when_a_box_holds_enough(make_cell):
 def test_submit_shipment_cheat_scores_a_box_without_shipping_it(make_cell):
     cell = make_cell("orders:\n" + ONE_DISK_ORDER)
     put_disk_in_box(cell, "shipping_box_0", "disk_part_1", (0.2, 0.0))   # 20 cm off target
-    assert cell.submit_shipment("shipping_box_0", "order_0_shipment_0") == (False, 0.0)
+    assert cell.submit_shipment("shipping_box_0", "order_0_shipment_0") == (SubmitStatus.NOT_RUNNING, 0.0)
     start(cell)
     cell.step(200)
     assert cell.box_contents("shipping_box_0")[0].name == "disk_part_1"
-    assert cell.submit_shipment("shipping_box_0", "order_0_shipment_0") == (True, 2.0)
+    assert cell.submit_shipment("shipping_box_0", "order_0_shipment_0") == (SubmitStatus.SCORED, 2.0)
     assert "shipping_box_0" in cell.box_poses()
-    assert cell.submit_shipment("shipping_box_0", "order_0_shipment_0") == (False, 0.0)
+    assert cell.submit_shipment("shipping_box_0", "order_0_shipment_0") == (SubmitStatus.ALREADY_SUBMITTED, 2.0)
 
 
 def test_sensor_blackout_mutes_beams_and_cameras_for_its_duration(make_cell):

@@ -13,9 +13,8 @@ from agile_cell.gear.config import CellNodeConfig
 from agile_cell.params import ParamError
 from agile_cell.gear.errors import GearError
 from agile_cell.gear.cell_loop import CellLoop
-from agile_cell.gear.timing import LoopPacing, RealTimePacer, loop_thinking, planner_busy
-from agile_cell.msg import PlanningCycle
-from std_msgs.msg import Bool
+from agile_cell.gear.planning_watch import PlanningWatch
+from agile_cell.gear.timing import LoopPacing, RealTimePacer
 from agile_cell.sim.cell import DONE, INIT, Cell
 from agile_cell.sim.errors import SimError
 from agile_cell.sim.trial import load_trial
@@ -47,41 +46,6 @@ class StopSignal:
         self.reason = signal.Signals(signum).name      # no locks, no logging in a handler
 
 
-class PlanningWatch:
-    """Whether the planning system works in wall time (:mod:`agile_cell.gear.timing`): the planner
-    interface's status says ``planning``, the planning loop's cycle is between plans, or an arm
-    action waits for its motion (``cell_actions``' motion search signal)."""
-
-    def __init__(self, status_topic: str, cycle_topic: str, search_topic: str = "") -> None:
-        self._planner = False        # bools written by the subscriber threads, read by the loop
-        self._loop = False
-        self._search = False
-        self._subscribers = [rospy.Subscriber(topic, PlanningCycle, callback, queue_size=10)
-                             for topic, callback in ((status_topic, self._on_status), (cycle_topic, self._on_cycle))
-                             if topic]
-        if search_topic:
-            self._subscribers.append(rospy.Subscriber(search_topic, Bool, self._on_search, queue_size=10))
-
-    @property
-    def active(self) -> bool:
-        """The planning system works: the cell holds ``~planning_real_time_factor``."""
-        return self._planner or self._loop or self._search
-
-    def _on_search(self, searching: Bool) -> None:
-        self._search = bool(searching.data)
-
-    def _on_status(self, status: PlanningCycle) -> None:
-        self._planner = planner_busy(status.phase)
-
-    def _on_cycle(self, cycle: PlanningCycle) -> None:
-        self._loop = loop_thinking(cycle.phase, cycle.replanning)
-
-    def close(self) -> None:
-        """Stop listening."""
-        for subscriber in self._subscribers:
-            subscriber.unregister()
-
-
 class CellNode:
     """ARIAC 2018's GEAR interface over :class:`agile_cell.sim.cell.Cell` (a PyBullet cell).
 
@@ -99,7 +63,8 @@ class CellNode:
         * **~print_score** (bool, true): print the score block on stdout at the end (the demo's
           supervisor prints it itself).
         * **~exit_on_done** (bool, false): shut down once the competition is ``done``.
-        * **~development_mode** (bool, true): offer ARIAC's development-mode extras.
+        * **~development_mode** (bool, false; cell.launch: true): GEAR's ``--development-mode``,
+          its extras (below) for development; false is its competition mode.
         * **~clock_period_s** (float, 0.002): /clock period in sim s (2 physics steps: sim-time
           sleeps of clients resolve to 2 ms at a fraction of the cost of every step; gazebo_ros
           publishes at 100 Hz).
@@ -147,8 +112,12 @@ class CellNode:
           products only, type ``model``).
         * **/ariac/drone/state** (std_msgs/String, 10 Hz + on change).
         * **/tf_static**, **/tf** (tf2_msgs/TFMessage): see :mod:`agile_cell.gear.tf_frames`.
-        * Development mode: **/ariac/shipping_boxes** (osrf_gear/ShippingBoxContents, 10 Hz,
-          one message per box), **/ariac/current_score** (std_msgs/Float32, 10 Hz).
+        * **/ariac/population/state** (osrf_gear/PopulationState, 10 Hz): the belt population
+          (``belt_models``) runs, from the start on.
+        * **/ariac/shipping_boxes** (osrf_gear/ShippingBoxContents, 10 Hz, one message per box):
+          development mode only (competition mode advertises it silent, as GEAR stops it for a team).
+        * Development mode: **/ariac/current_score** (std_msgs/Float32, 10 Hz, not latched): the
+          game score so far, as GEAR's status timer publishes it.
 
     ROS Subscribers:
         * **/ariac/arm/command** (trajectory_msgs/JointTrajectory): joint_names in any order
@@ -166,9 +135,16 @@ class CellNode:
           [50, 100], negative toward +y (the drone); refused before ``go``.
         * **/ariac/drone** (osrf_gear/DroneControl): collects the box waiting (belt stopped)
           at right_nomansland as ``shipment_type``.
-        * **/ariac/submit_shipment** (osrf_gear/SubmitShipment): development-mode cheat;
-          refuses in competition mode (ARIAC advertises it in both).
-        * Development mode: **/ariac/material_locations** (osrf_gear/GetMaterialLocations).
+        * **/ariac/submit_shipment** (osrf_gear/SubmitShipment, ``shipping_box_0::box_base`` or
+          ``shipping_box_0``): development-mode cheat, scores a box wherever it is. As GEAR:
+          ``success`` for a box in the cell (``inspection_result`` the shipment's score; 0 for an
+          unknown shipment type; the earlier score for one already submitted), false for an
+          unknown box and always in competition mode (GEAR advertises it in both); outside
+          ``go`` the call itself fails.
+        * Development mode: **/ariac/material_locations** (osrf_gear/GetMaterialLocations),
+          **/ariac/<box>/clear_shipping_box** (std_srvs/Trigger, each box at the start: its
+          products leave the cell), **/ariac/population/control** (osrf_gear/PopulationControl:
+          pause, resume, restart the belt population).
 
     Threading: one thread (:meth:`run`, the main thread) owns the cell; callbacks queue jobs
     to it (see :mod:`agile_cell.gear.services`). SIGINT/SIGTERM stop the loop between two

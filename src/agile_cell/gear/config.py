@@ -20,7 +20,7 @@ class CellNodeConfig:
     score_log_path: str = text("")
     print_score: bool = flag(True)
     exit_on_done: bool = flag(False)
-    development_mode: bool = flag(True)
+    development_mode: bool = flag(False)
     clock_period_s: float = number(0.002, gt=0.0, le=MAX_SECONDS)
     coarse_clock_period_s: float = number(0.01, gt=0.0, le=MAX_SECONDS)
     gripper_state_period_s: float = number(0.002, gt=0.0, le=MAX_SECONDS)

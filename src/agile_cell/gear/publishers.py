@@ -19,8 +19,10 @@ sim time (rates below), plus some topics at once when their value changes:
 ``/ariac/conveyor/state``
 ``/ariac/orders``                      when an order or update is announced; a new subscriber
                                        gets every one announced before (see ``order_topic``)
-``/ariac/shipping_boxes``,             10 Hz, development mode only
-``/ariac/current_score``
+``/ariac/population/state``           10 Hz: the belt population runs (GEAR's plugin rate)
+``/ariac/shipping_boxes``              10 Hz in development mode; advertised but silent in
+                                       competition mode (GEAR stops it for a team's subscriber)
+``/ariac/current_score``               10 Hz (GEAR's status timer), development mode only
 ``/ariac/cell/markers`` (latched)      5 Hz while subscribed: bins, belt, boxes, parts for RViz
 =====================================  ===============================================
 
@@ -62,7 +64,8 @@ from agile_cell.gear.config import CellNodeConfig
 from agile_cell.gear.order_topic import OrderTopic
 from agile_cell.gear.timing import PeriodicSchedule
 from osrf_gear.msg import (
-    ConveyorBeltState, LogicalCameraImage, Order, Proximity, ShippingBoxContents, VacuumGripperState)
+    ConveyorBeltState, LogicalCameraImage, Order, PopulationState, Proximity, ShippingBoxContents,
+    VacuumGripperState)
 from agile_cell.sim.cell import Cell
 from agile_cell.sim.sensors import CameraImage
 
@@ -111,10 +114,10 @@ class CellPublishers:
         self.quality_control = {
             index: sync_publisher(topic(name), LogicalCameraImage)
             for index, name in enumerate(cell.quality_control_names, start=1)}
-        self.shipping_boxes: Optional[rospy.Publisher] = None
+        self.population_state = sync_publisher("/ariac/population/state", PopulationState)
+        self.shipping_boxes = sync_publisher("/ariac/shipping_boxes", ShippingBoxContents)
         self.current_score: Optional[rospy.Publisher] = None
         if config.development_mode:
-            self.shipping_boxes = sync_publisher("/ariac/shipping_boxes", ShippingBoxContents)
             self.current_score = sync_publisher("/ariac/current_score", Float32)
         # RViz: the scene as markers (~markers), built only while someone subscribes
         self.markers = rospy.Publisher("~markers", MarkerArray, queue_size=2, latch=True)
@@ -204,6 +207,8 @@ class CellPublishers:
         if force or conveyor != self._last_conveyor:
             self._last_conveyor = conveyor
             self.conveyor_state.publish(ConveyorBeltState(power=conveyor[0], enabled=conveyor[1]))
+        if force:
+            self.population_state.publish(PopulationState(enabled=cell.population_enabled))
         if force and self.development_mode:
             self.current_score.publish(Float32(data=cell.current_score()))
             if self.shipping_boxes.get_num_connections() > 0:

@@ -21,8 +21,11 @@ from agile_cell.gear.errors import SimLoopUnavailable
 from agile_cell.gear.sim_queue import SimCommandQueue
 from agile_cell.sim.cell import Cell
 from agile_cell.sim.errors import SimError
+from agile_cell.sim.scorer import SubmitStatus
 from osrf_gear.srv import (
-    ConveyorBeltControl, ConveyorBeltControlResponse, DroneControl, DroneControlResponse, GetMaterialLocations, GetMaterialLocationsResponse, SubmitShipment, SubmitShipmentResponse, VacuumGripperControl, VacuumGripperControlResponse)
+    ConveyorBeltControl, ConveyorBeltControlResponse, DroneControl, DroneControlResponse, GetMaterialLocations,
+    GetMaterialLocationsResponse, PopulationControl, PopulationControlResponse, SubmitShipment,
+    SubmitShipmentResponse, VacuumGripperControl, VacuumGripperControlResponse)
 
 T = TypeVar("T")
 
@@ -44,8 +47,13 @@ class CellServices:
             rospy.Service("/ariac/submit_shipment", SubmitShipment, self._submit_shipment),
         ]
         if config.development_mode:
+            # GEAR offers these only without ARIAC_COMPETITION (its --development-mode)
             self.services.append(rospy.Service("/ariac/material_locations", GetMaterialLocations,
                                                self._material_locations))
+            self.services.append(rospy.Service("/ariac/population/control", PopulationControl,
+                                               self._population_control))
+            self.services += [rospy.Service(f"/ariac/{box}/clear_shipping_box", Trigger, self._clear_box(box))
+                              for box in sorted(cell.box_poses())]
         self.arm_command = rospy.Subscriber("/ariac/arm/command", JointTrajectory,
                                             self._on_arm_command, queue_size=10)
 
@@ -104,17 +112,37 @@ class CellServices:
     # ---- development-mode extras -----------------------------------------------------------------
     def _submit_shipment(self, request) -> SubmitShipmentResponse:
         if not self.config.development_mode:
-            rospy.logwarn("/ariac/submit_shipment: refused (competition mode; ship with /ariac/drone)")
+            rospy.logerr("/ariac/submit_shipment: competition mode is enabled so this service is not enabled")
             return SubmitShipmentResponse(success=False, inspection_result=0.0)
         box_name = conversions.box_name_from_id(request.shipping_box_id)
         shipment_type = request.shipment_type.strip()
-        scored, score = self._in_sim(lambda: self.cell.submit_shipment(box_name, shipment_type),
-                                     "/ariac/submit_shipment", (False, 0.0))
-        if not scored:
-            rospy.logwarn("/ariac/submit_shipment: '%s' as '%s' not scored (competition not in "
-                          "'go', unknown box, unknown or already submitted shipment type)",
-                          request.shipping_box_id, shipment_type)
-        return SubmitShipmentResponse(success=scored, inspection_result=score)
+        status, score = self._in_sim(lambda: self.cell.submit_shipment(box_name, shipment_type),
+                                     "/ariac/submit_shipment", (None, 0.0))
+        if status is None:
+            raise rospy.ServiceException("simulation loop not answering")
+        if status is SubmitStatus.NOT_RUNNING:
+            # GEAR's handler returns false here, so the caller's call fails (not success=False)
+            rospy.logerr("/ariac/submit_shipment: competition is not running so shipping boxes "
+                         "cannot be submitted")
+            raise rospy.ServiceException("competition is not running")
+        log = rospy.loginfo if status is SubmitStatus.SCORED else rospy.logwarn
+        log("/ariac/submit_shipment: '%s' as '%s': %s, inspection result %g", request.shipping_box_id,
+            shipment_type, status.value, score)
+        return SubmitShipmentResponse(success=status.box_taken, inspection_result=score)
+
+    def _clear_box(self, box_name: str) -> Callable[[object], TriggerResponse]:
+        def clear(_request) -> TriggerResponse:
+            ok = self._in_sim(lambda: self.cell.clear_box(box_name), f"/ariac/{box_name}/clear_shipping_box",
+                              False)
+            return TriggerResponse(success=ok, message="" if ok else f"{box_name} is not in the cell")
+        return clear
+
+    def _population_control(self, request) -> PopulationControlResponse:
+        action = request.action.strip()
+        ok = self._in_sim(lambda: self.cell.population_control(action), "/ariac/population/control", False)
+        if not ok:
+            rospy.logerr("/ariac/population/control: illegal action '%s' (pause, resume, restart)", action)
+        return PopulationControlResponse(success=ok)
 
     def _material_locations(self, request) -> GetMaterialLocationsResponse:
         material = request.material_type.strip()

@@ -15,7 +15,10 @@ crash, which PyBullet does not have. The belt is enabled, at power 0, when ``go`
 disabled again at ``end_game``. Scoring times are sim seconds since ``go`` began.
 
 Nothing is ever teleported into a box: the only non-physical moves are ARIAC's drop challenge
-(``trial.drop_regions``) and the drone taking a collected box (and what is inside) away.
+(``trial.drop_regions``), the drone taking a collected box (and what is inside) away, a box
+cleared in development mode (:meth:`Cell.clear_box`) and what GEAR spawns once the competition
+runs (:mod:`.cell_spawns`: the demo shipment, belt models). Parts a trial spawns in a box
+(``Trial.box_parts``) are there, settled, before the start.
 """
 from __future__ import annotations
 
@@ -28,12 +31,13 @@ import pybullet as p
 
 from agile_cell.cell import layout
 from agile_cell.sim.arm import TrajectoryPoint, Ur10OnRail
+from agile_cell.sim.cell_spawns import CellSpawns
 from agile_cell.sim.conveyor import Conveyor
 from agile_cell.sim.drone import Drone
 from agile_cell.sim.errors import CommandError, SimError
 from agile_cell.sim.gripper import VacuumGripper
 from agile_cell.sim.part_mover import PartMover
-from agile_cell.sim.scorer import BoxProduct, GameScore, Scorer
+from agile_cell.sim.scorer import BoxProduct, GameScore, Scorer, SubmitStatus
 from agile_cell.sim.sensors import (BreakBeams, CameraImage, LogicalCamera, QC_MODEL_TYPE,
                                     SensorBlackoutTimer, default_camera_specs, quality_control_specs)
 from agile_cell.sim.trial_model import DropRegion, OrderSpec, Trial
@@ -192,8 +196,10 @@ class Cell:
 
     def _build(self, seed: int, settle_s: float) -> None:
         trial = self.trial
-        self.world = World(self.client, trial.bin_parts, trial.shipping_boxes, trial.faulty_products)
+        self.world = World(self.client, trial.bin_parts, trial.shipping_boxes, trial.faulty_products,
+                           trial.box_parts)
         self.world.settle(settle_s, self.physics_dt_s)
+        self.spawns = CellSpawns(trial, self.world)
         self.arm = Ur10OnRail(self.client)
         self.gripper = VacuumGripper(self.client, self.arm, self.world.is_part)
         self.conveyor = Conveyor(self.client, self.world.belt_id, self._belt_drives,
@@ -290,6 +296,9 @@ class Cell:
         return True
 
     def _refresh_contents(self, now_s: float) -> None:
+        if self._state == GO:
+            self.events += self.spawns.update(now_s - (self._next_contents_s - CONTENTS_PERIOD_S),
+                                              self.conveyor.power if self.conveyor.enabled else 0.0)
         self._contents = {name: self.world.box_contents(name) for name in self.world.box_ids}
         self._next_contents_s = now_s + CONTENTS_PERIOD_S
         if self._state == GO:
@@ -321,6 +330,7 @@ class Cell:
         self._go_time_s = now_s
         self._travel_at_go_s = self.gripper.attached_time_s
         self.conveyor.set_enabled(True)
+        self.events += self.spawns.start()
 
     def _enter_end_game(self, now_s: float) -> None:
         if self._go_time_s is None:
@@ -381,17 +391,50 @@ class Cell:
         """Products touching the box base now, poses in the box frame (/ariac/shipping_boxes)."""
         return self.world.box_contents(box_name)
 
-    def submit_shipment(self, box_name: str, shipment_type: str) -> Tuple[bool, float]:
-        """Dev cheat /ariac/submit_shipment: score a box without shipping it.
+    def submit_shipment(self, box_name: str, shipment_type: str) -> Tuple[SubmitStatus, float]:
+        """Dev cheat /ariac/submit_shipment: score a box wherever it is, without shipping it.
 
-        Returns (scored, the shipment's completion score). Only in ``go``.
+        Returns the status and the shipment's completion score (GEAR's ``inspection_result``:
+        0 unless the shipment was scored now or before). Only in ``go``.
         """
-        if self._state != GO or box_name not in self.world.box_ids:
-            return False, 0.0
+        if self._state != GO:
+            return SubmitStatus.NOT_RUNNING, 0.0
+        if box_name not in self.world.box_ids:
+            return SubmitStatus.UNKNOWN_BOX, 0.0
         contents = [to_box_product(item) for item in self.world.box_contents(box_name)]
-        if not self.scorer.submit_shipment(shipment_type, contents, self.competition_time_s):
-            return False, 0.0
-        return True, float(self.scorer.shipment_score(shipment_type).total)
+        known = self.scorer.shipment_score(shipment_type)
+        if known is None:
+            self.scorer.submit_shipment(shipment_type, contents, self.competition_time_s)  # recorded
+            return SubmitStatus.UNKNOWN_SHIPMENT, 0.0
+        if known.is_submitted:
+            return SubmitStatus.ALREADY_SUBMITTED, float(known.total)
+        self.scorer.submit_shipment(shipment_type, contents, self.competition_time_s)
+        return SubmitStatus.SCORED, float(self.scorer.shipment_score(shipment_type).total)
+
+    def clear_box(self, box_name: str) -> bool:
+        """Dev service /ariac/<box>/clear_shipping_box: take every product in the box out of the
+        cell (one the gripper holds stays). False for an unknown box."""
+        if box_name not in self.world.box_ids:
+            return False
+        held = set(self._held_bodies())
+        self.world.remove_parts([name for name in self.world.parts_inside_box(box_name)
+                                 if self.world.parts[name].body_id not in held])
+        self._contents[box_name] = self.world.box_contents(box_name)
+        return True
+
+    @property
+    def population_enabled(self) -> bool:
+        """GEAR's /ariac/population/state: the belt population runs (from the start)."""
+        return self.spawns.population.enabled
+
+    def population_control(self, action: str) -> bool:
+        """Dev service /ariac/population/control: ``pause``, ``resume`` or ``restart``."""
+        population = self.spawns.population
+        actions = {"pause": population.pause, "resume": population.resume, "restart": population.restart}
+        if action not in actions:
+            return False
+        actions[action]()
+        return True
 
     def _drone_submit(self, shipment_type: str, contents: List[ContentItem], now_s: float) -> bool:
         del now_s

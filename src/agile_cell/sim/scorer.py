@@ -27,6 +27,7 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass, replace
+from enum import Enum
 from typing import Dict, List, Optional, Sequence, Tuple
 
 from agile_cell.cell.poses import Quat, Vec3
@@ -114,6 +115,20 @@ class Submission:
     time_s: float
     scored: bool
     reason: str
+
+
+class SubmitStatus(Enum):
+    """How the cell took a development-mode submission (``/ariac/submit_shipment``)."""
+    SCORED = "scored"                          # scored now
+    ALREADY_SUBMITTED = "already submitted"    # scored before: that score is answered again
+    UNKNOWN_SHIPMENT = "unknown shipment type"  # no announced order has it: scores 0
+    UNKNOWN_BOX = "unknown shipping box"
+    NOT_RUNNING = "competition not in 'go'"
+
+    @property
+    def box_taken(self) -> bool:
+        """True if GEAR answers ``success``: the box was looked at (even if nothing scored)."""
+        return self in (SubmitStatus.SCORED, SubmitStatus.ALREADY_SUBMITTED, SubmitStatus.UNKNOWN_SHIPMENT)
 
 
 def model_type(name: str) -> str:

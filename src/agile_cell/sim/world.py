@@ -9,11 +9,13 @@ Frames (world, metres):
   there too), so ``getBasePositionAndOrientation(box)`` returns the box frame directly.
 * part frame: centre of the part's bottom face (see :mod:`agile_cell.sim.part_bodies`).
 
-Nothing is spawned after construction; :meth:`World.remove_box` (the drone) and
-:meth:`World.teleport_part` (the drop challenge) are the only non-physical moves.
+Nothing is spawned after construction but GEAR's demo shipment (at the start of the competition);
+:meth:`World.remove_box` (the drone), :meth:`World.remove_parts` (a box cleared in development
+mode) and :meth:`World.teleport_part` (the drop challenge) are the only other non-physical moves.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Dict, Iterable, List, Optional, Sequence, Set, Tuple
 
@@ -36,6 +38,7 @@ BELT_LATERAL_FRICTION = 0.0          # the belt drives its loads kinematically (
 BELT_STOP_HEIGHT_M = 0.15
 BELT_STOP_THICKNESS_M = 0.05
 BELT_RGBA = (0.2, 0.2, 0.22, 1.0)
+BELT_POPULATION_INSET_M = 0.2        # GEAR's belt frame: 0.2 m in from the upstream end
 
 SHIPPING_BOX_MASS_KG = 1.5
 SHIPPING_BOX_WALL_THICKNESS_M = layout.SHIPPING_BOX_WALL_THICKNESS_M
@@ -117,6 +120,15 @@ def box_start_pose(position: str) -> Pose:
     return (layout.BELT_X_M, layout.BELT_POSITION_Y_M[position], z), (0.0, 0.0, 0.0, 1.0)
 
 
+def belt_population_frame() -> Pose:
+    """GEAR's ``conveyor_belt::conveyor_belt_fixed`` as this cell has it: on the belt's centre line
+    and top surface, 0.2 m in from its left_nomansland end, x along the belt toward the drone
+    (right_nomansland), z up. ``belt_models`` poses are in this frame, as in GEAR, whose frame sits
+    at the belt's upstream end with x pointing down the belt."""
+    xyz = (layout.BELT_X_M, layout.BELT_Y_MIN_M + BELT_POPULATION_INSET_M, layout.BELT_TOP_Z_M)
+    return xyz, tuple(p.getQuaternionFromEuler((0.0, 0.0, math.pi / 2.0)))
+
+
 def to_frame(frame: Pose, xyz: Sequence[float], quat: Sequence[float]) -> Pose:
     """Express a world pose in ``frame``."""
     inv_xyz, inv_quat = p.invertTransform(frame[0], frame[1])
@@ -183,11 +195,12 @@ class World:
     """Builds the cell's bodies in ``client`` and answers questions about them.
 
     ``bin_parts`` items need ``name, type, bin, xyz_in_bin, rpy`` (trial.PartPlacement);
-    ``shipping_boxes`` items need ``name, position`` (trial.BoxStart).
+    ``shipping_boxes`` items need ``name, position`` (trial.BoxStart); ``box_parts`` items need
+    ``name, type, box, xyz_in_box, rpy`` (trial.BoxPart).
     """
 
     def __init__(self, client: int, bin_parts: Sequence, shipping_boxes: Sequence,
-                 faulty_products: Iterable[str] = ()) -> None:
+                 faulty_products: Iterable[str] = (), box_parts: Sequence = ()) -> None:
         self.client = client
         self.faulty_products: Set[str] = set(faulty_products)
         self.ground_id = self._build_ground()
@@ -195,14 +208,17 @@ class World:
         self.belt_id = self._build_belt()
         self.belt_stop_ids = self._build_belt_stops()
         self.box_ids: Dict[str, int] = {}
+        self.removed_boxes: List[str] = []
         for box in shipping_boxes:
             self._add_box(box.name, box.position)
         self.parts: Dict[str, PartBody] = {}
         self._part_by_body: Dict[int, PartBody] = {}
         self.removed_parts: List[str] = []
-        self.removed_boxes: List[str] = []
         for placement in bin_parts:
             self._add_bin_part(placement)
+        for placement in box_parts:
+            self.add_part_in_box(placement.name, placement.type, placement.box,
+                                 placement.xyz_in_box, placement.rpy)
 
     # ---- construction -------------------------------------------------------------------
     def _build_ground(self) -> int:
@@ -241,12 +257,15 @@ class World:
         return ids[0], ids[1]
 
     def _add_box(self, name: str, position: str) -> None:
-        if name in self.box_ids:
+        self.add_box(name, *box_start_pose(position))
+
+    def add_box(self, name: str, xyz: Sequence[float], quat: Sequence[float]) -> None:
+        """Create a shipping box with its box frame at a world pose (GEAR's belt population)."""
+        if name in self.box_ids or name in self.removed_boxes:
             raise SimError(f"duplicate shipping box name '{name}'")
         sx, sy, height = layout.SHIPPING_BOX_OUTER_M
         base = layout.SHIPPING_BOX_BASE_THICKNESS_M
         boxes = _tray_boxes(sx, sy, height - base, base, SHIPPING_BOX_WALL_THICKNESS_M)
-        xyz, quat = box_start_pose(position)
         body = _static_compound(self.client, boxes, xyz, quat, SHIPPING_BOX_RGBA,
                                 mass_kg=SHIPPING_BOX_MASS_KG)
         # A box at rest sleeps like a part (add_part), and so do the products in it: an awake box
@@ -264,12 +283,32 @@ class World:
         xyz, quat = from_frame(frame, tuple(placement.xyz_in_bin), quat_in_bin)
         self.add_part(placement.name, placement.type, xyz, quat)
 
+    def add_part_in_box(self, name: str, part_type: str, box: str, xyz_in_box: Sequence[float],
+                        rpy: Sequence[float]) -> None:
+        """Create a product with its part frame at a pose in a box frame (it falls onto the base)."""
+        quat_in_box = p.getQuaternionFromEuler(tuple(rpy))
+        xyz, quat = from_frame(self.box_pose(box), tuple(xyz_in_box), quat_in_box)
+        self.add_part(name, part_type, xyz, quat)
+
+    def remove_parts(self, names: Iterable[str]) -> List[str]:
+        """Take parts out of the simulation (a box is cleared); returns the names removed."""
+        removed = []
+        for part_name in names:
+            part = self.parts.pop(part_name, None)
+            if part is None:
+                continue
+            del self._part_by_body[part.body_id]
+            p.removeBody(part.body_id, physicsClientId=self.client)
+            self.removed_parts.append(part_name)
+            removed.append(part_name)
+        return removed
+
     def add_part(self, name: str, part_type: str, frame_xyz: Sequence[float],
                  quat: Sequence[float]) -> None:
         """Create a product with its part frame at a world pose.
 
-        For building a scene (construction, test set-up) only: the cell never spawns
-        anything once it runs.
+        For building a scene (construction, test set-up), and GEAR's spawns at the start of the
+        competition (``fill_demo_shipment``): nothing else spawns once the cell runs.
         """
         if name in self.parts or name in self.removed_parts:
             raise SimError(f"duplicate part name '{name}'")
@@ -396,7 +435,7 @@ class World:
                 on_belt = True
         return sorted(bins) + (["belt"] if on_belt else [])
 
-    # ---- the two allowed non-physical moves ---------------------------------------------
+    # ---- the non-physical moves ---------------------------------------------------------
     def teleport_part(self, name: str, frame_xyz: Sequence[float], quat: Sequence[float]) -> None:
         """Put a part frame at a world pose, at rest (ARIAC's drop challenge)."""
         part = self._part(name)
@@ -412,13 +451,8 @@ class World:
         names of the removed parts.
         """
         keep = set(keep_bodies)
-        removed = [part_name for part_name in self.parts_inside_box(name)
-                   if self.parts[part_name].body_id not in keep]
-        for part_name in removed:
-            part = self.parts.pop(part_name)
-            del self._part_by_body[part.body_id]
-            p.removeBody(part.body_id, physicsClientId=self.client)
-            self.removed_parts.append(part_name)
+        removed = self.remove_parts([part_name for part_name in self.parts_inside_box(name)
+                                     if self.parts[part_name].body_id not in keep])
         p.removeBody(self.box_ids.pop(name), physicsClientId=self.client)
         self.removed_boxes.append(name)
         return removed
