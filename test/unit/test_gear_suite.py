@@ -92,7 +92,8 @@ def test_only_the_allowed_rewrites_are_made(tmp_path):
     assert (test_dir / "api.test").read_text(encoding="utf-8") == "<launch/>"
     assert sorted(notes) == ["ariac_example/src/ariac_example_node.cpp: std::isfinite<float> as a lambda",
                              "test_ariac/test/checker: yaml.load given a Loader",
-                             "test_ariac/test/score.test: $(find osrf_gear)/config/ -> the checkout's osrf_gear/config/",
+                             "test_ariac/test/score.test: "
+                             "$(find osrf_gear)/config/ -> the checkout's osrf_gear/config/",
                              "test_ariac/test/test_score.py: tabs mixed with spaces expanded"]
 
 
@@ -134,7 +135,8 @@ def test_the_first_failure_line_is_the_assertions_message():
 
 def test_a_configuration_gear_py_refused_is_the_first_failure():
     refused = "gear.py: error: configuration key 'models_to_spawn.x': unknown frame\n" + FAILED
-    assert gear_suite.first_failure_line(refused) == "gear.py: error: configuration key 'models_to_spawn.x': unknown frame"
+    assert gear_suite.first_failure_line(refused) == \
+        "gear.py: error: configuration key 'models_to_spawn.x': unknown frame"
 
 
 def test_notes_of_the_same_change_are_one_line():

@@ -84,7 +84,8 @@ def format_table(results: Sequence[TestResult]) -> str:
     rows = [f"{'test':<{width}}  result  first failure line", f"{'-' * width}  ------  {'-' * 18}"]
     for result in results:
         reason = result.reason if len(result.reason) <= FAILURE_WIDTH else result.reason[:FAILURE_WIDTH - 3] + "..."
-        rows.append(f"{result.name:<{width}}  {'pass' if result.passed else 'FAIL':<6}  {reason if not result.passed else ''}".rstrip())
+        verdict, why = ("pass", "") if result.passed else ("FAIL", reason)
+        rows.append(f"{result.name:<{width}}  {verdict:<6}  {why}".rstrip())
     rows.append(f"{sum(result.passed for result in results)} of {len(results)} passed")
     return "\n".join(rows)
 
@@ -308,7 +309,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     src = args.workspace / "src"
     src.mkdir(parents=True, exist_ok=True)
     tests, notes = lay_out(checkout, src)
-    print(f"[gear_suite] {len(tests)} rostests of {checkout / layout.TEST_PACKAGE / 'CMakeLists.txt'}, laid out in {src}")
+    cmake = checkout / layout.TEST_PACKAGE / "CMakeLists.txt"
+    print(f"[gear_suite] {len(tests)} rostests of {cmake}, laid out in {src}")
     for note in summarize(notes):
         print(f"[gear_suite] changed {note}")
     install_debian_packages(layout.debian_packages(gear_imports(src)))
