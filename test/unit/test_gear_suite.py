@@ -32,7 +32,19 @@ SCORE_TEST = """<launch>
         args="-f $(find test_ariac)/test/base.yaml $(find osrf_gear)/config/sample_user_config.yaml"/>
 </launch>
 """
-CHECKER = "#!/usr/bin/env python\nimport yaml\nimport tf\n\ndef load(f):\n    return yaml.load(open(f))\n"
+CHECKER = """#!/usr/bin/env python
+import subprocess
+import yaml
+import tf
+
+def load(f):
+    return yaml.load(open(f))
+
+def topics(cmd):
+    po = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    out, err = po.communicate()
+    return out.split('\\n'), isinstance(out, basestring)
+"""
 TEST_SCORE = "import rospy\n\ndef wait():\n    while True:\n\tprint('x')\n        break\n"
 
 
@@ -85,12 +97,17 @@ def test_only_the_allowed_rewrites_are_made(tmp_path):
     score = (test_dir / "score.test").read_text(encoding="utf-8")
     assert f"{checkout.resolve()}/osrf_gear/config/sample_user_config.yaml" in score
     assert "$(find test_ariac)/test/base.yaml" in score                       # left as GEAR wrote it
-    assert "yaml.load(open(f), Loader=yaml.SafeLoader)" in (test_dir / "checker").read_text(encoding="utf-8")
+    checker = (test_dir / "checker").read_text(encoding="utf-8")
+    assert "yaml.load(open(f), Loader=yaml.SafeLoader)" in checker
+    assert "stderr=subprocess.PIPE, universal_newlines=True)" in checker
+    assert "isinstance(out, str)" in checker
     fixed = (test_dir / "test_score.py").read_text(encoding="utf-8")
     assert "\t" not in fixed and "        print('x')\n        break" in fixed
     compile(fixed, "test_score.py", "exec")
     assert (test_dir / "api.test").read_text(encoding="utf-8") == "<launch/>"
     assert sorted(notes) == ["ariac_example/src/ariac_example_node.cpp: std::isfinite<float> as a lambda",
+                             "test_ariac/test/checker: basestring as str",
+                             "test_ariac/test/checker: subprocess output read as text",
                              "test_ariac/test/checker: yaml.load given a Loader",
                              "test_ariac/test/score.test: "
                              "$(find osrf_gear)/config/ -> the checkout's osrf_gear/config/",
@@ -146,6 +163,7 @@ def test_notes_of_the_same_change_are_one_line():
 
 def test_a_pass_needs_exit_0_and_success():
     assert gear_suite.test_passed(0, PASSED)
+    assert gear_suite.test_passed(0, "SUMMARY\n\x1b[32m * RESULT: SUCCESS\x1b[0m\n")      # coloured
     assert not gear_suite.test_passed(1, FAILED)
     assert not gear_suite.test_passed(0, "no summary at all")
 

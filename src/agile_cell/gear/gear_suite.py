@@ -37,6 +37,7 @@ EXIT_FAILURES = 1
 
 SIMULATOR_ERROR = "gear.py: error:"
 _SECTION_RE = re.compile(r"^\[.*\]\[(FAILURE|ERROR)\]-*\s*$")
+_ANSI_RE = re.compile(r"\x1b\[[0-9;]*m")          # rostest colours its summary, into a pipe too
 _RESULT_RE = re.compile(r"^\s*\*\s*RESULT:\s*(\w+)")
 _NOISE = ("File \"", "Traceback", "----", "[ROSUNIT]", "[Testcase")
 
@@ -56,7 +57,7 @@ def first_failure_line(output: str) -> str:
     rostest's summary gives each failed test a ``[...][FAILURE]----`` section whose first line
     is the assertion's message; a launch that never got as far has an ``ERROR``/``RLException``
     line instead. A configuration gear.py refused is the first failure of all."""
-    lines = output.splitlines()
+    lines = _ANSI_RE.sub("", output).splitlines()
     for line in lines:                  # the simulator refused its configuration: that comes first
         if line.startswith(SIMULATOR_ERROR):
             return line.strip()
@@ -74,7 +75,7 @@ def first_failure_line(output: str) -> str:
 
 def test_passed(returncode: int, output: str) -> bool:
     """rostest's exit code 0 and its summary's ``RESULT: SUCCESS``."""
-    results = [match.group(1) for match in map(_RESULT_RE.match, output.splitlines()) if match]
+    results = [match.group(1) for match in map(_RESULT_RE.match, _ANSI_RE.sub("", output).splitlines()) if match]
     return returncode == 0 and results[-1:] == ["SUCCESS"]
 
 

@@ -14,6 +14,8 @@ The only changes to GEAR's files are the ones the suite allows:
 * Python 2 leftovers that stop a script from running under Python 3: indentation that mixes
   tabs and spaces (expanded as Python 2 read it, to the next multiple of 8) and ``yaml.load``
   without a ``Loader`` (PyYAML 6 requires one; ``SafeLoader`` reads what the files hold);
+  ``basestring`` (2to3's fixer: ``str``); and a ``subprocess.Popen`` whose piped output the
+  script splits as text (``universal_newlines=True``: Python 2's ``str`` was bytes);
 * in the C++ example node (not a test), ``std::isfinite<float>`` passed as a predicate becomes a
   lambda: the C++ library of GCC 11 and later overloads ``std::isfinite``, so the explicit
   instantiation names no function and the file does not compile.
@@ -42,6 +44,8 @@ MODULE_PACKAGES: Dict[str, str] = {
 _COMMENT_RE = re.compile(r"#[^\n]*")
 _BLOCK_RE = re.compile(r"\b(set|install)\s*\(([^)]*)\)", re.IGNORECASE)
 _YAML_LOAD_RE = re.compile(r"\byaml\.load\(([^()]*(?:\([^()]*\)[^()]*)*)\)")
+_BASESTRING_RE = re.compile(r"\bbasestring\b")
+_POPEN_PIPE_RE = re.compile(r"\bsubprocess\.Popen\(([^()]*stdout=subprocess\.PIPE[^()]*)\)")
 _IMPORT_RE = re.compile(r"^\s*(?:import\s+([\w.]+)|from\s+([\w.]+)\s+import)", re.MULTILINE)
 
 
@@ -124,10 +128,20 @@ def python3_fixes(source: str) -> Tuple[str, List[str]]:
             return match.group(0)
         return f"yaml.load({arguments}, Loader=yaml.SafeLoader)"
 
-    fixed = _YAML_LOAD_RE.sub(add_loader, text)
-    if fixed != text:
-        fixes.append("yaml.load given a Loader")
-    return fixed, fixes
+    def as_text(match: "re.Match[str]") -> str:
+        arguments = match.group(1)
+        if "universal_newlines" in arguments or "text=" in arguments:
+            return match.group(0)
+        return f"subprocess.Popen({arguments}, universal_newlines=True)"
+
+    for pattern, replace, fix in ((_YAML_LOAD_RE, add_loader, "yaml.load given a Loader"),
+                                  (_BASESTRING_RE, lambda _match: "str", "basestring as str"),
+                                  (_POPEN_PIPE_RE, as_text, "subprocess output read as text")):
+        fixed = pattern.sub(replace, text)
+        if fixed != text:
+            fixes.append(fix)
+            text = fixed
+    return text, fixes
 
 
 def cpp_fixes(source: str) -> Tuple[str, List[str]]:
