@@ -110,6 +110,10 @@ class CellNode:
         * **/ariac/logical_camera_<name>** (osrf_gear/LogicalCameraImage, 10 Hz) for bin1..5
           and belt_<position>; **/ariac/quality_control_sensor_1**, **_2** (same type, faulty
           products only, type ``model``).
+        * A trial with ``sensors`` (a team's layout) replaces the break beams and logical
+          cameras above by its own, **/ariac/<name>** each, and adds its proximity sensors
+          (sensor_msgs/Range), laser profilers (sensor_msgs/LaserScan) and depth cameras
+          (sensor_msgs/PointCloud): :mod:`agile_cell.sim.team_sensors`.
         * **/ariac/drone/state** (std_msgs/String, 10 Hz + on change).
         * **/tf_static**, **/tf** (tf2_msgs/TFMessage): see :mod:`agile_cell.gear.tf_frames`.
         * **/ariac/population/state** (osrf_gear/PopulationState, 10 Hz): the belt population

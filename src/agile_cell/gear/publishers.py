@@ -11,9 +11,11 @@ sim time (rates below), plus some topics at once when their value changes:
 ``/ariac/cell/gripper_state_changes``  on change only (latched): the same state, for nodes that
                                        need only its value (remap ``/ariac/gripper/state``)
 ``/ariac/joint_states``                50 Hz
-``/ariac/break_beam_<position>``       each 20 Hz sample; ``..._change`` (latched) on change
-``/ariac/logical_camera_<name>``,      10 Hz (one image per camera per tick: the TF frames of
+``/ariac/<break beam>``                each 20 Hz sample; ``..._change`` (latched) on change
+``/ariac/<logical camera>``,           10 Hz (one image per camera per tick: the TF frames of
 ``/ariac/quality_control_sensor_N``    its models come from the same, equally noisy, image)
+``/ariac/<team ray sensor>``           each sample at GEAR's rate (proximity 10 Hz, laser
+                                       profiler 30 Hz, depth camera 5 Hz; ``ray_messages``)
 ``/ariac/competition_state``,          10 Hz and on change
 ``/ariac/drone/state``,
 ``/ariac/conveyor/state``
@@ -26,7 +28,10 @@ sim time (rates below), plus some topics at once when their value changes:
 ``/ariac/cell/markers`` (latched)      5 Hz while subscribed: bins, belt, boxes, parts for RViz
 =====================================  ===============================================
 
-During a sensor blackout the break beams, logical cameras and QC sensors publish nothing
+The break beams and logical cameras are the default layout's (``break_beam_<position>``,
+``logical_camera_bin1``..) or the team's (a trial's ``sensors``).
+
+During a sensor blackout the break beams, logical cameras, ray sensors and QC sensors publish nothing
 (ARIAC); gripper, joint, belt and drone states go on. Images nobody listens to (neither the
 topic nor /tf) are not computed.
 
@@ -62,6 +67,7 @@ from visualization_msgs.msg import MarkerArray
 from agile_cell.gear import conversions, markers
 from agile_cell.gear.config import CellNodeConfig
 from agile_cell.gear.order_topic import OrderTopic
+from agile_cell.gear.ray_messages import MESSAGE_TYPES, ray_message
 from agile_cell.gear.timing import PeriodicSchedule
 from osrf_gear.msg import (
     ConveyorBeltState, LogicalCameraImage, Order, PopulationState, Proximity, ShippingBoxContents,
@@ -111,6 +117,9 @@ class CellPublishers:
                              for name in cell.break_beam_names}
         self.cameras = {name: sync_publisher(topic(name), LogicalCameraImage)
                         for name in cell.camera_names}
+        self.ray_sensors = {name: sync_publisher(topic(name), MESSAGE_TYPES[kind])
+                            for name, kind in cell.ray_sensor_types.items()}
+        self._last_ray_stamps_s: Dict[str, float] = {}
         self.quality_control = {
             index: sync_publisher(topic(name), LogicalCameraImage)
             for index, name in enumerate(cell.quality_control_names, start=1)}
@@ -155,6 +164,8 @@ class CellPublishers:
             self.orders.publish(conversions.order_msg(order))
         if cell.break_beams_stamp_s != self._last_beam_stamp_s:
             self._publish_beams()
+        if self.ray_sensors:
+            self._publish_ray_sensors()
         self._publish_states(force=self._states_due.due(now_s))
         if self._markers_due.due(now_s) and self.markers.get_num_connections() > 0:
             self._publish_markers(now_s)
@@ -194,6 +205,15 @@ class CellPublishers:
             if self._last_beams.get(name) != detected:
                 self._last_beams[name] = detected
                 self.beam_changes[name].publish(message)
+
+    def _publish_ray_sensors(self) -> None:
+        kinds = self.cell.ray_sensor_types
+        for name, publisher in self.ray_sensors.items():
+            reading = self.cell.ray_reading(name)          # None during a blackout
+            if reading is None or self._last_ray_stamps_s.get(name) == reading.stamp_s:
+                continue
+            self._last_ray_stamps_s[name] = reading.stamp_s
+            publisher.publish(ray_message(name, kinds[name], reading))
 
     def _publish_states(self, force: bool) -> None:
         cell = self.cell

@@ -2,7 +2,7 @@
 
 Static (``/tf_static``, sent once, all in one message since a latched static message replaces
 the previous one): ``world`` -> ``bin1_frame``..``bin5_frame``, ``belt_frame``, every
-``<sensor>_frame`` (break beams, logical cameras, QC sensors) and ``linear_arm_actuator`` (the
+``<sensor>_frame`` (break beams, logical cameras, a team's ray sensors, QC sensors) and ``linear_arm_actuator`` (the
 root link of ``robot_description``: robot_state_publisher adds the arm's links under it).
 
 Dynamic (``/tf``, stamp = sim time): ``world`` -> ``shipping_box_<k>_frame`` (the box frame:

@@ -40,6 +40,8 @@ from agile_cell.sim.part_mover import PartMover
 from agile_cell.sim.scorer import BoxProduct, GameScore, Scorer, SubmitStatus
 from agile_cell.sim.sensors import (BreakBeams, CameraImage, LogicalCamera, QC_MODEL_TYPE,
                                     SensorBlackoutTimer, default_camera_specs, quality_control_specs)
+from agile_cell.sim.team_sensors import (RayReading, RaySensor, TeamBreakBeams, team_camera_specs,
+                                         team_ray_sensors)
 from agile_cell.sim.trial_model import DropRegion, OrderSpec, Trial
 from agile_cell.sim.world import (ContentItem, Pose, World, belt_pose, bin_pose, connect,
                                   from_frame, to_frame)
@@ -211,9 +213,14 @@ class Cell:
         self.part_mover = PartMover(trial.part_moves, self.world, self._held_bodies)
         self.events: List[str] = []     # lines for the cell's log (part moves); the node drains them
         rng = np.random.default_rng(seed)
-        self.beams = BreakBeams(self.client)
+        # a trial's ``sensors`` replaces the default layout; the QC sensors are always ARIAC's
+        team = trial.sensors
+        self.beams = BreakBeams(self.client) if team is None else TeamBreakBeams(
+            self.client, [spec for spec in team if spec.type == "break_beam"])
         self.cameras: Dict[str, LogicalCamera] = {
-            spec.name: LogicalCamera(spec, rng) for spec in default_camera_specs()}
+            spec.name: LogicalCamera(spec, rng)
+            for spec in (default_camera_specs() if team is None else team_camera_specs(team))}
+        self.ray_sensors: Dict[str, RaySensor] = team_ray_sensors(self.client, team or ())
         self.quality_control_sensors: Dict[int, LogicalCamera] = {
             index: LogicalCamera(spec, rng, report_names=trial.faulty_products,
                                  reported_type=QC_MODEL_TYPE)
@@ -277,6 +284,8 @@ class Cell:
             self.gripper.update(now_s)
             self.drop_challenge.update()
             self.beams.update(now_s)
+            for sensor in self.ray_sensors.values():
+                sensor.update(now_s)
             self.drone.update(now_s)
             if now_s + 1e-9 >= self._next_contents_s:
                 self._refresh_contents(now_s)
@@ -515,6 +524,7 @@ class Cell:
     def sensor_poses(self) -> Dict[str, Pose]:
         """World pose of every sensor frame (``<name>_frame`` in TF): beams, cameras, QC."""
         poses = {name: self.beams.sensor_pose(name) for name in self.beams.names}
+        poses.update({name: sensor.pose for name, sensor in self.ray_sensors.items()})
         for camera in list(self.cameras.values()) + list(self.quality_control_sensors.values()):
             poses[camera.name] = (camera.spec.xyz, camera.spec.quat_xyzw)
         return poses
@@ -531,6 +541,18 @@ class Cell:
         if not self.sensors_enabled:
             return None
         return self.cameras[name].image(self.world.scene_objects())
+
+    @property
+    def ray_sensor_types(self) -> Dict[str, str]:
+        """A team's proximity sensors, laser profilers and depth cameras: name -> type."""
+        return {name: sensor.type for name, sensor in self.ray_sensors.items()}
+
+    def ray_reading(self, name: str) -> Optional[RayReading]:
+        """A ray sensor's latest sample; None before the first one and during a blackout."""
+        sensor = self.ray_sensors[name]
+        if not self.sensors_enabled or sensor.reading.stamp_s < 0:
+            return None
+        return sensor.reading
 
     @property
     def quality_control_names(self) -> List[str]:

@@ -39,7 +39,8 @@ from agile_cell.sim.trial_bins import grid_to_bin, parse_models_over_bins, parse
 from agile_cell.sim.trial_checks import DuplicateKeyError, StrictLoader, TrialChecks, describe, join
 from agile_cell.sim.trial_model import (ANNOUNCEMENT_CONDITIONS, BELT_CENTER_SHIPPING_BOXES, DEFAULT_SHIPPING_BOXES,
                                         DEFAULT_TIME_LIMIT_S, PRODUCT_TYPES, BeltModel, BoxPart, BoxStart, DropRegion,
-                                        OrderSpec, PartPlacement, ProductSpec, SensorBlackout, Trial, TrialOptions)
+                                        OrderSpec, PartPlacement, ProductSpec, SensorBlackout, SensorSpec,
+                                        TEAM_SENSOR_TYPES, Trial, TrialOptions)
 
 # An order product's real footprint (cell.footprints) must stay this far inside the shipping box's
 # outer edges (its walls; a warning otherwise: ARIAC runs it).
@@ -52,7 +53,6 @@ _ORDER_ID_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 _MODEL_NAME_RE = re.compile(r"^(?P<type>[a-z_]+?)_(?P<id>\d+)$")
 
 _UNSUPPORTED_ARIAC_KEYS: Dict[str, str] = {
-    "sensors": "the cell's sensors are fixed (user sensor files are not read)",
     "joint_limited_ur10": "the UR10's joint limits are fixed by the cell",
     "arm": "the arm is always the cell's UR10",
 }
@@ -105,7 +105,7 @@ class _TrialParser(TrialChecks):
 
     TOP_LEVEL_KEYS = ("time_limit", "options", "orders", "models_over_bins", "models_to_spawn", "belt_models",
                       "faulty_products", "drops", "sensor_blackout", "random_seed",
-                      "shipping_boxes", "part_moves")
+                      "shipping_boxes", "part_moves", "sensors")
 
     def parse(self, document: Any) -> Trial:
         root = self.mapping(document, "<root>", allow_none=True)
@@ -137,6 +137,7 @@ class _TrialParser(TrialChecks):
         faulty = self.parse_faulty_products(root.get("faulty_products"),
                                             [part.name for part in bin_parts + box_parts], belt_models,
                                             options.insert_models_over_bins or options.spawn_extra_models)
+        sensors = self.parse_sensors(root.get("sensors"))
         orders_map = root.get("orders") or {}
         first_rank = py2_ranks(orders_map)
         first_order_id = min(first_rank, key=first_rank.get) if first_rank else ""
@@ -157,6 +158,7 @@ class _TrialParser(TrialChecks):
                                         BIN_NAMES, grid_to_bin),
             box_parts=box_parts,
             first_order_id=first_order_id,
+            sensors=sensors,
         )
 
     def box_parts(self, placed: Sequence[Tuple[PartPlacement, str]],
@@ -332,6 +334,39 @@ class _TrialParser(TrialChecks):
             regions.append(DropRegion(name, frame, corners[0], corners[1], destination_xyz,
                                       destination_rpy, product_type))
         return tuple(regions)
+
+    def parse_sensors(self, value: Any) -> Optional[Tuple[SensorSpec, ...]]:
+        """GEAR's ``sensors``: ``<name>: {type, pose: {xyz, rpy}}`` in world. ARIAC's
+        quality-control sensors are the cell's (as in GEAR a user file cannot place them), so such
+        an entry is ignored with a warning; so is a plain ``camera`` (no images are simulated)."""
+        if value is None:
+            return None
+        sensors = self.mapping(value, "sensors", allow_none=True)
+        specs: List[SensorSpec] = []
+        for name, entry in sensors.items():
+            key = join("sensors", name)
+            if not isinstance(name, str) or not re.match(r"^[A-Za-z_][A-Za-z0-9_]*$", name):
+                raise self.fail(key, "a sensor name is a ROS name: letters, digits and '_'")
+            entry = self.mapping(entry, key)
+            for required in ("type", "pose"):
+                if required not in entry:
+                    raise self.fail(join(key, required), f"'{name}' needs a '{required}' entry")
+            for extra in entry:
+                if extra not in ("type", "pose"):
+                    self.warn(join(key, extra), "unknown entry ignored (as in GEAR)")
+            kind = self.string(entry["type"], join(key, "type"))
+            if kind == "quality_control" or name.startswith("quality_control_sensor"):
+                self.warn(key, "ignored: the quality-control sensors are ARIAC's, not the team's")
+                continue
+            if kind == "camera":
+                self.warn(key, "ignored: this cell simulates no camera images")
+                continue
+            if kind not in TEAM_SENSOR_TYPES:
+                raise self.fail(join(key, "type"), f"unknown sensor type '{kind}' "
+                                                   f"(known: {', '.join(TEAM_SENSOR_TYPES)})")
+            xyz, rpy = self.pose(entry["pose"], join(key, "pose"))
+            specs.append(SensorSpec(name, kind, xyz, rpy))
+        return tuple(specs)
 
     def parse_sensor_blackout(self, value: Any) -> Optional[SensorBlackout]:
         if value is None:

@@ -135,6 +135,25 @@ class SensorBlackout:
     duration_s: float
 
 
+#: sensor types a trial's ``sensors`` entry may place (GEAR 2.1.7's user-placeable types)
+TEAM_SENSOR_TYPES: Tuple[str, ...] = ("logical_camera", "break_beam", "proximity_sensor",
+                                      "laser_profiler", "depth_camera")
+
+
+@dataclass(frozen=True)
+class SensorSpec:
+    """A team sensor (GEAR's ``sensors`` entry): name, type and its frame's world pose."""
+    name: str
+    type: str
+    xyz: Vec3
+    rpy: Vec3
+
+    @property
+    def quat_xyzw(self) -> Quat:
+        """Orientation as a quaternion (x, y, z, w)."""
+        return rpy_to_quat(*self.rpy)
+
+
 @dataclass(frozen=True)
 class BeltModel:
     """An ARIAC ``belt_models`` entry (kept for completeness; this cell may not spawn them)."""
@@ -189,6 +208,8 @@ class Trial:
     part_moves: Tuple[PartMove, ...] = field(default=())     # agile_cell extension (sim.part_moves)
     box_parts: Tuple[BoxPart, ...] = field(default=())
     first_order_id: str = ""            # the orders mapping's first key in gear.py's walk
+    #: the team's sensors; None (no ``sensors`` entry) keeps the cell's own default layout
+    sensors: Optional[Tuple[SensorSpec, ...]] = None
 
     @property
     def has_time_limit(self) -> bool:
