@@ -3,7 +3,8 @@
 
 ``load_trial(path)`` reads one trial file with the top-level keys of ARIAC 2018's ``gear.py``
 (``time_limit``, ``options``, ``orders``, ``models_over_bins``, ``models_to_spawn``,
-``belt_models``, ``faulty_products``, ``drops``, ``sensor_blackout``, ``random_seed``) plus
+``belt_models``, ``faulty_products``, ``drops``, ``sensor_blackout``, ``random_seed``, and the
+user configuration's ``sensors``, a team sensor layout) plus
 documented extensions of this cell: ``shipping_boxes`` (which boxes ride the belt and at which
 logical belt position each starts), ``models_over_bins.binN.extra_models`` (single parts placed
 individually, e.g. a disk a few centimetres off its grid place) and ``part_moves``
