@@ -111,11 +111,17 @@ class RaySensor:
 
     @property
     def name(self) -> str:
+        """The team's sensor name (topic ``/ariac/<name>``)."""
         return self.spec.name
 
     @property
     def type(self) -> str:
+        """GEAR's sensor type, e.g. ``laser_profiler``."""
         return self.spec.type
+
+    def ray_segments(self) -> List[Tuple[Vec3, Vec3]]:
+        """All rays (from, to) in world, for drawing."""
+        return list(zip(self._from, self._to))
 
     def update(self, now_s: float) -> bool:
         """Sample if a period has elapsed; True when a sample was taken."""
@@ -156,18 +162,21 @@ class TeamBreakBeams:
         return {name: sensor.reading.nearest_m < math.inf for name, sensor in self._sensors.items()}
 
     def sensor_pose(self, name: str) -> Tuple[Vec3, Quat]:
+        """Pose of ``<name>_frame`` in world (the ray leaves along its +x)."""
         return self._sensors[name].pose
 
     def ray_segments(self) -> List[Tuple[Vec3, Vec3]]:
-        return [(sensor._from[0], sensor._to[0]) for sensor in self._sensors.values()]
+        return [segment for sensor in self._sensors.values() for segment in sensor.ray_segments()]
 
     def update(self, now_s: float) -> bool:
+        """Sample the beams whose period has elapsed; True when one was sampled."""
         sampled = [sensor.update(now_s) for sensor in self._sensors.values()]
         if any(sampled):
             self.stamp_s = now_s
         return any(sampled)
 
     def sample(self, now_s: float) -> None:
+        """Cast every beam now."""
         for sensor in self._sensors.values():
             sensor.sample(now_s)
         self.stamp_s = now_s
