@@ -36,10 +36,6 @@ DEFAULT_OUTPUT_DIR = "/tmp/ariac/"              # GEAR's default for the files i
 TRIAL_PREFIX = "gear_trial_"
 EXIT_CONFIG_ERROR = 1                           # GEAR's sys.exit(1) on a bad configuration
 
-#: sensor types GEAR 2.1.7 knows (its ``sensor_configs``); any other type is refused
-GEAR_SENSOR_TYPES: Tuple[str, ...] = ("break_beam", "camera", "proximity_sensor", "logical_camera",
-                                      "laser_profiler", "depth_camera", "quality_control")
-
 #: flag -> why the cell does not do what GEAR does with it (one warning line when it is given)
 UNHONOURED_FLAGS: Dict[str, str] = {
     "--state-logging": "the cell writes no Gazebo state log",
@@ -171,31 +167,6 @@ def to_text(root: Optional[yaml.MappingNode]) -> str:
     return yaml.serialize(root, Dumper=yaml.SafeDumper)
 
 
-def check_sensors(document: Dict[Any, Any]) -> None:
-    """GEAR's checks of the ``sensors`` entry, which the trial loader does not read (the cell's
-    sensor layout is fixed): each sensor needs a ``type`` GEAR knows and a ``pose``.
-
-    Raises:
-        ConfigError: naming the sensor's key.
-    """
-    sensors = document.get("sensors")
-    if sensors is None:
-        return
-    if not isinstance(sensors, dict):
-        raise ConfigError("sensors", "expected a mapping of sensor names to {type, pose}")
-    for name, sensor in sensors.items():
-        key = f"sensors.{name}"
-        if not isinstance(sensor, dict):
-            raise ConfigError(key, "expected a mapping with 'type' and 'pose'")
-        for required in ("type", "pose"):
-            if required not in sensor:
-                raise ConfigError(f"{key}.{required}", f"'{name}' entry does not contain a required "
-                                                       f"'{required}' entry")
-        if sensor["type"] not in GEAR_SENSOR_TYPES:
-            raise ConfigError(f"{key}.type", f"unknown sensor type '{sensor['type']}' "
-                                             f"(known: {', '.join(GEAR_SENSOR_TYPES)})")
-
-
 @dataclass(frozen=True)
 class Plan:
     """What gear.py does for one command line: the trial text, the node's parameters, warnings."""
@@ -240,8 +211,6 @@ def plan(argv: Sequence[str], read_file: Callable[[str], str], display: Optional
     if args.log_to_file:
         warnings.append(_unhonoured("--log-to-file"))
     trial_text = to_text(set_options(merge_top_level(concatenate(texts)), overrides))
-    document = yaml.safe_load(trial_text) or {}
-    check_sensors(document)
     try:
         trial = load_trial_text(trial_text, " + ".join(args.file or ["<config>"]))
     except TrialError as error:
