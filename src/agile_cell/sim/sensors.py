@@ -80,8 +80,28 @@ def break_beam_name(position: str) -> str:
     return f"break_beam_{position}"
 
 
+# ---- sampling at a rate -------------------------------------------------------------------
+class PeriodicSensor:
+    """A sensor that samples at its own rate, called after every physics step: subclasses set
+    ``period_s`` and implement :meth:`sample`; ``_next_sample_s`` starts at 0 (sample at once)."""
+
+    period_s: float
+    _next_sample_s: float = 0.0
+
+    def update(self, now_s: float) -> bool:
+        """Sample if a period has elapsed; True when a sample was taken."""
+        if now_s + 1e-9 < self._next_sample_s:
+            return False
+        self.sample(now_s)
+        self._next_sample_s = now_s + self.period_s
+        return True
+
+    def sample(self, now_s: float) -> object:
+        raise NotImplementedError
+
+
 # ---- break beams ------------------------------------------------------------------------
-class BreakBeams:
+class BreakBeams(PeriodicSensor):
     """The seven belt-position light curtains; :meth:`update` after each physics step."""
 
     def __init__(self, client: int, positions: Sequence[str] = layout.BELT_POSITIONS,
@@ -122,14 +142,6 @@ class BreakBeams:
     def ray_segments(self) -> List[Tuple[Vec3, Vec3]]:
         """All rays (from, to) in world, for drawing."""
         return list(zip(self._ray_from, self._ray_to))
-
-    def update(self, now_s: float) -> bool:
-        """Sample if a 20 Hz period has elapsed; True when a sample was taken."""
-        if now_s + 1e-9 < self._next_sample_s:
-            return False
-        self.sample(now_s)
-        self._next_sample_s = now_s + self.period_s
-        return True
 
     def sample(self, now_s: float) -> None:
         """Cast every ray now."""

@@ -27,7 +27,7 @@ import numpy as np
 import pybullet as p
 
 from agile_cell.cell.poses import Quat, Vec3
-from agile_cell.sim.sensors import BREAK_BEAM_RATE_HZ, CameraSpec
+from agile_cell.sim.sensors import BREAK_BEAM_RATE_HZ, CameraSpec, PeriodicSensor
 from agile_cell.sim.trial_model import SensorSpec
 
 LOGICAL_CAMERA_NEAR_M = 0.2
@@ -91,7 +91,7 @@ class RayReading:
         return min(self.ranges_m) if self.ranges_m else math.inf
 
 
-class RaySensor:
+class RaySensor(PeriodicSensor):
     """One team ray sensor; :meth:`update` after each physics step."""
 
     def __init__(self, client: int, spec: SensorSpec) -> None:
@@ -122,14 +122,6 @@ class RaySensor:
     def ray_segments(self) -> List[Tuple[Vec3, Vec3]]:
         """All rays (from, to) in world, for drawing."""
         return list(zip(self._from, self._to))
-
-    def update(self, now_s: float) -> bool:
-        """Sample if a period has elapsed; True when a sample was taken."""
-        if now_s + 1e-9 < self._next_sample_s:
-            return False
-        self.sample(now_s)
-        self._next_sample_s = now_s + self.period_s
-        return True
 
     def sample(self, now_s: float) -> RayReading:
         """Cast every ray now."""

@@ -31,8 +31,8 @@ UPDATE_MARKER = "_update"
 
 
 @dataclass(frozen=True)
-class ProductSpec:
-    """One ordered product: its YAML name, type and target pose in the shipping-box frame."""
+class NamedPose:
+    """A named, typed thing of the trial file at a pose (xyz, rpy) of its frame."""
     name: str
     type: str
     xyz: Vec3
@@ -40,8 +40,13 @@ class ProductSpec:
 
     @property
     def quat_xyzw(self) -> Quat:
-        """Target orientation as a quaternion (x, y, z, w)."""
+        """Orientation as a quaternion (x, y, z, w)."""
         return rpy_to_quat(*self.rpy)
+
+
+@dataclass(frozen=True)
+class ProductSpec(NamedPose):
+    """One ordered product: its YAML name, type and target pose in the shipping-box frame."""
 
 
 @dataclass(frozen=True)
@@ -141,17 +146,8 @@ TEAM_SENSOR_TYPES: Tuple[str, ...] = ("logical_camera", "break_beam", "proximity
 
 
 @dataclass(frozen=True)
-class SensorSpec:
+class SensorSpec(NamedPose):
     """A team sensor (GEAR's ``sensors`` entry): name, type and its frame's world pose."""
-    name: str
-    type: str
-    xyz: Vec3
-    rpy: Vec3
-
-    @property
-    def quat_xyzw(self) -> Quat:
-        """Orientation as a quaternion (x, y, z, w)."""
-        return rpy_to_quat(*self.rpy)
 
 
 @dataclass(frozen=True)
